@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(fjr VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# One set of floating-point flags for every target: bit-identical results across processes
+# depend on it (ARCHITECTURE.md, "Determinism"). No -ffast-math, no -march=native.
+set(FJR_FP_FLAGS -ffp-contract=off -fno-fast-math)
+set(FJR_WARN_FLAGS -Wall -Wextra -Wpedantic)
+add_compile_options(${FJR_FP_FLAGS})
+
+option(FJR_WITH_DDS "Build the Fast DDS nodes, launcher and tests" ON)
+option(FJR_BUILD_TESTS "Build the tests" ON)
+option(FJR_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 QUIET)
+
+# Helper: every project target gets the warnings (generated code does not).
+function(fjr_target_warnings tgt)
+  target_compile_options(${tgt} PRIVATE ${FJR_WARN_FLAGS})
+endfunction()
+
+set(FJR_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+configure_file(core/fjr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/fjr/version.hpp @ONLY)
+
+add_subdirectory(core)
+add_subdirectory(reference)
+add_subdirectory(plant)
+add_subdirectory(controller)
+add_subdirectory(runtime)
+add_subdirectory(optimizer)
+if(FJR_WITH_DDS)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps REQUIRED)
+  add_subdirectory(idl)
+  add_subdirectory(cosim)
+endif()
+add_subdirectory(apps)
+
+if(FJR_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(FJR_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,5 @@
+file(GLOB FJR_controller_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(fjr_controller STATIC ${FJR_controller_SRC})
+target_include_directories(fjr_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+fjr_target_warnings(fjr_controller)
+target_link_libraries(fjr_controller PUBLIC fjr_core fjr_plant Eigen3::Eigen)

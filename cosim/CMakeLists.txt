@@ -1,0 +1,1 @@
+# (owned by the DDS work: participant/QoS set-up, lock-step endpoints, nodes, launcher)

@@ -1,0 +1,72 @@
+#pragma once
+// Conversions between the plain fjr structs (core/fjr/spec.hpp, step_data.hpp,
+// controller_role.hpp) and the generated wire types (idl/fjr.idl). Every double is copied as
+// is (no arithmetic), so a value crosses the wire bit for bit. from_wire checks what a peer
+// could get wrong (sizes beyond the bounds, enums out of range) and throws WireError; it does
+// not reject non-finite per-step values (the roles mask those members), see count_nonfinite.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fjr.h"
+#include "fjr/controller_role.hpp"
+#include "fjr/spec.hpp"
+#include "fjr/step_data.hpp"
+
+namespace fjr {
+
+class WireError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::uint16_t kProtocolVersion = wire::PROTOCOL_VERSION;
+inline constexpr int kRefChunkSteps = static_cast<int>(wire::REF_CHUNK_STEPS);
+inline constexpr int kTraceChunkRows = static_cast<int>(wire::TRACE_CHUNK_ROWS);
+inline constexpr int kMaxSineTerms = static_cast<int>(wire::MAX_SINE_TERMS);
+
+// Identity of the messages of one episode on one lane.
+struct EpisodeKey {
+  std::uint32_t lane = 0;
+  std::uint64_t nonce = 0;
+  std::uint64_t episode = 0;
+  bool operator==(const EpisodeKey&) const = default;
+};
+
+std::int64_t monotonic_ns();
+wire::MsgHeader make_header(std::uint8_t role, const EpisodeKey& key, std::int64_t step);
+// true if version, lane, nonce and episode match.
+bool same_episode(const wire::MsgHeader& h, const EpisodeKey& key);
+inline EpisodeKey key_of(const wire::MsgHeader& h) { return {h.lane(), h.run_nonce(), h.episode()}; }
+
+// Enums.
+// Enums travel as octets (see fjr.idl); unknown values throw WireError.
+std::uint8_t status_to_wire(Status s);
+Status status_from_wire(std::uint8_t s);
+std::uint8_t hold_to_wire(Hold h);
+Hold hold_from_wire(std::uint8_t h);
+
+// Episode spec (the header, trace request, pacing and step timeout are the caller's).
+void to_wire(const EpisodeSpec& in, wire::EpisodeSpec& out);
+EpisodeSpec from_wire(const wire::EpisodeSpec& in);
+
+// Per-step data.
+void to_wire(const PlantStateData& in, int nodes, wire::PlantState& out);
+PlantStateData from_wire(const wire::PlantState& in);
+void to_wire(const ReferenceData& in, int nodes, wire::ReferenceStep& out);
+ReferenceData from_wire(const wire::ReferenceStep& in);
+void to_wire(const CommandData& in, wire::ControlCommand& out);
+CommandData from_wire(const wire::ControlCommand& in);
+
+// Results and trace.
+void to_wire(const MemberResult& in, wire::MemberResult& out);
+MemberResult from_wire(const wire::MemberResult& in);
+void to_wire(const TraceRow& in, wire::TraceRow& out);
+TraceRow from_wire(const wire::TraceRow& in);
+
+// Number of non-finite doubles in a message's payload.
+int count_nonfinite(const wire::MemberCommand& c);
+int count_nonfinite(const wire::MemberState& s);
+
+}  // namespace fjr

@@ -1,0 +1,341 @@
+#include "fjr/wire_convert.hpp"
+
+#include <cmath>
+#include <ctime>
+
+namespace fjr {
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+wire::MsgHeader make_header(std::uint8_t role, const EpisodeKey& key, std::int64_t step) {
+  wire::MsgHeader h;
+  h.version(kProtocolVersion);
+  h.source_role(role);
+  h.lane(key.lane);
+  h.run_nonce(key.nonce);
+  h.episode(key.episode);
+  h.step(step);
+  h.source_time_ns(monotonic_ns());
+  h.flags(0);
+  return h;
+}
+
+bool same_episode(const wire::MsgHeader& h, const EpisodeKey& key) {
+  return h.version() == kProtocolVersion && h.lane() == key.lane && h.run_nonce() == key.nonce &&
+         h.episode() == key.episode;
+}
+
+namespace {
+
+template <class E>
+E checked_enum(std::uint32_t v, std::uint32_t count, const char* what) {
+  if (v >= count) throw WireError(std::string(what) + " out of range: " + std::to_string(v));
+  return static_cast<E>(v);
+}
+
+void check_size(std::size_t n, std::size_t max, const char* what) {
+  if (n > max) {
+    throw WireError(std::string(what) + ": " + std::to_string(n) + " entries, at most " +
+                    std::to_string(max));
+  }
+}
+
+void to_wire(const PlantParams& in, wire::PlantParams& out) {
+  out.k(in.k);
+  out.Mgl(in.Mgl);
+  out.Jm(in.Jm);
+  out.I(in.I);
+  out.gravity_sign(in.gravity_sign);
+}
+
+PlantParams from_wire(const wire::PlantParams& in) {
+  PlantParams p;
+  p.k = in.k();
+  p.Mgl = in.Mgl();
+  p.Jm = in.Jm();
+  p.I = in.I();
+  p.gravity_sign = in.gravity_sign();
+  return p;
+}
+
+void to_wire(const NoiseSpec& in, wire::NoiseSpec& out) {
+  out.sigma(in.sigma);
+  out.hold_ns(in.hold_ns);
+}
+
+NoiseSpec from_wire(const wire::NoiseSpec& in) { return NoiseSpec{in.sigma(), in.hold_ns()}; }
+
+}  // namespace
+
+std::uint8_t status_to_wire(Status s) { return static_cast<std::uint8_t>(s); }
+Status status_from_wire(std::uint8_t s) { return checked_enum<Status>(s, 6, "status"); }
+std::uint8_t hold_to_wire(Hold h) { return static_cast<std::uint8_t>(h); }
+Hold hold_from_wire(std::uint8_t h) { return checked_enum<Hold>(h, 2, "hold"); }
+
+void to_wire(const EpisodeSpec& in, wire::EpisodeSpec& out) {
+  check_size(in.members.size(), kMaxMembers, "members");
+  check_size(in.reference.terms.size(), kMaxSineTerms, "reference.terms");
+  out.h_ns(in.h_ns);
+  out.steps(in.steps);
+  out.hold(hold_to_wire(in.hold));
+  out.nodes(static_cast<std::uint32_t>(in.nodes));
+  out.max_substep_s(in.max_substep_s);
+  to_wire(in.plant, out.plant());
+  to_wire(in.model, out.model());
+  out.x0(in.x0);
+  out.Q(in.Q);
+  out.R(in.R);
+  out.tube_radius(in.tube_radius);
+  out.settle_ns(in.settle_ns);
+
+  auto& r = out.reference();
+  r.kind(static_cast<std::uint8_t>(in.reference.kind));
+  r.offset(in.reference.offset);
+  r.terms().clear();
+  for (const auto& t : in.reference.terms) {
+    wire::SineTerm w;
+    w.amplitude(t.amplitude);
+    w.omega(t.omega);
+    w.phase(t.phase);
+    r.terms().push_back(w);
+  }
+  r.from(in.reference.from);
+  r.to(in.reference.to);
+  r.start_ns(in.reference.start_ns);
+  r.duration_ns(in.reference.duration_ns);
+
+  auto& d = out.disturbances();
+  to_wire(in.disturbances.motor, d.motor());
+  to_wire(in.disturbances.link, d.link());
+  d.sensor_sigma(in.disturbances.sensor_sigma);
+  d.step().enabled(in.disturbances.step.enabled);
+  d.step().channel(static_cast<std::uint8_t>(in.disturbances.step.channel));
+  d.step().value(in.disturbances.step.value);
+  d.step().start_ns(in.disturbances.step.start_ns);
+
+  out.members().clear();
+  for (const auto& m : in.members) {
+    wire::MemberSpec w;
+    w.gains(m.gains);
+    w.has_plant(m.plant.has_value());
+    if (m.plant) to_wire(*m.plant, w.plant());
+    w.has_model(m.model.has_value());
+    if (m.model) to_wire(*m.model, w.model());
+    w.seed(m.seed);
+    out.members().push_back(w);
+  }
+}
+
+EpisodeSpec from_wire(const wire::EpisodeSpec& in) {
+  check_size(in.members().size(), kMaxMembers, "members");
+  check_size(in.reference().terms().size(), kMaxSineTerms, "reference.terms");
+  if (in.members().empty()) throw WireError("members: empty");
+  if (in.nodes() < 1 || in.nodes() > static_cast<std::uint32_t>(kMaxNodes)) {
+    throw WireError("nodes out of range: " + std::to_string(in.nodes()));
+  }
+  EpisodeSpec s;
+  s.h_ns = in.h_ns();
+  s.steps = in.steps();
+  s.hold = hold_from_wire(in.hold());
+  s.nodes = static_cast<int>(in.nodes());
+  s.max_substep_s = in.max_substep_s();
+  s.plant = from_wire(in.plant());
+  s.model = from_wire(in.model());
+  s.x0 = in.x0();
+  s.Q = in.Q();
+  s.R = in.R();
+  s.tube_radius = in.tube_radius();
+  s.settle_ns = in.settle_ns();
+
+  const auto& r = in.reference();
+  s.reference.kind = checked_enum<ReferenceKind>(r.kind(), 3,
+                                                 "reference.kind");
+  s.reference.offset = r.offset();
+  s.reference.terms.clear();
+  for (const auto& t : r.terms()) s.reference.terms.push_back({t.amplitude(), t.omega(), t.phase()});
+  s.reference.from = r.from();
+  s.reference.to = r.to();
+  s.reference.start_ns = r.start_ns();
+  s.reference.duration_ns = r.duration_ns();
+
+  const auto& d = in.disturbances();
+  s.disturbances.motor = from_wire(d.motor());
+  s.disturbances.link = from_wire(d.link());
+  s.disturbances.sensor_sigma = d.sensor_sigma();
+  s.disturbances.step.enabled = d.step().enabled();
+  s.disturbances.step.channel = checked_enum<TorqueChannel>(d.step().channel(), 2, "disturbances.step.channel");
+  s.disturbances.step.value = d.step().value();
+  s.disturbances.step.start_ns = d.step().start_ns();
+
+  s.members.clear();
+  for (const auto& w : in.members()) {
+    MemberSpec m;
+    m.gains = w.gains();
+    if (w.has_plant()) m.plant = from_wire(w.plant());
+    if (w.has_model()) m.model = from_wire(w.model());
+    m.seed = w.seed();
+    s.members.push_back(m);
+  }
+  return s;
+}
+
+void to_wire(const PlantStateData& in, int nodes, wire::PlantState& out) {
+  check_size(in.members.size(), kMaxMembers, "members");
+  auto& ms = out.members();
+  ms.resize(in.members.size());
+  const std::size_t nn = in.step > 0 ? static_cast<std::size_t>(nodes) : 0;
+  for (std::size_t m = 0; m < in.members.size(); ++m) {
+    const MemberState& a = in.members[m];
+    wire::MemberState& b = ms[m];
+    b.status(status_to_wire(a.status));
+    b.x(a.x);
+    b.y(a.y);
+    auto& v = b.nodes();
+    v.resize(4 * nn);
+    for (std::size_t j = 0; j < nn; ++j)
+      for (std::size_t i = 0; i < 4; ++i) v[4 * j + i] = a.nodes[j][i];
+  }
+}
+
+PlantStateData from_wire(const wire::PlantState& in) {
+  check_size(in.members().size(), kMaxMembers, "members");
+  PlantStateData out;
+  out.step = in.header().step();
+  out.members.resize(in.members().size());
+  for (std::size_t m = 0; m < in.members().size(); ++m) {
+    const wire::MemberState& a = in.members()[m];
+    MemberState& b = out.members[m];
+    b.status = status_from_wire(a.status());
+    b.x = a.x();
+    b.y = a.y();
+    const auto& v = a.nodes();
+    if (v.size() % 4 != 0) throw WireError("member state nodes: size not a multiple of 4");
+    check_size(v.size() / 4, kMaxNodes, "member state nodes");
+    for (std::size_t j = 0; j < v.size() / 4; ++j)
+      for (std::size_t i = 0; i < 4; ++i) b.nodes[j][i] = v[4 * j + i];
+  }
+  return out;
+}
+
+void to_wire(const ReferenceData& in, int nodes, wire::ReferenceStep& out) {
+  out.step(in.step);
+  out.at_step(in.at_step);
+  auto& v = out.nodes();
+  v.resize(static_cast<std::size_t>(kRefDerivs * nodes));
+  for (int j = 0; j < nodes; ++j)
+    for (int d = 0; d < kRefDerivs; ++d) v[kRefDerivs * j + d] = in.nodes[j][d];
+}
+
+ReferenceData from_wire(const wire::ReferenceStep& in) {
+  ReferenceData out;
+  out.step = in.step();
+  out.at_step = in.at_step();
+  const auto& v = in.nodes();
+  if (v.size() % kRefDerivs != 0) throw WireError("reference nodes: size not a multiple of 6");
+  check_size(v.size() / kRefDerivs, kMaxNodes, "reference nodes");
+  for (std::size_t j = 0; j < v.size() / kRefDerivs; ++j)
+    for (std::size_t d = 0; d < kRefDerivs; ++d) out.nodes[j][d] = v[kRefDerivs * j + d];
+  return out;
+}
+
+void to_wire(const CommandData& in, wire::ControlCommand& out) {
+  check_size(in.members.size(), kMaxMembers, "members");
+  auto& ms = out.members();
+  ms.resize(in.members.size());
+  for (std::size_t m = 0; m < in.members.size(); ++m) {
+    const MemberCommand& a = in.members[m];
+    wire::MemberCommand& b = ms[m];
+    b.status(status_to_wire(a.status));
+    b.u(a.u);
+    b.K(a.K);
+    b.g(a.g);
+    b.x_ref(a.x_ref);
+  }
+}
+
+CommandData from_wire(const wire::ControlCommand& in) {
+  check_size(in.members().size(), kMaxMembers, "members");
+  CommandData out;
+  out.step = in.header().step();
+  out.members.resize(in.members().size());
+  for (std::size_t m = 0; m < in.members().size(); ++m) {
+    const wire::MemberCommand& a = in.members()[m];
+    MemberCommand& b = out.members[m];
+    b.status = status_from_wire(a.status());
+    b.u = a.u();
+    b.K = a.K();
+    b.g = a.g();
+    b.x_ref = a.x_ref();
+  }
+  return out;
+}
+
+void to_wire(const MemberResult& in, wire::MemberResult& out) {
+  out.status(status_to_wire(in.status));
+  out.reason(in.reason.substr(0, 255));
+  out.J(in.J);
+  out.J_e(in.J_e);
+  out.int_du2(in.int_du2);
+  out.u0(in.u0);
+  out.tube_s(in.tube_s);
+  out.max_e_after(in.max_e_after);
+  out.diverged_step(in.diverged_step);
+}
+
+MemberResult from_wire(const wire::MemberResult& in) {
+  MemberResult r;
+  r.status = status_from_wire(in.status());
+  r.reason = in.reason().to_string();
+  r.J = in.J();
+  r.J_e = in.J_e();
+  r.int_du2 = in.int_du2();
+  r.u0 = in.u0();
+  r.tube_s = in.tube_s();
+  r.max_e_after = in.max_e_after();
+  r.diverged_step = in.diverged_step();
+  return r;
+}
+
+void to_wire(const TraceRow& in, wire::TraceRow& out) {
+  out.step(in.step);
+  out.t(in.t);
+  out.x(in.x);
+  out.xd(in.xd);
+  out.e(in.e);
+  out.u(in.u);
+  out.uss(in.uss);
+}
+
+TraceRow from_wire(const wire::TraceRow& in) {
+  TraceRow r;
+  r.step = in.step();
+  r.t = in.t();
+  r.x = in.x();
+  r.xd = in.xd();
+  r.e = in.e();
+  r.u = in.u();
+  r.uss = in.uss();
+  return r;
+}
+
+int count_nonfinite(const wire::MemberCommand& c) {
+  int n = std::isfinite(c.u()) ? 0 : 1;
+  n += std::isfinite(c.g()) ? 0 : 1;
+  for (double v : c.K()) n += std::isfinite(v) ? 0 : 1;
+  for (double v : c.x_ref()) n += std::isfinite(v) ? 0 : 1;
+  return n;
+}
+
+int count_nonfinite(const wire::MemberState& s) {
+  int n = 0;
+  for (double v : s.x()) n += std::isfinite(v) ? 0 : 1;
+  for (double v : s.y()) n += std::isfinite(v) ? 0 : 1;
+  for (double v : s.nodes()) n += std::isfinite(v) ? 0 : 1;
+  return n;
+}
+
+}  // namespace fjr

@@ -1,0 +1,7 @@
+file(GLOB FJR_OPT_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(FJR_OPT_SRC)
+  add_library(fjr_optimizer STATIC ${FJR_OPT_SRC})
+  target_include_directories(fjr_optimizer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(fjr_optimizer PUBLIC fjr_runtime NLopt::nlopt)
+  fjr_target_warnings(fjr_optimizer)
+endif()

@@ -1,0 +1,5 @@
+file(GLOB FJR_plant_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(fjr_plant STATIC ${FJR_plant_SRC})
+target_include_directories(fjr_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+fjr_target_warnings(fjr_plant)
+target_link_libraries(fjr_plant PUBLIC fjr_core SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)

@@ -1,0 +1,84 @@
+#pragma once
+// The plant role: owns the true state of every ensemble member and integrates eq. (1) over
+// one communication step with the command held (zero-order or affine hold).
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "fjr/plant.hpp"
+#include "fjr/spec.hpp"
+#include "fjr/step_data.hpp"
+#include "fjr/time_grid.hpp"
+
+namespace fjr {
+
+// Disturbance torques and sensor noise of one member, reproducible from its seed.
+class DisturbanceModel {
+ public:
+  DisturbanceModel(const Disturbances& d, std::uint64_t seed, std::uint32_t member);
+  // Torques acting at time t_ns: noise for the interval floor(t_ns / hold_ns), plus the step.
+  ExtraTorque torque_at(std::int64_t t_ns) const;
+  // Sensor noise added to the measured state at step k.
+  Vec4 sensor_noise(std::int64_t k) const;
+  bool has_sensor_noise() const;
+
+ private:
+  Disturbances d_;
+  std::uint64_t seed_;
+  std::uint32_t member_;
+};
+
+// The input the hold applies inside [t_k, t_{k+1}]:
+//   ZOH:    u(t,x) = u_k
+//   affine: u(t,x) = u_k + K_k (x - x_k) + g_k (t - t_k)
+double held_input(Hold hold, const MemberCommand& c, double t_k, double t, const Vec4& x);
+
+struct HeldInput {
+  Hold hold = Hold::zoh;
+  const MemberCommand* cmd = nullptr;
+  double t_k = 0.0;
+  double operator()(double t, const Vec4& x) const { return held_input(hold, *cmd, t_k, t, x); }
+};
+
+// Classical RK4 with a fixed step sequence inside one communication step: the step is cut at
+// its Gauss-Legendre nodes and each piece into a fixed number of equal substeps (no longer than
+// max_substep). The sequence depends only on h, the nodes and max_substep, never on the state,
+// so J is a smooth function of the gains.
+class FixedStepIntegrator {
+ public:
+  FixedStepIntegrator(const TimeGrid& grid, double max_substep);
+  // Advances x from t_k to t_{k+1}; writes x at the nodes into `nodes`.
+  void advance(const PlantParams& p, Vec4& x, const HeldInput& u, const ExtraTorque& w,
+               std::int64_t k, std::array<Vec4, kMaxNodes>& nodes) const;
+  int substeps_per_step() const;
+
+ private:
+  const TimeGrid grid_;
+  std::array<int, kMaxNodes + 1> pieces_{};  // substeps in each piece
+};
+
+// A member is diverged when a state component is non-finite or beyond this magnitude.
+inline constexpr double kDivergenceBound = 1e6;
+
+class PlantRole {
+ public:
+  explicit PlantRole(const EpisodeSpec& spec);
+  const EpisodeSpec& spec() const { return spec_; }
+  // PlantState(0): x0 and its measurement.
+  const PlantStateData& initial();
+  // Applies ControlCommand(k) over [t_k, t_{k+1}] and returns PlantState(k+1). A member whose
+  // command is not ok, or whose input is non-finite, is masked (status rejected/diverged).
+  const PlantStateData& advance(const CommandData& cmd);
+  std::int64_t step() const { return out_.step; }
+
+ private:
+  void measure(std::size_t m);
+  EpisodeSpec spec_;
+  TimeGrid grid_;
+  FixedStepIntegrator integ_;
+  std::vector<PlantParams> params_;
+  std::vector<DisturbanceModel> dist_;
+  PlantStateData out_;
+};
+
+}  // namespace fjr

@@ -1,0 +1,73 @@
+#pragma once
+// Writers of the result contract (ARCHITECTURE.md, "Result contract"): DIR/summary.json, the
+// trace CSV, the exit codes and a human-readable table of members.
+#include <cstdio>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "fjr/controller_role.hpp"
+#include "fjr/spec.hpp"
+#include "fjr/version.hpp"
+
+namespace fjr {
+
+struct SummaryInfo {
+  std::string mode;            // distributed | in-process | continuous
+  double h_s = 0.0;
+  std::int64_t steps = 0;
+  Hold hold = Hold::zoh;
+  Status status = Status::ok;  // overall
+  double wall_s = 0.0;
+  std::string version = kVersion;
+  std::string scenario;        // scenario name
+  std::vector<MemberSpec> specs;
+  std::vector<MemberResult> results;  // same order as specs
+  std::optional<nlohmann::json> optimizer;
+};
+
+const char* hold_word(Hold h);  // "zoh" | "affine"
+
+// The summary as JSON (members[i] from specs[i] and results[i]). A member that is not ok or
+// whose J is not finite gets "J": null and a "reason"; other non-finite metrics are null.
+nlohmann::json summary_json(const SummaryInfo& info);
+// Writes summary_json(info) to `path` (via a temporary file and a rename); throws
+// std::runtime_error naming the path on failure.
+void write_summary_json(const std::string& path, const SummaryInfo& info);
+// Writes `text` to `path` (for DIR/scenario.resolved.yaml); throws std::runtime_error.
+void write_text_file(const std::string& path, const std::string& text);
+
+// The overall status of an episode: ok if every member is ok; otherwise a failure of the run
+// (invalid_input, rejected, peer_lost, timeout, in that order) before diverged.
+Status overall_status(const std::vector<MemberResult>& results);
+// ok 0, invalid_input/rejected 2, peer_lost/timeout 3, diverged 4.
+int exit_code_for(Status s);
+
+// Trace CSV: header "t,x1,x2,x3,x4,x_d,e1,e2,e3,e4,u,u_ss", doubles as "%.17g".
+class TraceCsvWriter {
+ public:
+  explicit TraceCsvWriter(const std::string& path);  // throws std::runtime_error
+  ~TraceCsvWriter();
+  TraceCsvWriter(const TraceCsvWriter&) = delete;
+  TraceCsvWriter& operator=(const TraceCsvWriter&) = delete;
+  void write(const TraceRow& r);
+  void flush();
+  void close();  // flushes; throws std::runtime_error if a write failed
+  std::int64_t rows() const { return rows_; }
+  const std::string& path() const { return path_; }
+  static const char* header() { return "t,x1,x2,x3,x4,x_d,e1,e2,e3,e4,u,u_ss"; }
+
+ private:
+  std::string path_;
+  std::FILE* f_ = nullptr;
+  std::int64_t rows_ = 0;
+};
+
+// An aligned table: member, status, J, J_e, int_du2, u0, tube e1..e4 (one row per member).
+void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
+                         const std::vector<MemberResult>& results);
+
+}  // namespace fjr

@@ -1,0 +1,31 @@
+#pragma once
+// The two single-process modes: continuous (the law inside CVODE) and in-process sampled
+// (the lock-step loop of the three roles without DDS). The distributed mode runs the same
+// roles in separate processes.
+#include <vector>
+
+#include "fjr/controller_role.hpp"
+#include "fjr/cvode_solver.hpp"
+#include "fjr/spec.hpp"
+
+namespace fjr {
+
+struct EpisodeOutcome {
+  std::vector<MemberResult> members;
+  double wall_s = 0.0;
+  long integrator_steps = 0;  // continuous mode: CVODE steps
+};
+
+// Sampled-data loop in one process: reference -> controller -> plant, step by step.
+EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink = {},
+                              const std::vector<std::uint32_t>& trace_members = {0},
+                              int trace_every = 1);
+
+// The paper's mathematics: x' = f(x, u(t,x)) with the law evaluated inside the right-hand
+// side, J integrated as two extra states. Output (trace, tube times) every spec.h.
+EpisodeOutcome run_continuous(const EpisodeSpec& spec, const CvodeOptions& opt = {},
+                              const TraceSink& sink = {},
+                              const std::vector<std::uint32_t>& trace_members = {0},
+                              int trace_every = 1);
+
+}  // namespace fjr

@@ -1,0 +1,86 @@
+#pragma once
+// Scenario files (YAML, scenarios/*.yaml): an episode plus how to run it. Every error a user
+// can make is an InputError whose message names the file, the key and what was expected; the
+// command line turns it into one line on stderr and exit code 2.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fjr/cvode_solver.hpp"
+#include "fjr/spec.hpp"
+
+namespace fjr {
+
+class InputError : public std::runtime_error {
+ public:
+  // "<where>: key '<key>': expected <expected>[, got <got>]"
+  InputError(const std::string& where, const std::string& key, const std::string& expected,
+             const std::string& got = "");
+  explicit InputError(const std::string& message) : std::runtime_error(message) {}
+};
+
+// Settings of the distributed mode (lanes of processes over Fast DDS).
+struct DdsConfig {
+  int domain_id = 42;
+  std::string profile;           // Fast DDS XML profile file; empty = built-in loopback-only
+  std::string transport = "shm+udp";  // shm+udp | udp | shm
+  bool data_sharing = true;
+  double ready_timeout_s = 10.0;  // barrier before steps
+  double step_timeout_s = 3.0;    // no progress for this long ends the episode (peer_lost)
+  int lanes = 1;
+};
+
+// Settings of `fjr optimize`.
+struct OptimizerConfig {
+  std::string algorithm = "LD_LBFGS";   // NLopt name
+  std::string gradient = "central";     // forward | central (finite differences)
+  double fd_step = 1e-6;                // relative step
+  int max_evals = 2000;
+  double ftol_rel = 1e-12;
+  double xtol_rel = 1e-10;
+  int restarts = 8;
+  std::optional<Gains> lower, upper;    // bounds on the gains
+  std::string finish = "continuous";    // what J the final answer is judged on
+};
+
+struct Scenario {
+  std::string path;     // the file it came from (for messages)
+  std::string name;
+  EpisodeSpec episode;  // members, plant, model, reference, cost, disturbances, h, T, hold
+  CvodeOptions continuous;
+  DdsConfig dds;
+  OptimizerConfig optimizer;
+  int trace_every = 1;  // write every n-th step to the trace
+};
+
+// Reads and validates a scenario file; throws InputError.
+Scenario load_scenario(const std::string& path);
+// Parses YAML text (`where` names the source in messages); throws InputError.
+Scenario parse_scenario(const std::string& yaml_text, const std::string& where);
+
+// Command-line overrides of scenario entries.
+struct Overrides {
+  std::optional<Gains> gains;       // --gains a,b,c,d (all members)
+  std::optional<double> R;          // --R
+  std::optional<double> h;          // --h [s]
+  std::optional<Hold> hold;         // --hold zoh|affine
+  std::optional<std::uint64_t> seed;  // --seed (member m gets seed + m)
+  std::optional<int> nodes;         // --nodes
+  std::optional<int> domain_id;     // --domain
+  std::optional<int> lanes;         // --lanes
+};
+// Applies and re-validates; a bad value throws InputError naming the flag as the key.
+void apply_overrides(Scenario& s, const Overrides& o);
+// Parses "a,b,c,d" for --gains; throws InputError("--gains", ...).
+Gains parse_gains(const std::string& text);
+Hold parse_hold(const std::string& text, const std::string& where, const std::string& key);
+// Checks physical sanity: positive inertias and stiffness, h > 0, T a whole number of steps,
+// finite gains, 1..64 members, nodes 1..8, noise holds a whole number of steps, ...
+void validate(const Scenario& s);
+
+// The scenario with every default and override filled in; load_scenario of it gives back the
+// same Scenario (doubles printed with 17 significant digits).
+std::string resolved_yaml(const Scenario& s);
+
+}  // namespace fjr

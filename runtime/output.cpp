@@ -1,0 +1,219 @@
+// Writers of the result contract: summary.json, the trace CSV, exit codes, the summary table.
+#include "fjr/output.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace fjr {
+
+namespace {
+
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json per_error(const Vec4& v) {
+  return {{"e1", number_or_null(v[0])},
+          {"e2", number_or_null(v[1])},
+          {"e3", number_or_null(v[2])},
+          {"e4", number_or_null(v[3])}};
+}
+
+nlohmann::json plant_json(const PlantParams& p) {
+  return {{"k", p.k}, {"Mgl", p.Mgl}, {"Jm", p.Jm}, {"I", p.I}, {"gravity_sign", p.gravity_sign}};
+}
+
+std::string errno_text() { return std::strerror(errno); }
+
+}  // namespace
+
+const char* hold_word(Hold h) { return h == Hold::affine ? "affine" : "zoh"; }
+
+nlohmann::json summary_json(const SummaryInfo& info) {
+  nlohmann::json j;
+  j["mode"] = info.mode;
+  j["h_s"] = info.h_s;
+  j["steps"] = info.steps;
+  j["T_s"] = static_cast<double>(info.steps) * info.h_s;
+  j["hold"] = hold_word(info.hold);
+  j["status"] = to_string(info.status);
+  j["wall_s"] = info.wall_s;
+  j["version"] = info.version;
+  j["scenario"] = info.scenario;
+
+  nlohmann::json members = nlohmann::json::array();
+  const std::size_t n = std::max(info.specs.size(), info.results.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    nlohmann::json m;
+    m["member"] = i;
+    if (i < info.specs.size()) {
+      const MemberSpec& s = info.specs[i];
+      m["gains"] = s.gains;
+      m["seed"] = s.seed;
+      if (s.plant) m["plant"] = plant_json(*s.plant);
+      if (s.model) m["model"] = plant_json(*s.model);
+    }
+    if (i >= info.results.size()) {
+      // No result came back for this member (the episode failed as a whole).
+      const Status st = info.status == Status::ok ? Status::invalid_input : info.status;
+      m["status"] = to_string(st);
+      m["J"] = nullptr;
+      m["reason"] = "no result for this member";
+      members.push_back(std::move(m));
+      continue;
+    }
+    const MemberResult& r = info.results[i];
+    const bool ok = r.status == Status::ok;
+    m["status"] = to_string(r.status);
+    if (ok && std::isfinite(r.J)) {
+      m["J"] = r.J;
+      m["J_e"] = number_or_null(r.J_e);
+      m["int_du2"] = number_or_null(r.int_du2);
+    } else {
+      m["J"] = nullptr;
+      m["J_e"] = nullptr;
+      m["int_du2"] = nullptr;
+      std::string reason = r.reason;
+      if (reason.empty()) reason = ok ? "J is not finite" : to_string(r.status);
+      m["reason"] = reason;
+    }
+    m["u0"] = number_or_null(r.u0);
+    m["tube_s"] = per_error(r.tube_s);
+    m["max_e_after"] = per_error(r.max_e_after);
+    if (r.diverged_step >= 0) m["diverged_step"] = r.diverged_step;
+    members.push_back(std::move(m));
+  }
+  j["members"] = std::move(members);
+  if (info.optimizer) j["optimizer"] = *info.optimizer;
+  return j;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot write: " + errno_text());
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(path + ": write failed: " + errno_text());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write: " + ec.message());
+  }
+}
+
+void write_summary_json(const std::string& path, const SummaryInfo& info) {
+  write_text_file(path, summary_json(info).dump(2) + "\n");
+}
+
+Status overall_status(const std::vector<MemberResult>& results) {
+  const Status order[] = {Status::invalid_input, Status::rejected, Status::peer_lost,
+                          Status::timeout, Status::diverged};
+  for (Status s : order)
+    for (const MemberResult& r : results)
+      if (r.status == s) return s;
+  return Status::ok;
+}
+
+int exit_code_for(Status s) {
+  switch (s) {
+    case Status::ok: return 0;
+    case Status::invalid_input:
+    case Status::rejected: return 2;
+    case Status::peer_lost:
+    case Status::timeout: return 3;
+    case Status::diverged: return 4;
+  }
+  return 3;  // a value outside the enumeration: a failed run
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TraceCsvWriter::TraceCsvWriter(const std::string& path) : path_(path) {
+  f_ = std::fopen(path.c_str(), "w");
+  if (!f_) throw std::runtime_error(path + ": cannot write the trace: " + errno_text());
+  std::fprintf(f_, "%s\n", header());
+}
+
+TraceCsvWriter::~TraceCsvWriter() {
+  if (f_) std::fclose(f_);
+}
+
+void TraceCsvWriter::write(const TraceRow& r) {
+  if (!f_) throw std::runtime_error(path_ + ": the trace is closed");
+  std::fprintf(f_,
+               "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.t,
+               r.x[0], r.x[1], r.x[2], r.x[3], r.xd, r.e[0], r.e[1], r.e[2], r.e[3], r.u, r.uss);
+  ++rows_;
+}
+
+void TraceCsvWriter::flush() {
+  if (f_) std::fflush(f_);
+}
+
+void TraceCsvWriter::close() {
+  if (!f_) return;
+  const bool bad = std::ferror(f_) != 0;
+  const bool closed_ok = std::fclose(f_) == 0;
+  f_ = nullptr;
+  if (bad || !closed_ok) throw std::runtime_error(path_ + ": writing the trace failed");
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
+                         const std::vector<MemberResult>& results) {
+  (void)specs;  // the gains are in summary.json; the table stays narrow
+  struct Col {
+    const char* title;
+    int width;
+  };
+  const Col cols[] = {{"member", 6}, {"status", 13}, {"J", 16}, {"J_e", 13}, {"int_du2", 13},
+                      {"u0", 13},    {"tube_e1", 9},  {"tube_e2", 9}, {"tube_e3", 9},
+                      {"tube_e4", 9}};
+  auto cell = [](double v, int prec) {
+    if (!std::isfinite(v)) return std::string("-");
+    std::ostringstream s;
+    s << std::setprecision(prec) << v;
+    return s.str();
+  };
+  const auto saved_flags = os.flags();
+  std::string rule;
+  for (const Col& c : cols) {
+    os << std::right << std::setw(c.width) << c.title << ' ';
+    rule += std::string(static_cast<std::size_t>(c.width), '-') + ' ';
+  }
+  os << '\n' << rule << '\n';
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const MemberResult& r = results[i];
+    const bool ok = r.status == Status::ok;
+    const std::string row[] = {std::to_string(i),
+                               to_string(r.status),
+                               ok ? cell(r.J, 12) : "-",
+                               ok ? cell(r.J_e, 8) : "-",
+                               ok ? cell(r.int_du2, 8) : "-",
+                               cell(r.u0, 8),
+                               cell(r.tube_s[0], 4),
+                               cell(r.tube_s[1], 4),
+                               cell(r.tube_s[2], 4),
+                               cell(r.tube_s[3], 4)};
+    for (std::size_t c = 0; c < std::size(cols); ++c)
+      os << std::right << std::setw(cols[c].width) << row[c] << ' ';
+    os << '\n';
+    if (!ok && !r.reason.empty()) os << "       reason: " << r.reason << '\n';
+  }
+  os.flags(saved_flags);
+}
+
+}  // namespace fjr

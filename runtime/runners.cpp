@@ -1,0 +1,144 @@
+#include "fjr/runners.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "fjr/plant_role.hpp"
+#include "fjr/reference.hpp"
+
+namespace fjr {
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
+                              const std::vector<std::uint32_t>& trace_members, int trace_every) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ReferenceRole reference(spec);
+  PlantRole plant(spec);
+  ControllerRole controller(spec);
+  if (sink) controller.set_trace(sink, trace_members, trace_every);
+  // The lock-step loop: PlantState(k) + ReferenceSample(k) -> ControlCommand(k) -> PlantState(k+1)
+  const PlantStateData* state = &plant.initial();
+  for (std::int64_t k = 0;; ++k) {
+    const CommandData& cmd = controller.on_state(*state, reference.sample(k));
+    if (controller.done()) break;
+    state = &plant.advance(cmd);
+  }
+  EpisodeOutcome out;
+  out.members = controller.results();
+  out.wall_s = seconds_since(t0);
+  return out;
+}
+
+namespace {
+
+// Times [s] at which the torque disturbances jump: noise interval boundaries and the step time.
+std::vector<std::int64_t> disturbance_breaks_ns(const EpisodeSpec& spec) {
+  std::set<std::int64_t> b;
+  const std::int64_t T = spec.steps * spec.h_ns;
+  for (const NoiseSpec* n : {&spec.disturbances.motor, &spec.disturbances.link})
+    if (n->sigma > 0.0 && n->hold_ns > 0)
+      for (std::int64_t t = n->hold_ns; t < T; t += n->hold_ns) b.insert(t);
+  if (spec.disturbances.step.enabled && spec.disturbances.step.start_ns > 0 &&
+      spec.disturbances.step.start_ns < T)
+    b.insert(spec.disturbances.step.start_ns);
+  b.insert(T);
+  return {b.begin(), b.end()};
+}
+
+MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m,
+                                   const CvodeOptions& opt, const Trajectory& traj,
+                                   const TraceSink& sink, bool traced, int trace_every,
+                                   long& integrator_steps) {
+  const PlantParams truth = spec.plant_of(m);
+  const Nu model = Nu::of(spec.model_of(m));
+  const Gains l = spec.members[m].gains;
+  const DisturbanceModel dist(spec.disturbances, spec.members[m].seed, 0u);  // as PlantRole
+  const TimeGrid grid(spec.h_ns, spec.nodes);
+  MetricsAccumulator acc(CostWeights{spec.Q, spec.R}, spec.tube_radius,
+                         static_cast<double>(spec.settle_ns) * 1e-9);
+  ExtraTorque w = dist.torque_at(0);
+  // y = (x1..x4, J_e, int (u-u_ss)^2):  x' = eq. (1) with u = law (7) at (t, x),
+  // J_e' = e^T Q e,  (int du2)' = (u - u_ss)^2.
+  auto rhs = [&](double t, const double* y, double* dy) {
+    const RefPoint d = traj.eval(t);
+    const Vec4 x{y[0], y[1], y[2], y[3]};
+    const auto L = law(model, l, x, d);
+    const Vec4 dx = plant_rhs(truth, x, L.u, w);
+    const CostSample c = cost_sample(spec.Q, {L.e1, L.e2, L.e3, L.e4}, L.u, u_ss(model, d));
+    for (int i = 0; i < 4; ++i) dy[i] = dx[static_cast<std::size_t>(i)];
+    dy[4] = c.eQe;
+    dy[5] = c.du2;
+  };
+  std::vector<double> y0{spec.x0[0], spec.x0[1], spec.x0[2], spec.x0[3], 0.0, 0.0};
+  CvodeSolver solver(6, rhs, 0.0, y0, opt);
+
+  auto observe = [&](std::int64_t k, const std::vector<double>& y) {
+    const RefPoint d = traj.eval(grid.t(k));
+    const Vec4 x{y[0], y[1], y[2], y[3]};
+    const auto L = law(model, l, x, d);
+    acc.observe(grid.t(k), {L.e1, L.e2, L.e3, L.e4});
+    if (k == 0) acc.set_u0(L.u);
+    if (traced && sink && k % trace_every == 0)
+      sink(static_cast<std::uint32_t>(m),
+           TraceRow{k, grid.t(k), x, d[0], {L.e1, L.e2, L.e3, L.e4}, L.u, u_ss(model, d)});
+  };
+  observe(0, y0);
+
+  MemberResult fail;
+  const auto breaks = disturbance_breaks_ns(spec);
+  std::size_t bi = 0;
+  for (std::int64_t k = 1; k <= spec.steps; ++k) {
+    const std::int64_t tk_ns = k * spec.h_ns;
+    while (breaks[bi] < tk_ns) ++bi;  // the next jump at or after t_k
+    const bool ok = solver.advance(grid.t(k), static_cast<double>(breaks[bi]) * 1e-9);
+    const auto& y = solver.y();
+    bool bad = !ok;
+    for (int i = 0; i < 4; ++i)
+      bad = bad || !std::isfinite(y[static_cast<std::size_t>(i)]) ||
+            std::abs(y[static_cast<std::size_t>(i)]) > kDivergenceBound;
+    if (bad) {
+      fail.status = Status::diverged;
+      fail.reason = ok ? "state diverged" : "CVODE failed";
+      fail.diverged_step = k;
+      fail.J = fail.J_e = fail.int_du2 = std::numeric_limits<double>::quiet_NaN();
+      integrator_steps += solver.steps();
+      return fail;
+    }
+    observe(k, y);
+    if (breaks[bi] == tk_ns && k < spec.steps) {  // a disturbance jumps here: restart CVODE
+      w = dist.torque_at(tk_ns);
+      solver.restart();
+    }
+  }
+  acc.add_integral(1.0, {solver.y()[4], solver.y()[5]});
+  integrator_steps += solver.steps();
+  return acc.result();
+}
+
+}  // namespace
+
+EpisodeOutcome run_continuous(const EpisodeSpec& spec, const CvodeOptions& opt,
+                              const TraceSink& sink,
+                              const std::vector<std::uint32_t>& trace_members, int trace_every) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto traj = make_trajectory(spec.reference);
+  EpisodeOutcome out;
+  for (std::size_t m = 0; m < spec.members.size(); ++m) {
+    bool traced = false;
+    for (auto tm : trace_members) traced = traced || tm == m;
+    out.members.push_back(run_continuous_member(spec, m, opt, *traj, sink, traced,
+                                                trace_every < 1 ? 1 : trace_every,
+                                                out.integrator_steps));
+  }
+  out.wall_s = seconds_since(t0);
+  return out;
+}
+
+}  // namespace fjr

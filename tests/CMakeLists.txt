@@ -1,0 +1,18 @@
+include(GoogleTest)
+# Every tests/unit/test_*.cpp is its own executable over the pure-logic libraries.
+file(GLOB FJR_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+foreach(src ${FJR_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE fjr_runtime GTest::gtest GTest::gtest_main)
+  if(TARGET fjr_optimizer)
+    target_link_libraries(${name} PRIVATE fjr_optimizer)
+  endif()
+  target_compile_definitions(${name} PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                             FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}")
+  fjr_target_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
+endforeach()
+if(FJR_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
+  add_subdirectory(dds)
+endif()
