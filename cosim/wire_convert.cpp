@@ -13,7 +13,7 @@ std::int64_t monotonic_ns() {
 
 wire::MsgHeader make_header(std::uint8_t role, const EpisodeKey& key, std::int64_t step) {
   wire::MsgHeader h;
-  h.version(kProtocolVersion);
+  h.version(kWireProtocolVersion);
   h.source_role(role);
   h.lane(key.lane);
   h.run_nonce(key.nonce);
@@ -25,7 +25,7 @@ wire::MsgHeader make_header(std::uint8_t role, const EpisodeKey& key, std::int64
 }
 
 bool same_episode(const wire::MsgHeader& h, const EpisodeKey& key) {
-  return h.version() == kProtocolVersion && h.lane() == key.lane && h.run_nonce() == key.nonce &&
+  return h.version() == kWireProtocolVersion && h.lane() == key.lane && h.run_nonce() == key.nonce &&
          h.episode() == key.episode;
 }
 

@@ -77,7 +77,7 @@ inline Vec4 axpy(const Vec4& x, double a, const Vec4& d) {
 }
 }  // namespace
 
-void FixedStepIntegrator::advance(const PlantParams& p, Vec4& x, const HeldInput& u,
+void FixedStepIntegrator::advance(const PlantModel& p, Vec4& x, const HeldInput& u,
                                   const ExtraTorque& w, std::int64_t k,
                                   std::array<Vec4, kMaxNodes>& nodes) const {
   const int n = grid_.rule().n;
@@ -109,10 +109,10 @@ void FixedStepIntegrator::advance(const PlantParams& p, Vec4& x, const HeldInput
 PlantRole::PlantRole(const EpisodeSpec& spec)
     : spec_(spec), grid_(spec.h_ns, spec.nodes), integ_(grid_, spec.max_substep_s) {
   const std::size_t B = spec_.members.size();
-  params_.reserve(B);
+  models_.reserve(B);
   dist_.reserve(B);
   for (std::size_t m = 0; m < B; ++m) {
-    params_.push_back(spec_.plant_of(m));
+    models_.emplace_back(spec_.plant_of(m));
     // A member's streams are keyed by its seed alone (member slot 0), never by its position in
     // the ensemble: members with equal seeds see common random numbers, and a member's bits do
     // not depend on who shares its episode.
@@ -170,7 +170,7 @@ const PlantStateData& PlantRole::advance(const CommandData& cmd) {
       continue;
     }
     const HeldInput u{spec_.hold, &c, grid_.t(k)};
-    integ_.advance(params_[m], ms.x, u, dist_[m].torque_at(t_ns), k, ms.nodes);
+    integ_.advance(models_[m], ms.x, u, dist_[m].torque_at(t_ns), k, ms.nodes);
     if (diverged(ms.x)) ms.status = Status::diverged;
   }
   out_.step = k + 1;

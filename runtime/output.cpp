@@ -15,18 +15,18 @@ namespace fjr {
 
 namespace {
 
-nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
+using Json = nlohmann::ordered_json;
 
-nlohmann::json per_error(const Vec4& v) {
+Json number_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Json per_error(const Vec4& v) {
   return {{"e1", number_or_null(v[0])},
           {"e2", number_or_null(v[1])},
           {"e3", number_or_null(v[2])},
           {"e4", number_or_null(v[3])}};
 }
 
-nlohmann::json plant_json(const PlantParams& p) {
+Json plant_json(const PlantParams& p) {
   return {{"k", p.k}, {"Mgl", p.Mgl}, {"Jm", p.Jm}, {"I", p.I}, {"gravity_sign", p.gravity_sign}};
 }
 
@@ -36,8 +36,8 @@ std::string errno_text() { return std::strerror(errno); }
 
 const char* hold_word(Hold h) { return h == Hold::affine ? "affine" : "zoh"; }
 
-nlohmann::json summary_json(const SummaryInfo& info) {
-  nlohmann::json j;
+Json summary_json(const SummaryInfo& info) {
+  Json j;
   j["mode"] = info.mode;
   j["h_s"] = info.h_s;
   j["steps"] = info.steps;
@@ -48,10 +48,10 @@ nlohmann::json summary_json(const SummaryInfo& info) {
   j["version"] = info.version;
   j["scenario"] = info.scenario;
 
-  nlohmann::json members = nlohmann::json::array();
+  Json members = Json::array();
   const std::size_t n = std::max(info.specs.size(), info.results.size());
   for (std::size_t i = 0; i < n; ++i) {
-    nlohmann::json m;
+    Json m;
     m["member"] = i;
     if (i < info.specs.size()) {
       const MemberSpec& s = info.specs[i];
@@ -91,7 +91,7 @@ nlohmann::json summary_json(const SummaryInfo& info) {
     members.push_back(std::move(m));
   }
   j["members"] = std::move(members);
-  if (info.optimizer) j["optimizer"] = *info.optimizer;
+  if (info.optimizer) j["optimizer"] = Json(*info.optimizer);
   return j;
 }
 
@@ -190,9 +190,13 @@ void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
   };
   const auto saved_flags = os.flags();
   std::string rule;
-  for (const Col& c : cols) {
-    os << std::right << std::setw(c.width) << c.title << ' ';
-    rule += std::string(static_cast<std::size_t>(c.width), '-') + ' ';
+  for (std::size_t c = 0; c < std::size(cols); ++c) {
+    if (c) {
+      os << "  ";
+      rule += "  ";
+    }
+    os << std::right << std::setw(cols[c].width) << cols[c].title;
+    rule += std::string(static_cast<std::size_t>(cols[c].width), '-');
   }
   os << '\n' << rule << '\n';
   for (std::size_t i = 0; i < results.size(); ++i) {
@@ -209,7 +213,7 @@ void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
                                cell(r.tube_s[2], 4),
                                cell(r.tube_s[3], 4)};
     for (std::size_t c = 0; c < std::size(cols); ++c)
-      os << std::right << std::setw(cols[c].width) << row[c] << ' ';
+      os << (c ? "  " : "") << std::right << std::setw(cols[c].width) << row[c];
     os << '\n';
     if (!ok && !r.reason.empty()) os << "       reason: " << r.reason << '\n';
   }

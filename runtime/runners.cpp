@@ -56,7 +56,7 @@ MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m,
                                    const CvodeOptions& opt, const Trajectory& traj,
                                    const TraceSink& sink, bool traced, int trace_every,
                                    long& integrator_steps) {
-  const PlantParams truth = spec.plant_of(m);
+  const PlantModel truth(spec.plant_of(m));
   const Nu model = Nu::of(spec.model_of(m));
   const Gains l = spec.members[m].gains;
   const DisturbanceModel dist(spec.disturbances, spec.members[m].seed, 0u);  // as PlantRole

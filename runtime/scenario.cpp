@@ -9,7 +9,7 @@
 //   h: 0.001                 # s, communication step (a whole number of nanoseconds)
 //   hold: zoh                # zoh | affine
 //   nodes: 2                 # Gauss-Legendre nodes per step, 1..8
-//   max_substep: 1.0e-4      # s, the fixed integrator substep inside a step is at most this
+//   max_substep: 2.5e-4      # s, the fixed integrator substep inside a step is at most this
 //   x0: [0, 0, 0, 0]         # initial state x1..x4
 //   plant: {k: 31.0, Mgl: 0.8, Jm: 0.004, I: 0.031, gravity_sign: 1}   # the truth
 //   model: {...}             # the controller's copy; keys default to the values of `plant`
@@ -442,12 +442,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
 
     // Time grid: T and h in seconds -> integer ns; T = steps * h exactly.
     if (m.has("h")) ep.h_ns = read_time_ns(c, m.get("h"), "h");
-    if (ep.h_ns <= 0) c.fail("h", "a positive step in seconds", describe(m.get("h")));  // given
+    if (ep.h_ns <= 0) c.fail("h", "a positive step in seconds", m.has("h") ? describe(m.get("h")) : "");
     std::int64_t T_ns = 7'000'000'000;
     if (m.has("T")) T_ns = read_time_ns(c, m.get("T"), "T");
-    if (T_ns <= 0) c.fail("T", "a positive horizon in seconds", describe(m.get("T")));
+    if (T_ns <= 0) c.fail("T", "a positive horizon in seconds", m.has("T") ? describe(m.get("T")) : "");
     if (T_ns % ep.h_ns != 0)
-      c.fail("T", "a whole number of steps h = " + ns_to_s(ep.h_ns) + " s", describe(m.get("T")));
+      c.fail("T", "a whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
+             m.has("T") ? describe(m.get("T")) : "the default T = " + ns_to_s(T_ns) + " s");
     ep.steps = T_ns / ep.h_ns;
 
     if (m.has("hold")) ep.hold = parse_hold(read_string(c, m.get("hold"), "hold"), where, "hold");

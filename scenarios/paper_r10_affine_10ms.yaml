@@ -5,7 +5,7 @@ T: 7.0
 h: 0.01
 hold: affine
 nodes: 6
-max_substep: 1.0e-4
+max_substep: 2.5e-4
 x0: [0, 0, 0, 0]
 plant: {k: 31.0, Mgl: 0.8, Jm: 0.004, I: 0.031, gravity_sign: 1}
 reference: {type: paper}

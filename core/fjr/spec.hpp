@@ -90,7 +90,7 @@ struct EpisodeSpec {
   std::int64_t steps = 7000;      // N; T = N h
   Hold hold = Hold::zoh;
   int nodes = 2;                  // Gauss-Legendre nodes per step for the in-step cost
-  double max_substep_s = 1e-4;    // the fixed RK4 substep inside a step is at most this
+  double max_substep_s = 2.5e-4;  // the fixed RK4 substep inside a step is at most this
   PlantParams plant;              // the truth
   PlantParams model;              // the controller's copy of the parameters
   Vec4 x0{0, 0, 0, 0};

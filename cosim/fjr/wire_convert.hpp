@@ -21,7 +21,7 @@ class WireError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint16_t kProtocolVersion = wire::PROTOCOL_VERSION;
+inline constexpr std::uint16_t kWireProtocolVersion = wire::PROTOCOL_VERSION;
 inline constexpr int kRefChunkSteps = static_cast<int>(wire::REF_CHUNK_STEPS);
 inline constexpr int kTraceChunkRows = static_cast<int>(wire::TRACE_CHUNK_ROWS);
 inline constexpr int kMaxSineTerms = static_cast<int>(wire::MAX_SINE_TERMS);

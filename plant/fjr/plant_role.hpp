@@ -48,7 +48,7 @@ class FixedStepIntegrator {
  public:
   FixedStepIntegrator(const TimeGrid& grid, double max_substep);
   // Advances x from t_k to t_{k+1}; writes x at the nodes into `nodes`.
-  void advance(const PlantParams& p, Vec4& x, const HeldInput& u, const ExtraTorque& w,
+  void advance(const PlantModel& p, Vec4& x, const HeldInput& u, const ExtraTorque& w,
                std::int64_t k, std::array<Vec4, kMaxNodes>& nodes) const;
   int substeps_per_step() const;
 
@@ -76,7 +76,7 @@ class PlantRole {
   EpisodeSpec spec_;
   TimeGrid grid_;
   FixedStepIntegrator integ_;
-  std::vector<PlantParams> params_;
+  std::vector<PlantModel> models_;
   std::vector<DisturbanceModel> dist_;
   PlantStateData out_;
 };

@@ -33,7 +33,7 @@ const char* hold_word(Hold h);  // "zoh" | "affine"
 
 // The summary as JSON (members[i] from specs[i] and results[i]). A member that is not ok or
 // whose J is not finite gets "J": null and a "reason"; other non-finite metrics are null.
-nlohmann::json summary_json(const SummaryInfo& info);
+nlohmann::ordered_json summary_json(const SummaryInfo& info);  // keys in contract order
 // Writes summary_json(info) to `path` (via a temporary file and a rename); throws
 // std::runtime_error naming the path on failure.
 void write_summary_json(const std::string& path, const SummaryInfo& info);

@@ -28,7 +28,6 @@ std::vector<Sample> random_samples(int n, unsigned seed) {
   for (int i = 0; i < n; ++i) s.push_back({{ang(g), vel(g), ang(g), vel(g)}, tt(g)});
   return s;
 }
-double rel(double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); }
 }  // namespace
 
 // de/dt along eq. (1) with u = law (7) equals A e of eq. (8), at arbitrary states and times.
@@ -65,8 +64,7 @@ TEST(ErrorDynamics, DerivativeAlongPlantIsLinearSystemEq8) {
 
 // Along a simulated closed-loop trajectory e(t) = expm(A t) e(0).
 TEST(ErrorDynamics, SimulatedTrajectoryFollowsMatrixExponential) {
-  EpisodeSpec spec;
-  spec.members = {MemberSpec{kR10}};
+  EpisodeSpec spec;  // its defaults are the paper's R = 10 case
   std::vector<TraceRow> rows;
   run_continuous(spec, CvodeOptions{1e-11, 1e-13}, [&](std::uint32_t, const TraceRow& r) {
     rows.push_back(r);

@@ -18,7 +18,7 @@ Vec4 fixed_step(const PlantParams& p, Vec4 x, std::int64_t h_ns, int n, const Me
   for (int k = 0; k < n; ++k) {
     MemberCommand ck = c;
     ck.x_ref = x;
-    integ.advance(p, x, HeldInput{hold, &ck, grid.t(k)}, w, k, nodes);
+    integ.advance(PlantModel(p), x, HeldInput{hold, &ck, grid.t(k)}, w, k, nodes);
   }
   return x;
 }

@@ -1,0 +1,176 @@
+// bench_dds_loop: in one run, (1) a raw Fast DDS ping-pong between two processes with the
+// loop's message sizes and QoS, for B = 1, 9, 64, best effort and reliable; (2) when the
+// lock-step nodes are built, the distributed episode's time per step for B = 1, 9, 64, and the
+// ratios to the raw round trip. Loopback only (the project's participant), domain --domain.
+//
+//   bench_dds_loop [--domain 90] [--round-trips 5000] [--transport shm+udp|udp|shm]
+//                  [--no-data-sharing] [--steps 5000] [--no-loop]
+//   bench_dds_loop --pong --domain D [--reliable] ...   (the child side, started by the above)
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pingpong.hpp"
+
+#if FJR_BENCH_HAS_LAUNCHER
+#include "fjr/launcher.hpp"
+#include "fjr/runners.hpp"
+#endif
+
+using namespace fjr;
+
+namespace {
+
+struct Args {
+  bool pong = false;
+  bool no_loop = false;
+  DdsOptions dds;
+  int round_trips = 5000;
+  int steps = 5000;
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  a.dds.domain_id = 90;
+  for (int i = 1; i < argc; ++i) {
+    std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error("missing value after " + s);
+      return argv[++i];
+    };
+    if (s == "--pong") a.pong = true;
+    else if (s == "--domain") a.dds.domain_id = std::stoi(next());
+    else if (s == "--round-trips") a.round_trips = std::stoi(next());
+    else if (s == "--steps") a.steps = std::stoi(next());
+    else if (s == "--transport") a.dds.transport = parse_transport(next());
+    else if (s == "--no-data-sharing") a.dds.data_sharing = false;
+    else if (s == "--reliable") a.dds.loop = LoopReliability::reliable;
+    else if (s == "--no-loop") a.no_loop = true;
+    else throw std::runtime_error("unknown flag " + s);
+  }
+  return a;
+}
+
+pid_t start_pong(const Args& a, LoopReliability rel) {
+  std::vector<std::string> args = {"/proc/self/exe", "--pong", "--domain",
+                                   std::to_string(a.dds.domain_id), "--transport",
+                                   to_string(a.dds.transport)};
+  if (!a.dds.data_sharing) args.push_back("--no-data-sharing");
+  if (rel == LoopReliability::reliable) args.push_back("--reliable");
+  std::vector<char*> argv;
+  for (auto& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  char exe[4096];
+  ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) throw std::runtime_error("readlink /proc/self/exe failed");
+  exe[n] = 0;
+  const pid_t parent = getpid();
+  pid_t pid = fork();
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);
+    execv(exe, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+void stop_child(pid_t pid) {
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 300; ++i) {
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  try {
+    a = parse(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "bench_dds_loop: " << e.what() << "\n";
+    return 2;
+  }
+  install_stop_handlers();
+  if (a.pong) return bench::run_pong(a.dds, 600.0);
+
+  std::printf("bench_dds_loop: loopback, transport %s, data-sharing %s, domain %d\n",
+              to_string(a.dds.transport), a.dds.data_sharing ? "auto" : "off", a.dds.domain_id);
+  std::printf("raw ping-pong: ControlCommand(B) -> PlantState(B, 2 nodes), reply inside the "
+              "reader callback, %d round trips after %d warm-up\n", a.round_trips, 200);
+  std::printf("%-12s %4s %12s %12s %12s\n", "qos", "B", "median_us", "p99_us", "mean_us");
+  double raw_median[2][3] = {};
+  const int Bs[3] = {1, 9, 64};
+  for (int ri = 0; ri < 2; ++ri) {
+    const LoopReliability rel = ri == 0 ? LoopReliability::best_effort : LoopReliability::reliable;
+    pid_t pong = start_pong(a, rel);
+    try {
+      for (int bi = 0; bi < 3; ++bi) {
+        bench::PingPongConfig cfg;
+        cfg.dds = a.dds;
+        cfg.dds.loop = rel;
+        cfg.members = Bs[bi];
+        cfg.round_trips = a.round_trips;
+        bench::LatencyStats st = bench::run_ping(cfg);
+        raw_median[ri][bi] = st.median_us;
+        std::printf("%-12s %4d %12.1f %12.1f %12.1f\n", ri == 0 ? "best_effort" : "reliable",
+                    Bs[bi], st.median_us, st.p99_us, st.mean_us);
+        std::fflush(stdout);
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_dds_loop: %s\n", e.what());
+      stop_child(pong);
+      return 3;
+    }
+    stop_child(pong);
+    if (stop_requested()) return 130;
+  }
+
+#if FJR_BENCH_HAS_LAUNCHER
+  if (!a.no_loop) {
+    std::printf("\nlock-step loop: paper R=10 scenario, zoh, h = 1 ms, %d steps, 3 node processes "
+                "(the loop uses best effort with its own resends)\n", a.steps);
+    std::printf("%4s %14s %14s %16s %14s\n", "B", "step_us", "raw_rt_us", "step/raw_rt", "vs B=1");
+    double step_b1 = 0;
+    for (int bi = 0; bi < 3; ++bi) {
+      Scenario s;
+      s.name = "bench";
+      s.episode.steps = a.steps;
+      s.episode.members.assign(static_cast<std::size_t>(Bs[bi]), MemberSpec{});
+      for (int m = 0; m < Bs[bi]; ++m) s.episode.members[m].seed = 1 + static_cast<std::uint64_t>(m);
+      s.dds.domain_id = a.dds.domain_id + 1;
+      s.dds.transport = to_string(a.dds.transport);
+      s.dds.data_sharing = a.dds.data_sharing;
+      std::ostringstream progress;
+      LaunchStats ls;
+      EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, &ls);
+      if (out.members.empty() || out.members[0].status != Status::ok) {
+        std::fprintf(stderr, "bench_dds_loop: distributed run failed: %s\n",
+                     out.members.empty() ? "no result" : out.members[0].reason.c_str());
+        return 3;
+      }
+      const double step_us = ls.loop_wall_s * 1e6 / static_cast<double>(a.steps + 1);
+      if (bi == 0) step_b1 = step_us;
+      std::printf("%4d %14.1f %14.1f %16.2f %14.2f\n", Bs[bi], step_us, raw_median[0][bi],
+                  step_us / raw_median[0][bi], step_us / step_b1);
+      std::fflush(stdout);
+    }
+  }
+#endif
+  return 0;
+}

@@ -1,0 +1,277 @@
+#include "fjr/dds.hpp"
+
+#include <csignal>
+#include <filesystem>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+namespace fjr {
+
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+Transport parse_transport(const std::string& text) {
+  if (text == "shm+udp" || text == "udp+shm") return Transport::shm_udp;
+  if (text == "udp") return Transport::udp;
+  if (text == "shm") return Transport::shm;
+  throw DdsError("transport: expected shm+udp, udp or shm, got '" + text + "'");
+}
+
+const char* to_string(Transport t) {
+  switch (t) {
+    case Transport::shm_udp: return "shm+udp";
+    case Transport::udp: return "udp";
+    case Transport::shm: return "shm";
+  }
+  return "?";
+}
+
+std::string lane_partition(std::uint32_t lane) { return "fjr.lane." + std::to_string(lane); }
+
+dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name) {
+  dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
+  q.name(name);
+  // Network safety: never the builtin transports (they announce on every interface).
+  q.transport().use_builtin_transports = false;
+  if (t == Transport::shm_udp || t == Transport::shm) {
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    q.transport().user_transports.push_back(shm);
+  }
+  if (t == Transport::shm_udp || t == Transport::udp) {
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.push_back("127.0.0.1");  // loopback only, multicast over lo too
+    q.transport().user_transports.push_back(udp);
+  }
+  auto& disc = q.wire_protocol().builtin.discovery_config;
+  disc.leaseDuration = Duration_t(3, 0);                          // a dead peer in ~3 s
+  disc.leaseDuration_announcementperiod = Duration_t(0, 500'000'000);
+  disc.initial_announcements.count = 5;
+  disc.initial_announcements.period = Duration_t(0, 30'000'000);  // match fast at start
+  return q;
+}
+
+namespace {
+
+// "FILE#NAME" -> (FILE, NAME)
+std::pair<std::string, std::string> split_profile(const std::string& p) {
+  auto pos = p.rfind('#');
+  if (pos == std::string::npos) return {p, ""};
+  return {p.substr(0, pos), p.substr(pos + 1)};
+}
+
+}  // namespace
+
+Participant::Participant(const DdsOptions& opt, const std::string& name) : opt_(opt) {
+  auto* f = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos q;
+  if (opt.profile.empty()) {
+    q = loopback_participant_qos(opt.transport, name);
+  } else {
+    auto [file, prof] = split_profile(opt.profile);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      throw DdsError("profile '" + file + "': no such file");
+    }
+    if (f->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError("profile '" + file + "': Fast DDS could not load it (see its log above)");
+    }
+    if (prof.empty()) {
+      q = f->get_default_participant_qos();
+    } else if (f->get_participant_qos_from_profile(prof, q) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError("profile '" + file + "': no participant profile named '" + prof + "'");
+    }
+    if (q.name().to_string().empty()) q.name(name);
+  }
+  dp_ = f->create_participant(static_cast<dds::DomainId_t>(opt.domain_id), q, nullptr,
+                              dds::StatusMask::none());
+  if (!dp_) throw DdsError("cannot create the DDS participant on domain " +
+                           std::to_string(opt.domain_id));
+}
+
+Participant::~Participant() { close(); }
+
+void Participant::close() {
+  std::lock_guard<std::mutex> g(mu_);
+  if (!dp_) return;
+  dp_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(dp_);
+  dp_ = nullptr;
+  pubs_.clear();
+  subs_.clear();
+}
+
+dds::Publisher* Participant::publisher(const std::string& partition) {
+  std::lock_guard<std::mutex> g(mu_);
+  for (auto& [n, p] : pubs_)
+    if (n == partition) return p;
+  dds::PublisherQos q = dds::PUBLISHER_QOS_DEFAULT;
+  if (!partition.empty()) q.partition().push_back(partition.c_str());
+  dds::Publisher* p = dp_->create_publisher(q, nullptr, dds::StatusMask::none());
+  if (!p) throw DdsError("cannot create a publisher in partition " + partition);
+  pubs_.emplace_back(partition, p);
+  return p;
+}
+
+dds::Subscriber* Participant::subscriber(const std::string& partition) {
+  std::lock_guard<std::mutex> g(mu_);
+  for (auto& [n, s] : subs_)
+    if (n == partition) return s;
+  dds::SubscriberQos q = dds::SUBSCRIBER_QOS_DEFAULT;
+  if (!partition.empty()) q.partition().push_back(partition.c_str());
+  dds::Subscriber* s = dp_->create_subscriber(q, nullptr, dds::StatusMask::none());
+  if (!s) throw DdsError("cannot create a subscriber in partition " + partition);
+  subs_.emplace_back(partition, s);
+  return s;
+}
+
+dds::Topic* Participant::topic(const std::string& name, dds::TopicDataType* type_if_new) {
+  std::lock_guard<std::mutex> g(mu_);
+  dds::TypeSupport ts(type_if_new);  // owns it
+  ts->auto_fill_type_object(false);
+  ts->auto_fill_type_information(false);
+  if (!dp_->find_type(ts->getName()).empty() || ts.register_type(dp_) == ReturnCode_t::RETCODE_OK) {
+    // registered
+  } else {
+    throw DdsError("cannot register type " + std::string(ts->getName()));
+  }
+  if (auto* d = dp_->lookup_topicdescription(name)) {
+    if (auto* t = dynamic_cast<dds::Topic*>(d)) return t;
+  }
+  dds::Topic* t = dp_->create_topic(name, ts->getName(), dds::TOPIC_QOS_DEFAULT);
+  if (!t) throw DdsError("cannot create topic " + name);
+  return t;
+}
+
+namespace {
+
+constexpr std::int64_t ms(std::int64_t v) { return v * 1'000'000; }
+
+Duration_t dur_ns(std::int64_t ns) {
+  return Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000),
+                    static_cast<std::uint32_t>(ns % 1'000'000'000));
+}
+
+template <class Q>
+void common(Q& q, const DdsOptions& o) {
+  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = dur_ns(ms(1000));
+  if (o.data_sharing) {
+    q.data_sharing().automatic();
+  } else {
+    q.data_sharing().off();
+  }
+}
+
+void reliable_writer(dds::DataWriterQos& q, std::int64_t hb_ns) {
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = dur_ns(ms(100));
+  auto& t = q.reliable_writer_qos().times;
+  t.heartbeatPeriod = dur_ns(hb_ns);
+  t.nackResponseDelay = dur_ns(0);
+  t.nackSupressionDuration = dur_ns(0);
+  t.initialHeartbeatDelay = dur_ns(ms(1));
+}
+
+void reliable_reader(dds::DataReaderQos& q) {
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  auto& t = q.reliable_reader_qos().times;
+  t.heartbeatResponseDelay = dur_ns(0);
+  t.initialAcknackDelay = dur_ns(ms(1));
+}
+
+}  // namespace
+
+dds::DataWriterQos writer_qos(TopicClass c, const DdsOptions& o) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  common(q, o);
+  q.liveliness().announcement_period = dur_ns(ms(250));
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  switch (c) {
+    case TopicClass::step:
+      if (o.loop == LoopReliability::reliable) {
+        reliable_writer(q, ms(5));
+        q.history().depth = 4;
+      } else {
+        q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+        q.history().depth = 1;
+      }
+      break;
+    case TopicClass::stream:
+      reliable_writer(q, ms(10));
+      q.history().depth = 64;
+      break;
+    case TopicClass::control:
+      reliable_writer(q, ms(10));
+      q.history().depth = 16;
+      break;
+    case TopicClass::status:
+      reliable_writer(q, ms(50));
+      q.history().depth = 1;
+      break;
+  }
+  q.resource_limits().max_samples = q.history().depth;
+  q.resource_limits().max_instances = 1;
+  q.resource_limits().max_samples_per_instance = q.history().depth;
+  return q;
+}
+
+dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  common(q, o);
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  switch (c) {
+    case TopicClass::step:
+      // Deep enough that stray samples (resends, duplicates) never evict the awaited one.
+      if (o.loop == LoopReliability::reliable) {
+        reliable_reader(q);
+      } else {
+        q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+      }
+      q.history().depth = 16;
+      break;
+    case TopicClass::stream:
+      reliable_reader(q);
+      q.history().depth = 128;
+      break;
+    case TopicClass::control:
+      reliable_reader(q);
+      q.history().depth = 64;
+      break;
+    case TopicClass::status:
+      reliable_reader(q);
+      q.history().depth = 256;
+      break;
+  }
+  q.resource_limits().max_samples = q.history().depth;
+  q.resource_limits().max_instances = 1;
+  q.resource_limits().max_samples_per_instance = q.history().depth;
+  return q;
+}
+
+namespace {
+std::atomic<int> g_stop_signal{0};
+std::atomic<bool> g_stop{false};
+extern "C" void fjr_on_stop_signal(int sig) {
+  g_stop_signal.store(sig);
+  g_stop.store(true);
+}
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = fjr_on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
+}
+
+bool stop_requested() { return g_stop.load(); }
+void request_stop() { g_stop.store(true); }
+int stop_signal() { return g_stop_signal.load(); }
+
+}  // namespace fjr

@@ -1,0 +1,204 @@
+#pragma once
+// Fast DDS 2.9 set-up for fjr: the loopback-only participant factory, the control-loop QoS
+// presets, partitions per lane and small typed writer/reader helpers. See
+// ../shared/design/FAST_DDS_NOTES.md for the measured facts behind each choice.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace fjr {
+
+namespace dds = eprosima::fastdds::dds;
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Transport { shm_udp, udp, shm };
+// "shm+udp" | "udp" | "shm"; throws DdsError naming the value otherwise.
+Transport parse_transport(const std::string& text);
+const char* to_string(Transport t);
+
+// How the per-step topics (PlantState, ControlCommand) are delivered.
+//  best_effort: the loop resends a step's message itself after a timeout (the default:
+//               about half the round trip of reliable, FAST_DDS_NOTES.md);
+//  reliable:    Fast DDS repairs loss, with heartbeats every few ms and no NACK delay.
+enum class LoopReliability { best_effort, reliable };
+
+struct DdsOptions {
+  int domain_id = 42;
+  Transport transport = Transport::shm_udp;
+  bool data_sharing = true;
+  // Fast DDS XML profile file, optionally "FILE#PROFILE_NAME". Empty: the built-in
+  // loopback-only participant (SHM + UDPv4 whitelisted to 127.0.0.1, builtin transports off).
+  // Given: the file must exist and load, else DdsError (Fast DDS itself only logs a bad path).
+  std::string profile;
+  LoopReliability loop = LoopReliability::best_effort;
+};
+
+// The participant QoS of the built-in loopback-only profile (participant lease 3 s).
+dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name);
+
+// Owns a participant and every entity created through it; deleting it (destructor or
+// close()) removes them in order, which also removes the /dev/shm segments.
+class Participant {
+ public:
+  Participant(const DdsOptions& opt, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  dds::DomainParticipant* get() const { return dp_; }
+  const DdsOptions& options() const { return opt_; }
+  // Publisher / subscriber in a partition ("" = default partition); cached per partition.
+  dds::Publisher* publisher(const std::string& partition);
+  dds::Subscriber* subscriber(const std::string& partition);
+  // Registers the type (once) and creates or finds the topic.
+  dds::Topic* topic(const std::string& name, dds::TopicDataType* type_if_new);
+  void close();
+
+ private:
+  DdsOptions opt_;
+  dds::DomainParticipant* dp_ = nullptr;
+  std::mutex mu_;
+  std::vector<std::pair<std::string, dds::Publisher*>> pubs_;
+  std::vector<std::pair<std::string, dds::Subscriber*>> subs_;
+};
+
+// Topic names and partitions.
+namespace topics {
+inline constexpr const char* spec = "fjr/episode_spec";
+inline constexpr const char* control = "fjr/control";
+inline constexpr const char* ack = "fjr/ack";
+inline constexpr const char* state = "fjr/plant_state";
+inline constexpr const char* command = "fjr/control_command";
+inline constexpr const char* reference = "fjr/reference_sample";
+inline constexpr const char* result = "fjr/episode_result";
+inline constexpr const char* trace = "fjr/trace";
+inline constexpr const char* status = "fjr/lane_status";
+}  // namespace topics
+std::string lane_partition(std::uint32_t lane);  // "fjr.lane.<lane>"
+inline constexpr const char* kStatusPartition = "fjr.status";
+
+// QoS presets. All endpoints: automatic liveliness with a 1 s lease, volatile durability,
+// data-sharing automatic or off per DdsOptions.
+enum class TopicClass {
+  step,     // PlantState, ControlCommand: the critical path (LoopReliability)
+  stream,   // ReferenceSample, TraceChunk: reliable, deep history, fast heartbeats
+  control,  // EpisodeSpec, Control, Ack, EpisodeResult: reliable, fast heartbeats
+  status,   // LaneStatus: reliable, the latest per writer, readers keep many writers
+};
+dds::DataWriterQos writer_qos(TopicClass c, const DdsOptions& o);
+dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o);
+
+// A typed writer (PST = the generated XxxPubSubType).
+template <class PST>
+class Writer {
+ public:
+  using T = typename PST::type;
+  Writer(Participant& p, const char* topic, const std::string& partition, TopicClass c)
+      : Writer(p, topic, partition, writer_qos(c, p.options())) {}
+  Writer(Participant& p, const char* topic, const std::string& partition,
+         const dds::DataWriterQos& qos) {
+    dds::Topic* t = p.topic(topic, new PST());
+    w_ = p.publisher(partition)->create_datawriter(t, qos, &listener_, dds::StatusMask::publication_matched());
+    if (!w_) throw DdsError(std::string("cannot create the writer of ") + topic);
+  }
+  bool write(T& sample) { return w_->write(&sample); }
+  int matched() const { return listener_.matched.load(); }
+  dds::DataWriter* get() const { return w_; }
+
+ private:
+  struct L : dds::DataWriterListener {
+    std::atomic<int> matched{0};
+    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+      matched.store(s.current_count);
+    }
+  };
+  L listener_;
+  dds::DataWriter* w_ = nullptr;
+};
+
+// A typed reader that hands every valid sample to a callback on Fast DDS's receive threads
+// (several may run at once: the callback must guard shared state). Never create or delete
+// entities inside the callback.
+template <class PST>
+class Reader {
+ public:
+  using T = typename PST::type;
+  using Callback = std::function<void(const T&, const dds::SampleInfo&)>;
+  using LivelinessCallback = std::function<void(int alive, int not_alive_change)>;
+
+  Reader(Participant& p, const char* topic, const std::string& partition, TopicClass c,
+         Callback cb, LivelinessCallback live = {})
+      : Reader(p, topic, partition, reader_qos(c, p.options()), std::move(cb), std::move(live)) {}
+  Reader(Participant& p, const char* topic, const std::string& partition,
+         const dds::DataReaderQos& qos, Callback cb, LivelinessCallback live = {}) {
+    listener_.cb = std::move(cb);
+    listener_.live = std::move(live);
+    dds::Topic* t = p.topic(topic, new PST());
+    auto mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
+                << dds::StatusMask::liveliness_changed();
+    r_ = p.subscriber(partition)->create_datareader(t, qos, &listener_, mask);
+    if (!r_) throw DdsError(std::string("cannot create the reader of ") + topic);
+  }
+  int matched() const { return listener_.matched.load(); }
+  int alive() const { return listener_.alive.load(); }
+  dds::DataReader* get() const { return r_; }
+
+ private:
+  struct L : dds::DataReaderListener {
+    Callback cb;
+    LivelinessCallback live;
+    std::atomic<int> matched{0};
+    std::atomic<int> alive{0};
+    std::mutex mu;
+    T sample;
+    void on_data_available(dds::DataReader* r) override {
+      std::lock_guard<std::mutex> g(mu);
+      dds::SampleInfo info;
+      while (r->take_next_sample(&sample, &info) == ReturnCode_OK()) {
+        if (info.valid_data && cb) cb(sample, info);
+      }
+    }
+    void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+      matched.store(s.current_count);
+    }
+    void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
+      alive.store(s.alive_count);
+      if (live) live(s.alive_count, s.not_alive_count_change);
+    }
+  };
+  static eprosima::fastrtps::types::ReturnCode_t ReturnCode_OK() {
+    return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+  L listener_;
+  dds::DataReader* r_ = nullptr;
+};
+
+// SIGINT/SIGTERM: install_stop_handlers() makes both set a flag that every loop polls; the
+// loops then delete their participants (no /dev/shm leftovers). Idempotent.
+void install_stop_handlers();
+bool stop_requested();
+void request_stop();
+int stop_signal();  // the signal that asked to stop, 0 if none
+
+}  // namespace fjr

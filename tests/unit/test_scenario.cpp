@@ -1,0 +1,573 @@
+// Scenario files: the paper's files load with their values, the resolved form round-trips,
+// command-line overrides apply, and bad input gives one InputError naming the file and the key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <unistd.h>
+
+#include "fjr/scenario.hpp"
+
+namespace fs = std::filesystem;
+using namespace fjr;
+
+namespace {
+
+const std::string kScenarios = std::string(FJR_SOURCE_ROOT) + "/scenarios/";
+const Gains kR10{3.28, -703.66, 1416.4, 25.2};
+const Gains kR01{4.16, -979.04, 1020.5, 146.99};
+
+// A per-process scratch directory (tests may run in parallel processes).
+const fs::path& scratch() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("fjr_test_scenario_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const fs::path p = scratch() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+struct ScratchCleaner : ::testing::Environment {
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(scratch(), ec);
+  }
+};
+const auto* const kCleaner = ::testing::AddGlobalTestEnvironment(new ScratchCleaner);
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not an InputError: " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return "";
+}
+
+void expect_paper_common(const Scenario& s) {
+  const EpisodeSpec& ep = s.episode;
+  EXPECT_EQ(ep.plant, (PlantParams{31.0, 0.8, 0.004, 0.031, 1.0}));
+  EXPECT_EQ(ep.model, ep.plant);
+  EXPECT_EQ(ep.x0, (Vec4{0, 0, 0, 0}));
+  EXPECT_EQ(ep.Q, (Vec4{1, 0.01, 0.01, 0.01}));
+  EXPECT_EQ(ep.reference.kind, ReferenceKind::paper);
+  EXPECT_EQ(ep.tube_radius, 0.01);
+  EXPECT_EQ(ep.settle_ns, 3'000'000'000);
+  EXPECT_EQ(ep.max_substep_s, EpisodeSpec{}.max_substep_s);  // the files use the default
+  EXPECT_EQ(ep.steps * ep.h_ns, 7'000'000'000);
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------------
+// The scenario files of the repository.
+
+TEST(Scenario, PaperR10Loads) {
+  const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
+  const EpisodeSpec& ep = s.episode;
+  expect_paper_common(s);
+  EXPECT_EQ(s.name, "paper_r10");
+  EXPECT_EQ(ep.h_ns, 1'000'000);
+  EXPECT_EQ(ep.steps, 7000);
+  EXPECT_EQ(ep.hold, Hold::zoh);
+  EXPECT_EQ(ep.nodes, 2);
+  EXPECT_EQ(ep.R, 10.0);
+  ASSERT_EQ(ep.members.size(), 1u);
+  EXPECT_EQ(ep.members[0].gains, kR10);
+  EXPECT_EQ(ep.members[0].seed, 1u);
+  EXPECT_FALSE(ep.members[0].plant.has_value());
+  EXPECT_EQ(ep.disturbances, Disturbances{});
+}
+
+TEST(Scenario, PaperR01Loads) {
+  const Scenario s = load_scenario(kScenarios + "paper_r0.1.yaml");
+  expect_paper_common(s);
+  EXPECT_EQ(s.name, "paper_r0.1");
+  EXPECT_EQ(s.episode.R, 0.1);
+  EXPECT_EQ(s.episode.h_ns, 1'000'000);
+  EXPECT_EQ(s.episode.hold, Hold::zoh);
+  ASSERT_EQ(s.episode.members.size(), 1u);
+  EXPECT_EQ(s.episode.members[0].gains, kR01);
+}
+
+TEST(Scenario, AffineTenMillisecondsLoads) {
+  const Scenario s = load_scenario(kScenarios + "paper_r10_affine_10ms.yaml");
+  expect_paper_common(s);
+  EXPECT_EQ(s.episode.hold, Hold::affine);
+  EXPECT_EQ(s.episode.h_ns, 10'000'000);
+  EXPECT_EQ(s.episode.steps, 700);
+  EXPECT_EQ(s.episode.nodes, 6);
+  EXPECT_EQ(s.episode.members[0].gains, kR10);
+}
+
+TEST(Scenario, NoiseLoads) {
+  const Scenario s = load_scenario(kScenarios + "paper_r10_noise.yaml");
+  expect_paper_common(s);
+  EXPECT_EQ(s.episode.disturbances.motor.sigma, 0.1);
+  EXPECT_EQ(s.episode.disturbances.motor.hold_ns, 1'000'000);
+  EXPECT_EQ(s.episode.disturbances.link.sigma, 0.0);
+  EXPECT_EQ(s.episode.members[0].seed, 7u);
+}
+
+TEST(Scenario, EnsembleLoads) {
+  const Scenario s = load_scenario(kScenarios + "ensemble9.yaml");
+  expect_paper_common(s);
+  ASSERT_EQ(s.episode.members.size(), 9u);
+  EXPECT_EQ(s.episode.members[0].gains, kR10);
+  for (std::size_t m = 0; m < 9; ++m) {
+    EXPECT_EQ(s.episode.members[m].seed, 1u + m);
+    int differing = 0;
+    for (int i = 0; i < 4; ++i) differing += s.episode.members[m].gains[i] != kR10[i];
+    EXPECT_EQ(differing, m == 0 ? 0 : 1) << "member " << m;
+  }
+}
+
+TEST(Scenario, EveryRepositoryFileLoadsAndRoundTrips) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(kScenarios)) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    SCOPED_TRACE(e.path().string());
+    const Scenario s = load_scenario(e.path().string());
+    const Scenario back = parse_scenario(resolved_yaml(s), "resolved.yaml");
+    EXPECT_EQ(back.episode, s.episode);
+    EXPECT_EQ(back.name, s.name);
+  }
+  EXPECT_GE(n, 5);
+}
+
+// ------------------------------------------------------------------------------------------------
+// Defaults, inheritance, time conversion.
+
+TEST(Scenario, EmptyDocumentIsAllDefaults) {
+  const Scenario s = parse_scenario("", "nothing.yaml");
+  EXPECT_EQ(s.episode, EpisodeSpec{});
+  EXPECT_EQ(s.name, "nothing");
+  EXPECT_EQ(s.trace_every, 1);
+  EXPECT_EQ(s.dds.domain_id, 42);
+  EXPECT_EQ(s.optimizer.algorithm, "LD_LBFGS");
+  EXPECT_EQ(s.continuous.rtol, 1e-10);
+}
+
+TEST(Scenario, ModelAndMemberParametersInherit) {
+  const Scenario s = parse_scenario(R"(
+plant: {k: 30, I: 0.03}
+model: {Mgl: 0.7}
+gains: [1, 2, 3, 4]
+seed: 10
+members:
+  - {}
+  - {gains: [5, 6, 7, 8], seed: 3, plant: {Jm: 0.005}, model: {k: 29}}
+)",
+                                    "inherit.yaml");
+  const EpisodeSpec& ep = s.episode;
+  EXPECT_EQ(ep.plant, (PlantParams{30, 0.8, 0.004, 0.03, 1}));
+  EXPECT_EQ(ep.model, (PlantParams{30, 0.7, 0.004, 0.03, 1}));
+  ASSERT_EQ(ep.members.size(), 2u);
+  EXPECT_EQ(ep.members[0].gains, (Gains{1, 2, 3, 4}));
+  EXPECT_EQ(ep.members[0].seed, 10u);
+  EXPECT_FALSE(ep.members[0].plant);
+  EXPECT_EQ(ep.members[1].gains, (Gains{5, 6, 7, 8}));
+  EXPECT_EQ(ep.members[1].seed, 3u);
+  EXPECT_EQ(*ep.members[1].plant, (PlantParams{30, 0.8, 0.005, 0.03, 1}));
+  EXPECT_EQ(*ep.members[1].model, (PlantParams{29, 0.7, 0.004, 0.03, 1}));
+  EXPECT_EQ(ep.plant_of(1).Jm, 0.005);
+  EXPECT_EQ(ep.model_of(0).Mgl, 0.7);
+}
+
+TEST(Scenario, TimesAreWholeNanoseconds) {
+  Scenario s = parse_scenario("T: 2.5\nh: 0.0005\n", "t.yaml");
+  EXPECT_EQ(s.episode.h_ns, 500'000);
+  EXPECT_EQ(s.episode.steps, 5000);
+  s = parse_scenario("T: 0.3\nh: 0.1\n", "t.yaml");  // 0.3/0.1 is not 3 in doubles; in ns it is
+  EXPECT_EQ(s.episode.steps, 3);
+  s = parse_scenario("T: 7\nh: 1.0e-3\nmetrics: {settle_time: 2.25}\n", "t.yaml");
+  EXPECT_EQ(s.episode.settle_ns, 2'250'000'000);
+}
+
+// ------------------------------------------------------------------------------------------------
+// resolved_yaml
+
+TEST(Scenario, ResolvedYamlRoundTripsEverything) {
+  const std::string profile = write_file("profile_rt.xml", "<profiles/>\n");
+  const std::string text = R"(
+name: "every: thing \"quoted\""
+T: 3.3
+h: 0.0011
+hold: affine
+nodes: 5
+max_substep: 2.5e-5
+x0: [0.1, -0.2, 0.30000000000000004, 1e-17]
+plant: {k: 30.1, Mgl: 0.0, Jm: 0.0041, I: 0.0309, gravity_sign: -1}
+model: {k: 31.7}
+reference: {type: sines, offset: 0.3333333333333333, terms: [{amplitude: 0.5, omega: 1.1, phase: 1.5707963267948966}, {amplitude: 0.25, omega: 3}]}
+cost: {Q: [1, 0.1, 0.001, 0], R: 0.7}
+metrics: {tube_radius: 0.02, settle_time: 1.1}
+members:
+  - {gains: [3.28, -703.66, 1416.4, 25.2], seed: 18446744073709551615}
+  - {gains: [0.1, 0.2, 0.3, 0.4], plant: {k: 29}, model: {I: 0.04}}
+  - {gains: [1e-300, -5e300, 2.2250738585072014e-308, 4.9406564584124654e-324]}
+disturbances:
+  motor_noise: {sigma: 0.1, hold: 0.0022}
+  link_noise: {sigma: 0.05, hold: 0.0011}
+  sensor_noise: [0.001, 0, 0.002, 0]
+  step_torque: {channel: link, value: -0.5, time: 1.1}
+continuous: {rtol: 1.0e-9, atol: 1.0e-11, max_steps: 5000}
+dds: {domain: 7, profile: ")" + profile + R"(", transport: udp, data_sharing: false, ready_timeout: 2.5, step_timeout: 0.75, lanes: 3}
+optimizer: {algorithm: LN_BOBYQA, gradient: forward, fd_step: 1e-7, max_evals: 10, ftol_rel: 0, xtol_rel: 1e-8, restarts: 0, lower: [0, -2000, 0, 0], upper: [10, 0, 3000, 300], finish: in-process}
+trace_every: 10
+)";
+  const Scenario a = parse_scenario(text, "every.yaml");
+  EXPECT_EQ(a.episode.steps, 3000);
+  EXPECT_EQ(a.episode.members[0].seed, 18446744073709551615u);
+  EXPECT_EQ(a.episode.members[1].seed, 2u);  // default seed 1 + member index
+  EXPECT_EQ(a.episode.disturbances.step.enabled, true);
+
+  const std::string y = resolved_yaml(a);
+  const Scenario b = parse_scenario(y, "resolved.yaml");
+  EXPECT_EQ(b.episode, a.episode) << y;
+  EXPECT_EQ(b.name, a.name);
+  EXPECT_EQ(b.trace_every, a.trace_every);
+  EXPECT_EQ(b.continuous.rtol, a.continuous.rtol);
+  EXPECT_EQ(b.continuous.atol, a.continuous.atol);
+  EXPECT_EQ(b.continuous.max_steps, a.continuous.max_steps);
+  EXPECT_EQ(b.dds.domain_id, a.dds.domain_id);
+  EXPECT_EQ(b.dds.profile, a.dds.profile);
+  EXPECT_EQ(b.dds.transport, a.dds.transport);
+  EXPECT_EQ(b.dds.data_sharing, a.dds.data_sharing);
+  EXPECT_EQ(b.dds.ready_timeout_s, a.dds.ready_timeout_s);
+  EXPECT_EQ(b.dds.step_timeout_s, a.dds.step_timeout_s);
+  EXPECT_EQ(b.dds.lanes, a.dds.lanes);
+  EXPECT_EQ(b.optimizer.algorithm, a.optimizer.algorithm);
+  EXPECT_EQ(b.optimizer.gradient, a.optimizer.gradient);
+  EXPECT_EQ(b.optimizer.fd_step, a.optimizer.fd_step);
+  EXPECT_EQ(b.optimizer.max_evals, a.optimizer.max_evals);
+  EXPECT_EQ(b.optimizer.ftol_rel, a.optimizer.ftol_rel);
+  EXPECT_EQ(b.optimizer.xtol_rel, a.optimizer.xtol_rel);
+  EXPECT_EQ(b.optimizer.restarts, a.optimizer.restarts);
+  EXPECT_EQ(b.optimizer.lower, a.optimizer.lower);
+  EXPECT_EQ(b.optimizer.upper, a.optimizer.upper);
+  EXPECT_EQ(b.optimizer.finish, a.optimizer.finish);
+  // A fixed point: resolving the resolved file changes nothing but the source comment.
+  auto body = [](const std::string& s) { return s.substr(s.find('\n')); };
+  EXPECT_EQ(body(resolved_yaml(b)), body(y));
+}
+
+TEST(Scenario, ResolvedYamlRoundTripsRestToRestAndOverrides) {
+  Scenario a = parse_scenario(
+      "reference: {type: rest_to_rest, from: -0.5, to: 1.25, start: 0.25, duration: 1.5}\n"
+      "members: [{}, {}, {}]\n",
+      "r2r.yaml");
+  Overrides o;
+  o.h = 0.0025;
+  o.seed = 100;
+  o.R = 0.1;
+  apply_overrides(a, o);
+  const Scenario b = parse_scenario(resolved_yaml(a), "resolved.yaml");
+  EXPECT_EQ(b.episode, a.episode);
+  EXPECT_EQ(b.episode.reference.start_ns, 250'000'000);
+  EXPECT_EQ(b.episode.reference.duration_ns, 1'500'000'000);
+}
+
+TEST(Scenario, ResolvedYamlPrintsSeventeenDigitsAndSeconds) {
+  const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
+  const std::string y = resolved_yaml(s);
+  EXPECT_NE(y.find("T: 7\n"), std::string::npos) << y;
+  EXPECT_NE(y.find("h: 0.001\n"), std::string::npos) << y;
+  EXPECT_NE(y.find("3.2799999999999998"), std::string::npos) << y;  // 3.28 to 17 digits
+}
+
+TEST(Scenario, RelativeProfileIsRelativeToTheScenarioFile) {
+  write_file("prof_rel.xml", "<profiles/>\n");
+  const std::string path = write_file("with_profile.yaml", "dds: {profile: prof_rel.xml}\n");
+  const Scenario s = load_scenario(path);
+  EXPECT_EQ(fs::path(s.dds.profile), (scratch() / "prof_rel.xml").lexically_normal());
+}
+
+// ------------------------------------------------------------------------------------------------
+// Overrides
+
+TEST(Scenario, OverridesApply) {
+  Scenario s = load_scenario(kScenarios + "ensemble9.yaml");
+  Overrides o;
+  o.gains = Gains{1, 2, 3, 4};
+  o.R = 0.5;
+  o.h = 0.002;
+  o.hold = Hold::affine;
+  o.seed = 40;
+  o.nodes = 4;
+  o.domain_id = 3;
+  o.lanes = 8;
+  apply_overrides(s, o);
+  const EpisodeSpec& ep = s.episode;
+  for (std::size_t m = 0; m < ep.members.size(); ++m) {
+    EXPECT_EQ(ep.members[m].gains, (Gains{1, 2, 3, 4}));
+    EXPECT_EQ(ep.members[m].seed, 40u + m);
+  }
+  EXPECT_EQ(ep.R, 0.5);
+  EXPECT_EQ(ep.h_ns, 2'000'000);
+  EXPECT_EQ(ep.steps, 3500);  // T stays 7 s
+  EXPECT_EQ(ep.hold, Hold::affine);
+  EXPECT_EQ(ep.nodes, 4);
+  EXPECT_EQ(s.dds.domain_id, 3);
+  EXPECT_EQ(s.dds.lanes, 8);
+}
+
+TEST(Scenario, NoOverridesChangeNothing) {
+  Scenario s = load_scenario(kScenarios + "paper_r10_noise.yaml");
+  const EpisodeSpec before = s.episode;
+  apply_overrides(s, Overrides{});
+  EXPECT_EQ(s.episode, before);
+}
+
+TEST(Scenario, FailedOverrideLeavesTheScenarioUnchanged) {
+  Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
+  const EpisodeSpec before = s.episode;
+  Overrides o;
+  o.R = 1.0;
+  o.nodes = 12;
+  EXPECT_THROW(apply_overrides(s, o), InputError);
+  EXPECT_EQ(s.episode, before);
+}
+
+TEST(Scenario, ParseGainsAndHold) {
+  EXPECT_EQ(parse_gains("3.28,-703.66, 1416.4 ,25.2"), kR10);
+  EXPECT_EQ(parse_hold("zoh", "command line", "--hold"), Hold::zoh);
+  EXPECT_EQ(parse_hold("affine", "command line", "--hold"), Hold::affine);
+  const std::string m = message_of([] { parse_hold("foh", "command line", "--hold"); });
+  EXPECT_EQ(m, "command line: key '--hold': expected one of zoh, affine, got \"foh\"");
+}
+
+TEST(Scenario, MessageFormat) {
+  const std::string path = write_file("format.yaml", "plant: {I: -1}\n");
+  EXPECT_EQ(message_of([&] { load_scenario(path); }),
+            path + ": key 'plant.I': expected a positive number, got -1");
+  EXPECT_EQ(std::string(InputError("f", "k", "e").what()), "f: key 'k': expected e");
+}
+
+TEST(Scenario, UnknownKeyListsTheAllowedOnes) {
+  const std::string path = write_file("unknown_list.yaml", "plant: {kk: 3}\n");
+  const std::string m = message_of([&] { load_scenario(path); });
+  EXPECT_NE(m.find("key 'plant.kk'"), std::string::npos) << m;
+  EXPECT_NE(m.find("k, Mgl, Jm, I, gravity_sign"), std::string::npos) << m;
+}
+
+TEST(Scenario, SyntaxErrorNamesLineAndColumn) {
+  const std::string path = write_file("syntax_line.yaml", "name: x\nT: 7\nx0: [0, 0\nh: 1\n");
+  const std::string m = message_of([&] { load_scenario(path); });
+  EXPECT_EQ(m.rfind(path + ":", 0), 0u) << m;
+  EXPECT_NE(m.find("syntax error"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;  // one line
+}
+
+// ------------------------------------------------------------------------------------------------
+// Bad scenario files: each throws an InputError naming the file and the key.
+
+struct BadFile {
+  const char* name;
+  std::string yaml;      // file contents; the file is <name>.yaml in the scratch directory
+  std::string key;       // expected "key '<key>'" in the message ("" = no key, see also)
+  std::string also = {};  // another expected substring
+};
+
+std::ostream& operator<<(std::ostream& os, const BadFile& b) { return os << b.name; }
+
+std::string members(int n) {
+  std::string s = "members:\n";
+  for (int i = 0; i < n; ++i) s += "  - {seed: " + std::to_string(i) + "}\n";
+  return s;
+}
+
+class BadScenarioFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadScenarioFile, ThrowsInputErrorNamingFileAndKey) {
+  const BadFile& b = GetParam();
+  const std::string path = std::string(b.name) == "missing_file"
+                               ? (scratch() / "does_not_exist.yaml").string()
+                               : write_file(std::string(b.name) + ".yaml", b.yaml);
+  const std::string m = message_of([&] { load_scenario(path); });
+  EXPECT_NE(m.find(path), std::string::npos) << m;
+  if (!b.key.empty()) {
+    EXPECT_NE(m.find("key '" + b.key + "'"), std::string::npos) << m;
+  }
+  if (!b.also.empty()) {
+    EXPECT_NE(m.find(b.also), std::string::npos) << m;
+  }
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenario, BadScenarioFile,
+    ::testing::Values(
+        BadFile{"missing_file", "", "", "no such file"},
+        BadFile{"syntax_unclosed_list", "T: 7\nx0: [0, 0, 0\n", "", "syntax error"},
+        BadFile{"syntax_bad_indent", "plant:\n  k: 1\n Mgl: 2\n", "", "syntax error"},
+        BadFile{"top_level_list", "- 1\n- 2\n", "(top level)", "a mapping"},
+        BadFile{"unknown_top_key", "gainz: [1, 2, 3, 4]\n", "gainz", "trace_every"},
+        BadFile{"unknown_plant_key", "plant: {kk: 3}\n", "plant.kk"},
+        BadFile{"unknown_member_key", "members: [{gain: [1, 2, 3, 4]}]\n", "members[0].gain"},
+        BadFile{"unknown_key_for_reference_type", "reference: {type: paper, offset: 1}\n",
+                "reference.offset"},
+        BadFile{"unknown_noise_key", "disturbances: {motor_noise: {sigma: 0.1, hld: 0.001}}\n",
+                "disturbances.motor_noise.hld"},
+        BadFile{"duplicate_key", "h: 0.001\nh: 0.002\n", "h", "twice"},
+        BadFile{"string_for_number", "h: fast\n", "h", "a number"},
+        BadFile{"quoted_number", "plant: {k: \"31\"}\n", "plant.k", "a number"},
+        BadFile{"scalar_for_list", "x0: 5\n", "x0", "a list of 4 numbers"},
+        BadFile{"list_for_number", "cost: {R: [1]}\n", "cost.R"},
+        BadFile{"scalar_for_mapping", "plant: 5\n", "plant", "a mapping"},
+        BadFile{"string_in_gains", "gains: [1, two, 3, 4]\n", "gains[1]"},
+        BadFile{"negative_I", "plant: {I: -1}\n", "plant.I", "got -1"},
+        BadFile{"zero_k", "plant: {k: 0}\n", "plant.k", "a positive number"},
+        BadFile{"zero_Jm_in_model", "model: {Jm: 0}\n", "model.Jm"},
+        BadFile{"negative_Mgl", "plant: {Mgl: -0.8}\n", "plant.Mgl"},
+        BadFile{"gravity_sign_half", "plant: {gravity_sign: 0.5}\n", "plant.gravity_sign"},
+        BadFile{"member_plant_negative_I", "members: [{}, {plant: {I: -0.03}}]\n",
+                "members[1].plant.I"},
+        BadFile{"h_zero", "h: 0\n", "h", "positive"},
+        BadFile{"h_negative", "h: -0.001\n", "h"},
+        BadFile{"h_below_a_nanosecond", "h: 1.5e-10\n", "h", "nanoseconds"},
+        BadFile{"T_not_a_multiple_of_h", "T: 7.0005\nh: 0.001\n", "T", "whole number of steps"},
+        BadFile{"T_zero", "T: 0\n", "T"},
+        BadFile{"h_not_dividing_default_T", "h: 0.003\n", "T", "the default T = 7 s"},
+        BadFile{"nan_gain", "gains: [.nan, -703.66, 1416.4, 25.2]\n", "gains[0]", "finite"},
+        BadFile{"inf_gain", "gains: [3.28, .inf, 1416.4, 25.2]\n", "gains[1]", "finite"},
+        BadFile{"three_gains", "gains: [1, 2, 3]\n", "gains", "a list of 4 numbers"},
+        BadFile{"five_gains", "members: [{gains: [1, 2, 3, 4, 5]}]\n", "members[0].gains"},
+        BadFile{"member_minus_inf_gain", "members: [{}, {gains: [1, -.inf, 1, 1]}]\n",
+                "members[1].gains[1]"},
+        BadFile{"sixty_five_members", members(65), "members", "1 to 64"},
+        BadFile{"zero_members", "members: []\n", "members", "1 to 64"},
+        BadFile{"members_not_a_list", "members: {gains: [1, 2, 3, 4]}\n", "members"},
+        BadFile{"unknown_hold", "hold: foh\n", "hold", "zoh, affine"},
+        BadFile{"nodes_zero", "nodes: 0\n", "nodes", "1 to 8"},
+        BadFile{"nodes_nine", "nodes: 9\n", "nodes", "1 to 8"},
+        BadFile{"nodes_fractional", "nodes: 2.5\n", "nodes", "an integer"},
+        BadFile{"max_substep_zero", "max_substep: 0\n", "max_substep"},
+        BadFile{"R_zero", "cost: {R: 0}\n", "cost.R", "a positive number"},
+        BadFile{"R_negative", "cost: {R: -10}\n", "cost.R"},
+        BadFile{"Q_negative", "cost: {Q: [1, -0.01, 0.01, 0.01]}\n", "cost.Q"},
+        BadFile{"tube_radius_zero", "metrics: {tube_radius: 0}\n", "metrics.tube_radius"},
+        BadFile{"noise_hold_not_whole_steps",
+                "disturbances: {motor_noise: {sigma: 0.1, hold: 0.0015}}\n",
+                "disturbances.motor_noise.hold", "whole number of steps"},
+        BadFile{"noise_sigma_negative", "disturbances: {link_noise: {sigma: -0.1}}\n",
+                "disturbances.link_noise.sigma"},
+        BadFile{"sensor_noise_negative", "disturbances: {sensor_noise: [0, 0, -1, 0]}\n",
+                "disturbances.sensor_noise"},
+        BadFile{"step_torque_unknown_channel",
+                "disturbances: {step_torque: {channel: joint, value: 1, time: 1}}\n",
+                "disturbances.step_torque.channel", "motor, link"},
+        BadFile{"step_torque_time_not_whole_steps",
+                "disturbances: {step_torque: {value: 1, time: 0.0005}}\n",
+                "disturbances.step_torque.time"},
+        BadFile{"step_torque_negative_time",
+                "disturbances: {step_torque: {value: 1, time: -1}}\n",
+                "disturbances.step_torque.time"},
+        BadFile{"unknown_reference_type", "reference: {type: square}\n", "reference.type"},
+        BadFile{"rest_to_rest_zero_duration", "reference: {type: rest_to_rest, duration: 0}\n",
+                "reference.duration"},
+        BadFile{"sines_without_terms", "reference: {type: sines, offset: 1}\n",
+                "reference.terms", "at least 1"},
+        BadFile{"rtol_zero", "continuous: {rtol: 0}\n", "continuous.rtol"},
+        BadFile{"atol_negative", "continuous: {atol: -1e-12}\n", "continuous.atol"},
+        BadFile{"domain_too_large", "dds: {domain: 233}\n", "dds.domain", "0 to 232"},
+        BadFile{"lanes_zero", "dds: {lanes: 0}\n", "dds.lanes", "1 to 64"},
+        BadFile{"lanes_65", "dds: {lanes: 65}\n", "dds.lanes"},
+        BadFile{"unknown_transport", "dds: {transport: tcp}\n", "dds.transport", "shm+udp"},
+        BadFile{"missing_dds_profile", "dds: {profile: /nonexistent/fjr_profile.xml}\n",
+                "dds.profile", "does not exist"},
+        BadFile{"data_sharing_not_bool", "dds: {data_sharing: maybe}\n", "dds.data_sharing"},
+        BadFile{"step_timeout_zero", "dds: {step_timeout: 0}\n", "dds.step_timeout"},
+        BadFile{"unknown_algorithm", "optimizer: {algorithm: LD_FOO}\n", "optimizer.algorithm",
+                "LN_COBYLA"},
+        BadFile{"unknown_gradient", "optimizer: {gradient: backward}\n", "optimizer.gradient"},
+        BadFile{"bounds_not_ordered",
+                "optimizer: {lower: [0, -1000, 0, 0], upper: [10, 0, 0, 100]}\n",
+                "optimizer.lower"},
+        BadFile{"max_evals_zero", "optimizer: {max_evals: 0}\n", "optimizer.max_evals"},
+        BadFile{"unknown_finish", "optimizer: {finish: never}\n", "optimizer.finish"},
+        BadFile{"seed_negative", "seed: -1\n", "seed", "non-negative integer"},
+        BadFile{"trace_every_zero", "trace_every: 0\n", "trace_every"}),
+    [](const ::testing::TestParamInfo<BadFile>& i) { return std::string(i.param.name); });
+
+// ------------------------------------------------------------------------------------------------
+// Bad overrides: each throws an InputError naming "command line" and the flag.
+
+struct BadOverride {
+  const char* name;
+  const char* scenario;  // file in scenarios/
+  std::function<void(Overrides&)> set;
+  std::string key;
+};
+
+std::ostream& operator<<(std::ostream& os, const BadOverride& b) { return os << b.name; }
+
+class BadOverrides : public ::testing::TestWithParam<BadOverride> {};
+
+TEST_P(BadOverrides, ThrowsInputErrorNamingTheFlag) {
+  const BadOverride& b = GetParam();
+  Scenario s = load_scenario(kScenarios + b.scenario);
+  Overrides o;
+  b.set(o);
+  const std::string m = message_of([&] { apply_overrides(s, o); });
+  EXPECT_EQ(m.rfind("command line: key '" + b.key + "'", 0), 0u) << m;
+}
+
+const double kNan = std::nan("");
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenario, BadOverrides,
+    ::testing::Values(
+        BadOverride{"gains_nan", "paper_r10.yaml", [](Overrides& o) { o.gains = Gains{1, kNan, 1, 1}; }, "--gains"},
+        BadOverride{"R_zero", "paper_r10.yaml", [](Overrides& o) { o.R = 0.0; }, "--R"},
+        BadOverride{"R_negative", "paper_r10.yaml", [](Overrides& o) { o.R = -1.0; }, "--R"},
+        BadOverride{"h_zero", "paper_r10.yaml", [](Overrides& o) { o.h = 0.0; }, "--h"},
+        BadOverride{"h_negative", "paper_r10.yaml", [](Overrides& o) { o.h = -0.001; }, "--h"},
+        BadOverride{"h_not_dividing_T", "paper_r10.yaml", [](Overrides& o) { o.h = 0.003; }, "--h"},
+        BadOverride{"h_sub_nanosecond", "paper_r10.yaml", [](Overrides& o) { o.h = 1.5e-10; }, "--h"},
+        BadOverride{"h_not_dividing_noise_hold", "paper_r10_noise.yaml",
+                    [](Overrides& o) { o.h = 0.002; }, "--h"},
+        BadOverride{"nodes_zero", "paper_r10.yaml", [](Overrides& o) { o.nodes = 0; }, "--nodes"},
+        BadOverride{"nodes_nine", "paper_r10.yaml", [](Overrides& o) { o.nodes = 9; }, "--nodes"},
+        BadOverride{"domain_negative", "paper_r10.yaml", [](Overrides& o) { o.domain_id = -1; }, "--domain"},
+        BadOverride{"domain_233", "paper_r10.yaml", [](Overrides& o) { o.domain_id = 233; }, "--domain"},
+        BadOverride{"lanes_zero", "paper_r10.yaml", [](Overrides& o) { o.lanes = 0; }, "--lanes"},
+        BadOverride{"lanes_65", "ensemble9.yaml", [](Overrides& o) { o.lanes = 65; }, "--lanes"}),
+    [](const ::testing::TestParamInfo<BadOverride>& i) { return std::string(i.param.name); });
+
+struct BadGainsText {
+  const char* name;
+  const char* text;
+};
+std::ostream& operator<<(std::ostream& os, const BadGainsText& b) { return os << b.name; }
+class BadGainsFlag : public ::testing::TestWithParam<BadGainsText> {};
+
+TEST_P(BadGainsFlag, ThrowsInputErrorNamingTheFlag) {
+  const std::string m = message_of([&] { parse_gains(GetParam().text); });
+  EXPECT_EQ(m.rfind("command line: key '--gains'", 0), 0u) << m;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenario, BadGainsFlag,
+                         ::testing::Values(BadGainsText{"three", "1,2,3"},
+                                           BadGainsText{"five", "1,2,3,4,5"},
+                                           BadGainsText{"word", "1,2,x,4"},
+                                           BadGainsText{"empty_item", "1,,3,4"},
+                                           BadGainsText{"nan", "1,nan,3,4"},
+                                           BadGainsText{"empty", ""}),
+                         [](const ::testing::TestParamInfo<BadGainsText>& i) {
+                           return std::string(i.param.name);
+                         });
