@@ -1,5 +1,5 @@
 add_executable(fjr fjr_main.cpp)
-target_link_libraries(fjr PRIVATE fjr_runtime)
+target_link_libraries(fjr PRIVATE fjr_runtime fjr_optimizer)
 target_compile_definitions(fjr PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 if(FJR_WITH_DDS AND TARGET fjr_cosim AND EXISTS ${FJR_SOURCE_ROOT}/cosim/fjr/launcher.hpp)
   target_link_libraries(fjr PRIVATE fjr_cosim)

@@ -2,11 +2,14 @@
 // --in-process / --continuous), `fjr validate` prints a resolved scenario.
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 
+#include "fjr/gain_optimizer.hpp"
 #include "fjr/output.hpp"
 #include "fjr/runners.hpp"
 #include "fjr/scenario.hpp"
@@ -19,6 +22,12 @@ namespace fs = std::filesystem;
 using namespace fjr;
 
 namespace {
+
+std::string fmt_gains(const Gains& g) {
+  char b[160];
+  std::snprintf(b, sizeof b, "[%.9g, %.9g, %.9g, %.9g]", g[0], g[1], g[2], g[3]);
+  return b;
+}
 
 struct RunArgs {
   std::string scenario, out = "out";
@@ -127,6 +136,156 @@ int cmd_run(const RunArgs& a) {
   return exit_code_for(info.status);
 }
 
+struct OptArgs {
+  std::string scenario, out = "out-optimize", resume, algorithm, gains;
+  bool in_process = false, no_plot = false;
+  std::optional<int> lanes, max_evals, domain;
+  std::optional<double> R;
+};
+
+// The progress line: iteration, J, best J, episodes, elapsed, ETA (bounded by the budget).
+void print_progress(const OptimizeProgress& p, int max_evals) {
+  static double last = -1.0;
+  if (p.elapsed_s - last < 0.25 && p.evaluation != max_evals) return;
+  last = p.elapsed_s;
+  std::fprintf(stderr,
+               "\r[optimize] eval %4d  improved %3d  restart %d  J %-13.9g best %-13.9g  episodes %4d"
+               "  %6.1f s  (ETA <= %.0f s)   ",
+               p.evaluation, p.iteration, p.restart, p.J, p.best_J, p.episodes, p.elapsed_s,
+               p.eta_s < 0 ? 0.0 : p.eta_s);
+  std::fflush(stderr);
+}
+
+int cmd_optimize(const OptArgs& a) {
+  Scenario s = load_scenario(a.scenario);
+  Overrides o;
+  if (!a.gains.empty()) o.gains = parse_gains(a.gains);
+  o.R = a.R;
+  o.lanes = a.lanes;
+  o.domain_id = a.domain;
+  apply_overrides(s, o);
+  if (!a.algorithm.empty()) {
+    s.optimizer.algorithm = a.algorithm;
+    try {
+      validate(s);
+    } catch (const InputError&) {
+      throw InputError("command line", "--algorithm",
+                       "one of LD_LBFGS, LD_SLSQP, LD_MMA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, "
+                       "LN_COBYLA",
+                       a.algorithm);
+    }
+  }
+  if (a.max_evals) {
+    if (*a.max_evals < 1) throw InputError("command line", "--max-evals", "a positive integer",
+                                           std::to_string(*a.max_evals));
+    s.optimizer.max_evals = *a.max_evals;
+  }
+  const std::string dir = a.resume.empty() ? a.out : a.resume;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InputError("command line", a.resume.empty() ? "--out" : "--resume",
+                     "a directory that can be created", dir);
+  const fs::path hist = fs::path(dir) / "history.csv";
+  std::vector<HistoryRow> previous;
+  if (!a.resume.empty()) {
+    const fs::path resolved = fs::path(dir) / "scenario.resolved.yaml";
+    if (!fs::exists(resolved) || !fs::exists(hist))
+      throw InputError("command line", "--resume",
+                       "a directory of an earlier `fjr optimize` (scenario.resolved.yaml and "
+                       "history.csv)",
+                       dir);
+    std::ifstream rf(resolved);
+    const std::string before((std::istreambuf_iterator<char>(rf)), std::istreambuf_iterator<char>());
+    if (before != resolved_yaml(s))
+      throw InputError("command line", "--resume",
+                       "the same scenario and flags as the interrupted run (" + resolved.string() +
+                           " differs)");
+    previous = read_history(hist.string());
+  }
+  write_text_file((fs::path(dir) / "scenario.resolved.yaml").string(), resolved_yaml(s));
+  std::ofstream hf(hist, a.resume.empty() ? std::ios::trunc : std::ios::app);
+  if (!hf) throw InputError("command line", "--out", "a writable directory", dir);
+  if (a.resume.empty()) hf << history_header() << "\n";
+
+  std::unique_ptr<EpisodeEvaluator> evaluator;
+  std::string mode = "in-process";
+  if (a.in_process) {
+    evaluator = std::make_unique<InProcessEvaluator>();
+  } else {
+#ifdef FJR_WITH_DDS
+    evaluator = make_distributed_evaluator(s, std::cerr);
+    mode = "distributed";
+#else
+    throw InputError("command line", "mode", "--in-process (this fjr was built without Fast DDS)");
+#endif
+  }
+  GainOptimizer opt(s, *evaluator);
+  opt.preload(previous);
+  opt.on_history([&](const HistoryRow& r) { hf << history_line(r) << "\n" << std::flush; });
+  const int max_evals = s.optimizer.max_evals;
+  opt.on_progress([&](const OptimizeProgress& p) { print_progress(p, max_evals); });
+  std::cerr << "[optimize] " << s.name << ": " << s.optimizer.algorithm << " from gains "
+            << s.episode.members[0].gains[0] << ", " << s.episode.members[0].gains[1] << ", "
+            << s.episode.members[0].gains[2] << ", " << s.episode.members[0].gains[3] << " ("
+            << mode << (previous.empty() ? "" : ", resuming through the cache") << ")\n";
+  const OptimizeOutcome r = opt.run();
+  std::cerr << "\n";
+  hf.close();
+
+  // The answer, run in continuous mode for the trace and plots.
+  EpisodeSpec best = s.episode;
+  best.members = {best.members.at(0)};
+  best.members[0].gains = r.best_gains;
+  TraceCsvWriter tw((fs::path(dir) / "trace.csv").string());
+  const EpisodeOutcome bo = run_continuous(best, s.continuous,
+                                           [&](std::uint32_t, const TraceRow& row) { tw.write(row); });
+  tw.close();
+
+  SummaryInfo info;
+  info.mode = mode;
+  info.h_s = static_cast<double>(s.optimizer.h_ns) * 1e-9;
+  info.steps = s.episode.steps * s.episode.h_ns / s.optimizer.h_ns;
+  info.hold = s.optimizer.hold;
+  info.status = r.status;
+  info.wall_s = r.wall_s;
+  info.scenario = s.name;
+  info.specs = best.members;
+  info.results = bo.members;
+  nlohmann::json oj;
+  oj["algorithm"] = r.algorithm;
+  oj["objective"] = r.objective;
+  oj["evaluations"] = r.evaluations;
+  oj["episodes"] = r.episodes;
+  oj["cached_evaluations"] = r.cached;
+  oj["restarts"] = r.restarts;
+  oj["lanes"] = evaluator->lanes();
+  oj["start_gains"] = r.start;
+  oj["start_J"] = r.start_J;
+  oj["start_J_continuous"] = r.start_J_continuous;
+  oj["best_gains"] = r.best_gains;
+  oj["best_J"] = r.best_J;
+  oj["best_J_which"] = r.objective;
+  oj["best_J_continuous"] = r.best_J_continuous;
+  oj["wall_s"] = r.wall_s;
+  if (!r.reason.empty()) oj["reason"] = r.reason;
+  info.optimizer = oj;
+  write_summary_json((fs::path(dir) / "summary.json").string(), info);
+  std::printf("fjr optimize %s (%s, %s): %s in %.1f s, %d evaluations, %d episodes\n",
+              s.name.c_str(), mode.c_str(), r.algorithm.c_str(), to_string(r.status), r.wall_s,
+              r.evaluations, r.episodes);
+  std::printf("  %-10s %-58s %-16s %s\n", "", "gains", "J (optimised)", "J (continuous)");
+  std::printf("  %-10s %-58s %-16.10g %.10g\n", "start", fmt_gains(r.start).c_str(), r.start_J,
+              r.start_J_continuous);
+  std::printf("  %-10s %-58s %-16.10g %.10g\n", "best", fmt_gains(r.best_gains).c_str(), r.best_J,
+              r.best_J_continuous);
+  std::printf("  optimised J: %s\n", r.objective.c_str());
+  const bool plotted = !a.no_plot && make_plots(dir);
+  std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s\n",
+              dir.c_str(), plotted ? ", states.png, errors.png, input.png, convergence.png" : "");
+  return r.status == Status::ok ? 0 : exit_code_for(r.status);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -151,6 +310,20 @@ int main(int argc, char** argv) {
   run->add_flag("--trace-all", ra.trace_all, "also write trace_member_<m>.csv for members m > 0");
   run->add_flag("--no-plot", ra.no_plot, "do not write PNG plots");
 
+  OptArgs oa;
+  auto* optc = app.add_subcommand("optimize", "tune the gains by minimising J (NLopt)");
+  optc->add_option("scenario", oa.scenario, "scenario YAML file")->required();
+  optc->add_option("--out", oa.out, "output directory (default: out-optimize)");
+  optc->add_flag("--in-process", oa.in_process, "episodes in this process, without DDS");
+  optc->add_option("--lanes", oa.lanes, "number of lanes (plant+reference+controller trios)");
+  optc->add_option("--algorithm", oa.algorithm, "NLopt algorithm, e.g. LD_LBFGS, LN_BOBYQA");
+  optc->add_option("--max-evals", oa.max_evals, "objective evaluations at most");
+  optc->add_option("--gains", oa.gains, "starting gains l1,l2,l3,l4");
+  optc->add_option("--R", oa.R, "input weight R");
+  optc->add_option("--domain", oa.domain, "DDS domain id");
+  optc->add_option("--resume", oa.resume, "continue the interrupted run in this directory");
+  optc->add_flag("--no-plot", oa.no_plot, "do not write PNG plots");
+
   std::string vpath;
   auto* val = app.add_subcommand("validate", "check a scenario and print it resolved");
   val->add_option("scenario", vpath, "scenario YAML file")->required();
@@ -164,6 +337,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return cmd_run(ra);
+    if (*optc) return cmd_optimize(oa);
     if (*val) {
       std::cout << resolved_yaml(load_scenario(vpath));
       return 0;

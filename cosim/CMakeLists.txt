@@ -1,14 +1,23 @@
 # DDS runtime of fjr: participant/QoS set-up, wire conversions, lock-step lane protocol,
 # node programs and the launcher. Everything here links Fast DDS; the role libraries do not.
-set(FJR_COSIM_SRC
-    ${CMAKE_CURRENT_SOURCE_DIR}/dds.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/wire_convert.cpp)
-foreach(extra lane.cpp launcher.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra})
-    list(APPEND FJR_COSIM_SRC ${CMAKE_CURRENT_SOURCE_DIR}/${extra})
-  endif()
-endforeach()
-add_library(fjr_cosim STATIC ${FJR_COSIM_SRC})
+add_library(fjr_cosim STATIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/dds.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/wire_convert.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/lane.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp)
 target_include_directories(fjr_cosim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fjr_cosim PUBLIC fjr_idl fjr_runtime fastrtps fastcdr)
+# The node programs sit next to `fjr` (apps/), so the launcher finds them beside
+# /proc/self/exe; FJR_NODE_BUILD_DIR is the fallback for tests and benches elsewhere.
+set(FJR_NODE_DIR ${CMAKE_BINARY_DIR}/apps)
+target_compile_definitions(fjr_cosim PRIVATE FJR_NODE_BUILD_DIR="${FJR_NODE_DIR}")
 fjr_target_warnings(fjr_cosim)
+
+foreach(role plant reference controller)
+  add_executable(fjr-${role} ${CMAKE_CURRENT_SOURCE_DIR}/nodes/${role}_main.cpp)
+  target_link_libraries(fjr-${role} PRIVATE fjr_cosim)
+  set_target_properties(fjr-${role} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FJR_NODE_DIR})
+  fjr_target_warnings(fjr-${role})
+  install(TARGETS fjr-${role} RUNTIME DESTINATION bin)
+endforeach()
+add_custom_target(fjr_nodes DEPENDS fjr-plant fjr-reference fjr-controller)

@@ -44,6 +44,7 @@
 // nanoseconds (to 1e-9 relative) is an error, and T must equal steps * h exactly.
 // Every error is an InputError "<file>: key '<key>': expected <what>, got <value>".
 #include "fjr/scenario.hpp"
+#include "fjr/output.hpp"  // hold_word
 
 #include <yaml-cpp/yaml.h>
 
@@ -551,7 +552,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
     if (m.has("optimizer")) {
       MapReader om(c, m.get("optimizer"), "optimizer",
                    {"algorithm", "gradient", "fd_step", "max_evals", "ftol_rel", "xtol_rel",
-                    "restarts", "lower", "upper", "finish"});
+                    "restarts", "lower", "upper", "finish", "hold", "h", "nodes"});
       OptimizerConfig& o = s.optimizer;
       auto k = [&](const char* name) { return om.key(name); };
       if (om.has("algorithm")) o.algorithm = read_string(c, om.get("algorithm"), k("algorithm"));
@@ -566,6 +567,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
       if (om.has("lower")) o.lower = read_vec4(c, om.get("lower"), k("lower"));
       if (om.has("upper")) o.upper = read_vec4(c, om.get("upper"), k("upper"));
       if (om.has("finish")) o.finish = read_string(c, om.get("finish"), k("finish"));
+      if (om.has("hold"))
+        o.hold = parse_hold(read_string(c, om.get("hold"), k("hold")), where, k("hold"));
+      if (om.has("h")) {
+        const double h = read_number(c, om.get("h"), k("h"));
+        if (!(std::isfinite(h) && h > 0 && h < 1e3)) c.fail(k("h"), "a positive number of seconds", num(h));
+        o.h_ns = std::llround(h * 1e9);
+      }
+      if (om.has("nodes")) o.nodes = static_cast<int>(read_integer(c, om.get("nodes"), k("nodes")));
     }
 
     if (m.has("trace_every"))
@@ -701,6 +710,10 @@ void validate(const Scenario& s) {
     c.fail("optimizer.ftol_rel", "a non-negative number", num(o.ftol_rel));
   if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
     c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
+  if (o.nodes < 1 || o.nodes > kMaxNodes)
+    c.fail("optimizer.nodes", "an integer from 1 to 8", std::to_string(o.nodes));
+  if (o.h_ns <= 0 || (s.episode.steps * s.episode.h_ns) % o.h_ns != 0)
+    c.fail("optimizer.h", "a positive step that divides T", num(static_cast<double>(o.h_ns) * 1e-9));
   if (o.lower) check_gains(c, *o.lower, "optimizer.lower");
   if (o.upper) check_gains(c, *o.upper, "optimizer.upper");
   if (o.lower && o.upper)
@@ -874,6 +887,8 @@ std::string resolved_yaml(const Scenario& s) {
   if (o.lower) y << "  lower: " << vec_text(*o.lower, num17) << "\n";
   if (o.upper) y << "  upper: " << vec_text(*o.upper, num17) << "\n";
   y << "  finish: " << yaml_quote(o.finish) << "\n";
+  y << "  hold: " << hold_word(o.hold) << "\n  h: " << num17(static_cast<double>(o.h_ns) * 1e-9)
+    << "\n  nodes: " << o.nodes << "\n";
   y << "trace_every: " << s.trace_every << "\n";
   return y.str();
 }

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "fjr/controller_role.hpp"
+#include "fjr.h"
 #include "fjr/dds.hpp"
 #include "fjr/runners.hpp"
 #include "fjr/spec.hpp"

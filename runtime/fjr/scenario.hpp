@@ -42,6 +42,11 @@ struct OptimizerConfig {
   int restarts = 8;
   std::optional<Gains> lower, upper;    // bounds on the gains
   std::string finish = "continuous";    // what J the final answer is judged on
+  // The episodes the optimiser runs: the sampled loop with this hold, step and node count (the
+  // affine hold at 10 ms is within 1e-4 of the continuous J with ten times fewer round trips).
+  Hold hold = Hold::affine;
+  std::int64_t h_ns = 10'000'000;
+  int nodes = 6;
 };
 
 struct Scenario {

@@ -1,0 +1,4 @@
+// fjr-plant: the plant role of one lane as a DDS node (see cosim/fjr/lane.hpp).
+#include "fjr/lane.hpp"
+
+int main(int argc, char** argv) { return fjr::node_main(fjr::NodeRole::plant, argc, argv); }

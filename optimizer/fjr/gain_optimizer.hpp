@@ -1,0 +1,108 @@
+#pragma once
+// Tunes the gains lambda_1..lambda_4 by minimising J over episodes with NLopt.
+//
+// * Gradient-based algorithms (LD_*) get the finite-difference gradient from ONE ensemble
+//   episode: the point and its 4 (forward) or 8 (central) perturbations are its members.
+// * Candidates that fail the Hurwitz test of eq. (8) are never simulated. SLSQP/MMA/COBYLA get
+//   the Routh-Hurwitz conditions as inequality constraints; the others see a smooth barrier
+//   that is zero inside the stable region and grows without bound at its boundary, and a
+//   large finite value outside it (an infinite J would break a quasi-Newton line search).
+// * A diverged member is a failed point, never a crash.
+// * A stalled local search restarts from its best point until a restart gains nothing.
+// * Every evaluated member is cached by the exact bits of its gains (and the episode settings),
+//   so that `--resume` replays an interrupted run through the cache and ends identically.
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fjr/evaluator.hpp"
+#include "fjr/scenario.hpp"
+
+namespace fjr {
+
+struct OptimizeProgress {
+  int evaluation = 0;  // objective calls so far
+  int iteration = 0;   // evaluations that improved the best J
+  double J = 0.0, best_J = 0.0;
+  int episodes = 0;
+  double elapsed_s = 0.0;
+  double eta_s = -1.0;  // < 0: unknown
+  int restart = 0;
+};
+
+// One member evaluated (a row of history.csv).
+struct HistoryRow {
+  int evaluation = 0;
+  std::string kind;  // point | fd+<i> | fd-<i>
+  Gains gains{};
+  double J = 0.0;
+  Status status = Status::ok;
+  bool cached = false;
+};
+
+struct OptimizeOutcome {
+  Status status = Status::ok;
+  std::string reason;
+  std::string algorithm;
+  std::string objective;  // which J was minimised, in words
+  Gains start{}, best_gains{};
+  double start_J = 0.0, best_J = 0.0;       // the optimised (sampled) J
+  double best_J_continuous = 0.0;           // the paper's J at best_gains (continuous mode)
+  double start_J_continuous = 0.0;
+  int evaluations = 0, episodes = 0, cached = 0, restarts = 0;
+  double wall_s = 0.0;
+};
+
+class GainOptimizer {
+ public:
+  GainOptimizer(const Scenario& s, EpisodeEvaluator& eval);
+  void on_progress(std::function<void(const OptimizeProgress&)> f) { progress_ = std::move(f); }
+  void on_history(std::function<void(const HistoryRow&)> f) { history_ = std::move(f); }
+  // Pre-loads the cache (from an interrupted run's history.csv).
+  void preload(const std::vector<HistoryRow>& rows);
+  OptimizeOutcome run();
+
+  // The episode the optimiser runs for these candidates (exposed for tests).
+  EpisodeSpec episode_for(const std::vector<Gains>& members) const;
+  // The objective in scaled coordinates z (lambda_i = z_i s_i); fills grad if non-empty.
+  double objective(const std::vector<double>& z, std::vector<double>& grad);
+
+ private:
+  struct Eval {
+    double J;
+    Status status;
+  };
+  std::vector<Eval> evaluate(const std::vector<Gains>& members, const std::vector<std::string>& kinds);
+  Gains gains_of(const std::vector<double>& z) const;
+  double barrier(const Gains& g) const;
+
+  Scenario s_;
+  EpisodeEvaluator& eval_;
+  double nu3_;
+  Gains scale_{};
+  std::array<double, 6> margin0_{};
+  std::map<std::array<std::uint64_t, 4>, Eval> cache_;
+  std::function<void(const OptimizeProgress&)> progress_;
+  std::function<void(const HistoryRow&)> history_;
+  OptimizeProgress prog_;
+  double best_J_ = 0.0;
+  Gains best_{};
+  double penalty_ = 0.0;
+  int cached_hits_ = 0;
+  double t0_ = 0.0;
+  std::array<std::pair<GainOptimizer*, std::size_t>, 6> constraint_ctx_{
+      {{this, 0}, {this, 1}, {this, 2}, {this, 3}, {this, 4}, {this, 5}}};
+};
+
+// history.csv: evaluation,kind,l1,l2,l3,l4,J,status (17 significant digits).
+const char* history_header();
+std::string history_line(const HistoryRow& r);
+// Reads a history file; throws InputError naming the file on a malformed line.
+std::vector<HistoryRow> read_history(const std::string& path);
+
+// NLopt algorithm names accepted in scenarios.
+bool is_gradient_based(const std::string& algorithm);
+
+}  // namespace fjr

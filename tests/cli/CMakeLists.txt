@@ -1,0 +1,10 @@
+# Bad input and one good run through the real `fjr` binary (issue 5, "Bad input").
+# Each fjr call inside the script is bounded by `timeout`; ctest bounds the whole script.
+find_program(FJR_BASH bash REQUIRED)
+set(FJR_CLI_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_bad_input.sh)
+add_test(NAME CliBadInput
+         COMMAND ${FJR_BASH} ${FJR_CLI_SCRIPT} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} bad)
+add_test(NAME CliGoodRun
+         COMMAND ${FJR_BASH} ${FJR_CLI_SCRIPT} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} good)
+set_tests_properties(CliBadInput PROPERTIES TIMEOUT 600 LABELS cli)
+set_tests_properties(CliGoodRun PROPERTIES TIMEOUT 300 LABELS cli)

@@ -1,0 +1,386 @@
+// Distributed runs (three node processes over loopback DDS) against the in-process loop.
+// Each test case runs on its own domain id (kDomainBase + n) so that ctest can run them in
+// parallel; each is registered as its own ctest test with a TIMEOUT (tests/dds/CMakeLists.txt).
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Dense>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "fjr/backstepping.hpp"
+#include "fjr/dds.hpp"
+#include "fjr/launcher.hpp"
+#include "fjr/plant.hpp"
+#include "fjr/runners.hpp"
+#include "fjr/scenario.hpp"
+
+namespace {
+
+using namespace fjr;
+
+constexpr int kDomainBase = 150;
+
+using Trace = std::map<std::uint32_t, std::vector<TraceRow>>;
+
+Scenario paper(int domain) {
+  Scenario s = load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/paper_r10.yaml");
+  s.dds.domain_id = domain;
+  return s;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const Vec4& a, const Vec4& b) { return std::memcmp(a.data(), b.data(), sizeof a) == 0; }
+
+struct RunResult {
+  EpisodeOutcome out;
+  Trace trace;
+  LaunchStats stats;
+  double wall_s = 0;
+};
+
+std::vector<std::uint32_t> all_members(const Scenario& s) {
+  std::vector<std::uint32_t> m;
+  for (std::uint32_t i = 0; i < s.episode.members.size(); ++i) m.push_back(i);
+  return m;
+}
+
+RunResult in_process(const Scenario& s) {
+  RunResult r;
+  r.out = run_in_process(s.episode, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); },
+                         all_members(s), 1);
+  return r;
+}
+
+RunResult distributed(const Scenario& s, LaunchOptions opt = {}) {
+  RunResult r;
+  std::ostringstream progress;
+  const auto t0 = std::chrono::steady_clock::now();
+  r.out = run_distributed(s, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); },
+                          all_members(s), 1, progress, opt, &r.stats);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+// J, every metric and the whole trace, bit for bit.
+void expect_identical(const RunResult& a, const RunResult& b, std::uint32_t ma = 0, std::uint32_t mb = 0,
+                      bool whole = true) {
+  const std::size_t n = whole ? a.out.members.size() : 1;
+  if (whole) {
+    ASSERT_EQ(a.out.members.size(), b.out.members.size());
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& x = a.out.members[whole ? i : ma];
+    const auto& y = b.out.members[whole ? i : mb];
+    EXPECT_EQ(x.status, y.status) << "member " << i << ": " << x.reason << " | " << y.reason;
+    EXPECT_TRUE(same_bits(x.J, y.J)) << x.J << " vs " << y.J;
+    EXPECT_TRUE(same_bits(x.J_e, y.J_e));
+    EXPECT_TRUE(same_bits(x.int_du2, y.int_du2));
+    EXPECT_TRUE(same_bits(x.u0, y.u0));
+    EXPECT_TRUE(same_bits(x.tube_s, y.tube_s));
+    EXPECT_TRUE(same_bits(x.max_e_after, y.max_e_after));
+    EXPECT_EQ(x.diverged_step, y.diverged_step);
+    const auto& ta = a.trace.at(whole ? static_cast<std::uint32_t>(i) : ma);
+    const auto& tb = b.trace.at(whole ? static_cast<std::uint32_t>(i) : mb);
+    ASSERT_EQ(ta.size(), tb.size());
+    ASSERT_GT(ta.size(), 0u);
+    std::size_t bad = 0;
+    for (std::size_t k = 0; k < ta.size(); ++k) {
+      const TraceRow& p = ta[k];
+      const TraceRow& q = tb[k];
+      const bool same = p.step == q.step && same_bits(p.t, q.t) && same_bits(p.x, q.x) &&
+                        same_bits(p.xd, q.xd) && same_bits(p.e, q.e) && same_bits(p.u, q.u) &&
+                        same_bits(p.uss, q.uss);
+      if (!same && bad++ < 3) ADD_FAILURE() << "trace row " << k << " differs";
+    }
+    EXPECT_EQ(bad, 0u);
+  }
+}
+
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  std::ifstream f("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) + "/children");
+  pid_t p;
+  while (f >> p) out.push_back(p);
+  return out;
+}
+
+bool process_exists(pid_t p) { return kill(p, 0) == 0 || errno != ESRCH; }
+
+// --------------------------------------------------------------------------- bit identity
+
+struct HoldCase {
+  Hold hold;
+  std::int64_t h_ns;
+  int nodes;
+  int domain;
+};
+
+class BitIdentical : public ::testing::TestWithParam<HoldCase> {};
+
+TEST_P(BitIdentical, DistributedEqualsInProcess) {
+  const HoldCase c = GetParam();
+  Scenario s = paper(kDomainBase + c.domain);
+  s.episode.hold = c.hold;
+  const std::int64_t T_ns = s.episode.steps * s.episode.h_ns;
+  s.episode.h_ns = c.h_ns;
+  s.episode.steps = T_ns / c.h_ns;
+  s.episode.nodes = c.nodes;
+  const RunResult a = in_process(s);
+  const RunResult b = distributed(s);
+  std::printf("hold %s h %.0f ms: J in-process %.17g, distributed %.17g (%s), %.3f s wall, %.1f us/step\n",
+              c.hold == Hold::zoh ? "zoh" : "affine", c.h_ns * 1e-6, a.out.members[0].J,
+              b.out.members[0].J, to_string(b.out.members[0].status), b.wall_s,
+              b.stats.loop_wall_s * 1e6 / static_cast<double>(s.episode.steps + 1));
+  expect_identical(a, b);
+}
+
+INSTANTIATE_TEST_SUITE_P(Holds, BitIdentical,
+                         ::testing::Values(HoldCase{Hold::zoh, 1'000'000, 2, 0},
+                                           HoldCase{Hold::affine, 1'000'000, 2, 1},
+                                           HoldCase{Hold::zoh, 10'000'000, 6, 2},
+                                           HoldCase{Hold::affine, 10'000'000, 6, 3}),
+                         [](const auto& i) {
+                           return std::string(i.param.hold == Hold::zoh ? "zoh" : "affine") + "_" +
+                                  std::to_string(i.param.h_ns / 1'000'000) + "ms";
+                         });
+
+// --------------------------------------------------------------------------- noise
+
+// Stationary standard deviation of e1 under the linear error dynamics (8) driven by the motor
+// torque noise: e' = A e + b w with b = (0, 0, 0, nu5) (w enters x4' = f2 + nu5 (u + w), and
+// e4 = x4 - phi3 with phi3 free of w). w is held over Delta with variance sigma^2, which for
+// Delta much shorter than the error dynamics acts as white noise of intensity sigma^2 Delta:
+// A P + P A^T + sigma^2 Delta b b^T = 0, std(e1) = sqrt(P_11).
+double stationary_std_e1(const Scenario& s, double sigma, double delta) {
+  const Nu nu = Nu::of(s.episode.model);
+  const Eigen::Matrix4d A = error_matrix(nu.nu3, s.episode.members[0].gains);
+  Eigen::Vector4d b(0, 0, 0, nu.nu5);
+  const Eigen::Matrix4d Qn = sigma * sigma * delta * b * b.transpose();
+  // vec(A P + P A^T) = (I (x) A + A (x) I) vec(P)
+  Eigen::Matrix<double, 16, 16> K = Eigen::Matrix<double, 16, 16>::Zero();
+  const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+  for (int j = 0; j < 4; ++j) K.block<4, 4>(4 * j, 4 * j) += A;  // I (x) A
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) K.block<4, 4>(4 * i, 4 * j) += A(i, j) * I;  // A (x) I
+  Eigen::Matrix<double, 16, 1> q;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) q(4 * j + i) = -Qn(i, j);
+  const Eigen::Matrix<double, 16, 1> p = K.fullPivLu().solve(q);
+  return std::sqrt(p(0));
+}
+
+TEST(Distributed, MotorNoiseBitIdenticalAndBounded) {
+  Scenario s = paper(kDomainBase + 4);
+  s.episode.disturbances.motor.sigma = 0.1;
+  s.episode.disturbances.motor.hold_ns = 1'000'000;
+  s.episode.members[0].seed = 7;
+  const RunResult a = in_process(s);
+  const RunResult b = distributed(s);
+  expect_identical(a, b);
+
+  // The noise changed the bits (the seed is used), and the error stays bounded after the
+  // transient: max |e1| for t >= settle is below the noise-free value plus 6 stationary
+  // standard deviations of the linear error dynamics (8) (derivation at stationary_std_e1).
+  Scenario quiet = s;
+  quiet.episode.disturbances.motor.sigma = 0.0;
+  const RunResult q = in_process(quiet);
+  EXPECT_FALSE(same_bits(q.out.members[0].J, b.out.members[0].J));
+  const double sd = stationary_std_e1(s, 0.1, 1e-3);
+  const double bound = q.out.members[0].max_e_after[0] + 6.0 * sd;
+  std::printf("motor noise 0.1: J %.17g (noise-free %.17g); max|e1| after settle %.3g, bound %.3g "
+              "(noise-free %.3g + 6 x %.3g)\n",
+              b.out.members[0].J, q.out.members[0].J, b.out.members[0].max_e_after[0], bound,
+              q.out.members[0].max_e_after[0], sd);
+  EXPECT_EQ(b.out.members[0].status, Status::ok);
+  EXPECT_LT(b.out.members[0].max_e_after[0], bound);
+  // and the noise is visible at all (not more than 6 sd, but not nothing)
+  EXPECT_GT(b.out.members[0].max_e_after[0], q.out.members[0].max_e_after[0]);
+}
+
+// --------------------------------------------------------------------------- ensembles
+
+Scenario ensemble9(int domain) {
+  Scenario s = paper(domain);
+  s.episode.steps = 3000;
+  s.episode.disturbances.motor.sigma = 0.05;
+  s.episode.members.clear();
+  const Gains g0 = Gains{3.28, -703.66, 1416.4, 25.2};
+  for (int m = 0; m < 9; ++m) {
+    MemberSpec ms;
+    ms.gains = g0;
+    ms.gains[m % 4] *= 1.0 + 0.01 * (m - 4);
+    ms.seed = 100 + static_cast<std::uint64_t>(m);
+    if (m == 8) {
+      PlantParams p = s.episode.plant;
+      p.Mgl *= 1.1;  // a member with its own plant truth
+      ms.plant = p;
+    }
+    s.episode.members.push_back(ms);
+  }
+  return s;
+}
+
+TEST(Distributed, EnsembleOf9EqualsNineSingleRuns) {
+  const Scenario s = ensemble9(kDomainBase + 5);
+  const RunResult ens = distributed(s);
+  ASSERT_EQ(ens.out.members.size(), 9u);
+  for (std::uint32_t m = 0; m < 9; ++m) {
+    Scenario one = s;
+    one.episode.members = {s.episode.members[m]};
+    const RunResult single = distributed(one);
+    ASSERT_EQ(single.out.members.size(), 1u);
+    expect_identical(ens, single, m, 0, false);
+  }
+}
+
+// --------------------------------------------------------------------------- lanes
+
+TEST(Distributed, TwoLanesOnOneDomainConcurrently) {
+  Scenario s0 = paper(kDomainBase + 6);
+  Scenario s1 = s0;
+  s1.episode.hold = Hold::affine;
+  s1.episode.members[0].gains = Gains{3.0, -650.0, 1400.0, 24.0};
+  RunResult d0, d1;
+  std::thread t0([&] { d0 = distributed(s0, LaunchOptions{0, "", false, {}}); });
+  std::thread t1([&] { d1 = distributed(s1, LaunchOptions{1, "", false, {}}); });
+  t0.join();
+  t1.join();
+  const RunResult a0 = in_process(s0);
+  const RunResult a1 = in_process(s1);
+  EXPECT_FALSE(same_bits(a0.out.members[0].J, a1.out.members[0].J));
+  expect_identical(a0, d0);
+  expect_identical(a1, d1);
+}
+
+// --------------------------------------------------------------------------- transports
+
+TEST(Distributed, UdpOnlyWithoutDataSharingSameBits) {
+  Scenario s = paper(kDomainBase + 7);
+  s.dds.transport = "udp";
+  s.dds.data_sharing = false;
+  expect_identical(in_process(s), distributed(s));
+}
+
+TEST(Distributed, ShmOnlySameBits) {
+  Scenario s = paper(kDomainBase + 8);
+  s.dds.transport = "shm";
+  expect_identical(in_process(s), distributed(s));
+}
+
+TEST(Distributed, BadProfileIsInputError) {
+  Scenario s = paper(kDomainBase + 9);
+  s.dds.profile = "/nonexistent/fjr_profile.xml";
+  std::ostringstream progress;
+  EXPECT_THROW(run_distributed(s, {}, {}, 0, progress), InputError);
+  s.dds.profile.clear();
+  s.dds.transport = "carrier-pigeon";
+  EXPECT_THROW(run_distributed(s, {}, {}, 0, progress), InputError);
+}
+
+// --------------------------------------------------------------------------- failures
+
+TEST(Distributed, KillingThePlantFailsFastNamingIt) {
+  Scenario s = paper(kDomainBase + 10);
+  s.episode.steps = 2'000'000;  // far longer than the test
+  std::atomic<int> plant_pid{0};
+  std::vector<int> pids;
+  LaunchOptions opt;
+  opt.on_spawn = [&](const std::string& node, int pid) {
+    pids.push_back(pid);
+    if (node == "plant") plant_pid = pid;
+  };
+  std::atomic<std::int64_t> killed_at_ns{0};
+  std::thread killer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    if (plant_pid > 0) {
+      killed_at_ns = std::chrono::steady_clock::now().time_since_epoch().count();
+      kill(plant_pid, SIGKILL);
+    }
+  });
+  std::ostringstream progress;
+  const EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, opt);
+  const auto done_ns = std::chrono::steady_clock::now().time_since_epoch().count();
+  killer.join();
+  ASSERT_GT(killed_at_ns.load(), 0);
+  const double fail_s = static_cast<double>(done_ns - killed_at_ns) * 1e-9;
+  ASSERT_EQ(out.members.size(), 1u);
+  std::printf("killed the plant: failed %.3f s later: %s: %s\n", fail_s,
+              to_string(out.members[0].status), out.members[0].reason.c_str());
+  EXPECT_EQ(out.members[0].status, Status::peer_lost);
+  EXPECT_NE(out.members[0].reason.find("plant"), std::string::npos) << out.members[0].reason;
+  EXPECT_LT(fail_s, 5.0);
+  // No process left behind.
+  for (int p : pids) EXPECT_FALSE(process_exists(p)) << "pid " << p << " still exists";
+  EXPECT_TRUE(children_of(getpid()).empty());
+}
+
+// --------------------------------------------------------------------------- network safety
+
+int sh(const std::string& cmd) {
+  const int r = std::system((cmd + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
+}
+
+std::uint64_t counter(const std::string& ifc, const char* what) {
+  std::ifstream f("/sys/class/net/" + ifc + "/statistics/" + what);
+  std::uint64_t v = 0;
+  f >> v;
+  return v;
+}
+
+// A veth pair into a network namespace the test creates (10.213.<x>.1/30 on the host side).
+// Anything DDS sends on a non-loopback interface shows up in the host side's counters.
+TEST(Distributed, NoTrafficLeavesLoopback) {
+  const std::string tag = std::to_string(getpid() % 100000);
+  const std::string ns = "fjrns" + tag, a = "fjrva" + tag, b = "fjrvb" + tag;
+  if (sh("ip netns add " + ns) != 0) GTEST_SKIP() << "ip netns not permitted here";
+  struct Cleanup {
+    std::string ns, a;
+    ~Cleanup() {
+      sh("ip link del " + a);
+      sh("ip netns del " + ns);
+    }
+  } cleanup{ns, a};
+  const std::string net = "10.213." + std::to_string(getpid() % 250) + ".";
+  if (sh("ip link add " + a + " type veth peer name " + b) != 0 ||
+      sh("ip link set " + b + " netns " + ns) != 0)
+    GTEST_SKIP() << "cannot create a veth pair here";
+  sh("sysctl -w net.ipv6.conf." + a + ".disable_ipv6=1");
+  sh("ip netns exec " + ns + " sysctl -w net.ipv6.conf." + b + ".disable_ipv6=1");
+  ASSERT_EQ(sh("ip addr add " + net + "1/30 dev " + a), 0);
+  ASSERT_EQ(sh("ip link set " + a + " up"), 0);
+  ASSERT_EQ(sh("ip netns exec " + ns + " ip addr add " + net + "2/30 dev " + b), 0);
+  ASSERT_EQ(sh("ip netns exec " + ns + " ip link set " + b + " up"), 0);
+  ASSERT_EQ(sh("ip netns exec " + ns + " ip link set lo up"), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+
+  // The counters do see traffic: a ping into the namespace moves them.
+  const std::uint64_t p0 = counter(a, "tx_packets");
+  sh("ping -c 2 -W 1 -i 0.2 " + net + "2");
+  const std::uint64_t p1 = counter(a, "tx_packets");
+  if (p1 == p0) GTEST_SKIP() << "ping unavailable: cannot show the counters work";
+
+  const std::uint64_t tx0 = counter(a, "tx_packets"), rx0 = counter(a, "rx_packets");
+  Scenario s = paper(kDomainBase + 11);
+  s.episode.steps = 3000;
+  const RunResult d = distributed(s);
+  EXPECT_EQ(d.out.members[0].status, Status::ok) << d.out.members[0].reason;
+  const std::uint64_t tx1 = counter(a, "tx_packets"), rx1 = counter(a, "rx_packets");
+  std::printf("veth %s: %llu packets sent, %llu received during the distributed run\n", a.c_str(),
+              static_cast<unsigned long long>(tx1 - tx0), static_cast<unsigned long long>(rx1 - rx0));
+  EXPECT_EQ(tx1 - tx0, 0u);
+  EXPECT_EQ(rx1 - rx0, 0u);
+}
+
+}  // namespace
