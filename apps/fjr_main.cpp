@@ -1,6 +1,7 @@
 // fjr: the command line. `fjr run` runs one episode (distributed over DDS by default, or
 // --in-process / --continuous), `fjr validate` prints a resolved scenario.
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -34,10 +35,20 @@ struct RunArgs {
   bool continuous = false, in_process = false, no_plot = false, trace_all = false;
   std::string gains, hold;
   std::optional<double> R, h;
-  std::optional<std::uint64_t> seed;
+  std::string seed;  // text: CLI11 would wrap "-1" and saturate overflows silently
   std::optional<int> nodes, domain;
-  int trace_every = 0;
+  std::optional<int> trace_every;
 };
+
+// --seed: a decimal integer 0..2^64-1, all of the text.
+std::uint64_t parse_seed_flag(const std::string& text) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size())
+    throw InputError("command line", "--seed", "a non-negative integer below 2^64",
+                     "\"" + text + "\"");
+  return v;
+}
 
 Overrides overrides_of(const RunArgs& a) {
   Overrides o;
@@ -45,7 +56,7 @@ Overrides overrides_of(const RunArgs& a) {
   if (!a.hold.empty()) o.hold = parse_hold(a.hold, "command line", "--hold");
   o.R = a.R;
   o.h = a.h;
-  o.seed = a.seed;
+  if (!a.seed.empty()) o.seed = parse_seed_flag(a.seed);
   o.nodes = a.nodes;
   o.domain_id = a.domain;
   return o;
@@ -78,7 +89,12 @@ bool make_plots(const std::string& dir) {
 int cmd_run(const RunArgs& a) {
   Scenario s = load_scenario(a.scenario);
   apply_overrides(s, overrides_of(a));
-  if (a.trace_every > 0) s.trace_every = a.trace_every;
+  if (a.trace_every) {
+    if (*a.trace_every < 1)
+      throw InputError("command line", "--trace-every", "a positive integer",
+                       std::to_string(*a.trace_every));
+    s.trace_every = *a.trace_every;
+  }
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec || !fs::is_directory(a.out))
