@@ -35,7 +35,7 @@ struct RunArgs {
   bool continuous = false, in_process = false, no_plot = false, trace_all = false;
   std::string gains, hold;
   std::optional<double> R, h;
-  std::string seed;  // text: CLI11 would wrap "-1" and saturate overflows silently
+  std::optional<std::string> seed;  // text: CLI11 would wrap "-1" and saturate overflows silently
   std::optional<int> nodes, domain;
   std::optional<int> trace_every;
 };
@@ -56,7 +56,7 @@ Overrides overrides_of(const RunArgs& a) {
   if (!a.hold.empty()) o.hold = parse_hold(a.hold, "command line", "--hold");
   o.R = a.R;
   o.h = a.h;
-  if (!a.seed.empty()) o.seed = parse_seed_flag(a.seed);
+  if (a.seed) o.seed = parse_seed_flag(*a.seed);
   o.nodes = a.nodes;
   o.domain_id = a.domain;
   return o;

@@ -107,6 +107,10 @@ class Node {
         if (shutdown_) break;
         try_ready();
         if (have_episode_ && started_ && !finished_) tick(now);
+        if (opt_.verbose && have_episode_ && !ready_sent_ && now - last_diag_ > 1'000'000'000) {
+          log("waiting for matches: " + match_text());
+          last_diag_ = now;
+        }
       }
       if (now >= next_status) {
         publish_status(wire::LANE_IDLE);
@@ -121,6 +125,7 @@ class Node {
 
  protected:
   virtual bool connected() const = 0;
+  virtual std::string match_text() const = 0;
   virtual void on_new_episode(const wire::EpisodeSpec& w) = 0;  // may throw: refused
   virtual void on_start(std::int64_t now) = 0;
   virtual void tick(std::int64_t now) = 0;
@@ -167,6 +172,7 @@ class Node {
   EpisodeKey key_{};
   bool have_episode_ = false, ready_sent_ = false, started_ = false, finished_ = false;
   bool shutdown_ = false;
+  std::int64_t last_diag_ = 0;
   EpisodeSpec spec_;
   double step_timeout_s_ = 3.0;
   std::vector<std::uint32_t> trace_members_;
@@ -308,6 +314,10 @@ class PlantNode final : public Node {
 
  private:
   bool connected() const override { return state_w_.matched() >= 1 && cmd_r_.matched() >= 1; }
+  std::string match_text() const override {
+    return "state writer " + std::to_string(state_w_.matched()) + ", command reader " +
+           std::to_string(cmd_r_.matched());
+  }
   void on_new_episode(const wire::EpisodeSpec&) override {
     plant_ = std::make_unique<PlantRole>(spec_);
   }
@@ -395,6 +405,10 @@ class ReferenceNode final : public Node {
 
  private:
   bool connected() const override { return ref_w_.matched() >= 1 && ack_r_.matched() >= 1; }
+  std::string match_text() const override {
+    return "reference writer " + std::to_string(ref_w_.matched()) + ", ack reader " +
+           std::to_string(ack_r_.matched());
+  }
   void on_new_episode(const wire::EpisodeSpec&) override {
     ref_ = std::make_unique<ReferenceRole>(spec_);
     next_ = 0;
@@ -472,6 +486,12 @@ class ControllerNode final : public Node {
   bool connected() const override {
     return cmd_w_.matched() >= 1 && result_w_.matched() >= 1 && state_r_.matched() >= 1 &&
            ref_r_.matched() >= 1 && (trace_members_.empty() || trace_every_ <= 0 || trace_w_.matched() >= 1);
+  }
+  std::string match_text() const override {
+    return "command writer " + std::to_string(cmd_w_.matched()) + ", result writer " +
+           std::to_string(result_w_.matched()) + ", state reader " + std::to_string(state_r_.matched()) +
+           ", reference reader " + std::to_string(ref_r_.matched()) + ", trace writer " +
+           std::to_string(trace_w_.matched());
   }
   void on_new_episode(const wire::EpisodeSpec&) override {
     ctl_ = std::make_unique<ControllerRole>(spec_);

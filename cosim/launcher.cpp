@@ -199,7 +199,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
     args.push_back(fs::absolute(dds.profile).string());
   }
   if (!dds.data_sharing) args.push_back("--no-data-sharing");
-  if (opt.verbose_nodes) args.push_back("--verbose");
+  if (opt.verbose_nodes || std::getenv("FJR_NODE_VERBOSE")) args.push_back("--verbose");
 
   SignalScope signals;
   std::vector<Child> children;

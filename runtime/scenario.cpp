@@ -150,7 +150,10 @@ struct Ctx {
   }
 };
 
-bool is_quoted(const YAML::Node& n) { return n.IsScalar() && n.Tag() == "!"; }
+// A quoted scalar ("31", '31') or one tagged !!str is a string, never a number.
+bool is_quoted(const YAML::Node& n) {
+  return n.IsScalar() && (n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str");
+}
 
 // What a node is, for the "got" part of a message.
 std::string describe(const YAML::Node& n) {
@@ -412,16 +415,47 @@ std::string plant_text(const PlantParams& p) {
 
 // -------------------------------------------------------------------------------------------------
 
+namespace {
+// Messages are one line: a key or value from the file may hold newlines or terminal escapes
+// ("a\nb": 1, k: "3\n1", block scalars), which are shown escaped.
+std::string one_line(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\r') {
+      out += "\\r";
+    } else if (ch == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+}  // namespace
+
 InputError::InputError(const std::string& where, const std::string& key,
                        const std::string& expected, const std::string& got)
-    : std::runtime_error(where + ": key '" + key + "': expected " + expected +
-                         (got.empty() ? std::string() : ", got " + got)) {}
+    : std::runtime_error(one_line(where + ": key '" + key + "': expected " + expected +
+                                  (got.empty() ? std::string() : ", got " + got))) {}
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& where) {
   const Ctx c{where};
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    // One document: YAML::Load would silently drop everything after a second `---`.
+    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
+    if (docs.size() > 1)
+      throw InputError(where, "(top level)", "one YAML document",
+                       std::to_string(docs.size()) + " documents (separated by ---)");
+    if (!docs.empty()) root = docs.front();
   } catch (const YAML::ParserException& e) {
     throw InputError(where + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);

@@ -190,9 +190,48 @@ def main(argv):
     plt.close(fig)
     written.append(path)
 
+    hist = os.path.join(run_dir, "history.csv")
+    if os.path.exists(hist):
+        written.append(plot_convergence(plt, hist, run_dir, title))
+
     for p in written:
         print(f"wrote {p}")
     return 0
+
+
+def plot_convergence(plt, hist, run_dir, title):
+    """convergence.png: J of every evaluated point and the best J so far (fjr optimize)."""
+    import csv
+    evals, J = [], []
+    with open(hist) as f:
+        for row in csv.DictReader(f):
+            if row["kind"] not in ("point", "start") or row["status"] != "ok":
+                continue
+            evals.append(int(row["evaluation"]))
+            J.append(float(row["J"]))
+    best, b = [], float("inf")
+    for v in J:
+        b = min(b, v)
+        best.append(b)
+    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    ax[0].plot(evals, J, ".", ms=3, label="J at the evaluated point")
+    ax[0].plot(evals, best, "-", label="best J")
+    ax[0].set_ylabel("J")
+    ax[0].set_yscale("log")
+    ax[0].legend()
+    if best:
+        gap = [max(v - best[-1], 1e-16) for v in best]
+        ax[1].semilogy(evals, gap, "-")
+    ax[1].set_ylabel("best J - final best J")
+    ax[1].set_xlabel("evaluation")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    path = os.path.join(run_dir, "convergence.png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 if __name__ == "__main__":
