@@ -10,7 +10,7 @@
 #include <map>
 #include <memory>
 
-#include "fjr/gain_optimizer.hpp"
+#include "fjr/optimize_job.hpp"
 #include "fjr/output.hpp"
 #include "fjr/runners.hpp"
 #include "fjr/scenario.hpp"
@@ -23,12 +23,6 @@ namespace fs = std::filesystem;
 using namespace fjr;
 
 namespace {
-
-std::string fmt_gains(const Gains& g) {
-  char b[160];
-  std::snprintf(b, sizeof b, "[%.9g, %.9g, %.9g, %.9g]", g[0], g[1], g[2], g[3]);
-  return b;
-}
 
 struct RunArgs {
   std::string scenario, out = "out";
@@ -60,30 +54,6 @@ Overrides overrides_of(const RunArgs& a) {
   o.nodes = a.nodes;
   o.domain_id = a.domain;
   return o;
-}
-
-// The plot script: installed beside the binary's share/ folder, or in the source tree.
-std::string plot_script() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (const fs::path& p : {exe.parent_path() / "../share/fjr/plot_run.py",
-                            fs::path(FJR_SOURCE_ROOT) / "scripts/plot_run.py"})
-    if (fs::exists(p, ec)) return p.string();
-  return {};
-}
-
-bool make_plots(const std::string& dir) {
-  const std::string script = plot_script();
-  if (script.empty()) {
-    std::cerr << "fjr: plot script not found; no PNG written\n";
-    return false;
-  }
-  const std::string cmd = "timeout 120 python3 '" + script + "' '" + dir + "' >/dev/null";
-  if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "fjr: plotting failed (see " << script << "); no PNG written\n";
-    return false;
-  }
-  return true;
 }
 
 int cmd_run(const RunArgs& a) {
@@ -146,7 +116,7 @@ int cmd_run(const RunArgs& a) {
             << " ms, " << hold_word(s.episode.hold) << ", B = " << B << "): " << to_string(info.status)
             << " in " << out.wall_s << " s\n";
   print_summary_table(std::cout, info.specs, info.results);
-  const bool plotted = !a.no_plot && make_plots(a.out);
+  const bool plotted = !a.no_plot && write_plots(a.out);
   std::cout << "wrote " << a.out << "/summary.json, scenario.resolved.yaml, trace.csv"
             << (plotted ? ", states.png, errors.png, input.png" : "") << "\n";
   return exit_code_for(info.status);
@@ -158,19 +128,6 @@ struct OptArgs {
   std::optional<int> lanes, max_evals, domain;
   std::optional<double> R;
 };
-
-// The progress line: iteration, J, best J, episodes, elapsed, ETA (bounded by the budget).
-void print_progress(const OptimizeProgress& p, int max_evals) {
-  static double last = -1.0;
-  if (p.elapsed_s - last < 0.25 && p.evaluation != max_evals) return;
-  last = p.elapsed_s;
-  std::fprintf(stderr,
-               "\r[optimize] eval %4d  improved %3d  restart %d  J %-13.9g best %-13.9g  episodes %4d"
-               "  %6.1f s  (ETA <= %.0f s)   ",
-               p.evaluation, p.iteration, p.restart, p.J, p.best_J, p.episodes, p.elapsed_s,
-               p.eta_s < 0 ? 0.0 : p.eta_s);
-  std::fflush(stderr);
-}
 
 int cmd_optimize(const OptArgs& a) {
   Scenario s = load_scenario(a.scenario);
@@ -192,114 +149,24 @@ int cmd_optimize(const OptArgs& a) {
     }
   }
   if (a.max_evals) {
-    if (*a.max_evals < 1) throw InputError("command line", "--max-evals", "a positive integer",
-                                           std::to_string(*a.max_evals));
+    if (*a.max_evals < 1)
+      throw InputError("command line", "--max-evals", "a positive integer",
+                       std::to_string(*a.max_evals));
     s.optimizer.max_evals = *a.max_evals;
   }
-  const std::string dir = a.resume.empty() ? a.out : a.resume;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw InputError("command line", a.resume.empty() ? "--out" : "--resume",
-                     "a directory that can be created", dir);
-  const fs::path hist = fs::path(dir) / "history.csv";
-  std::vector<HistoryRow> previous;
-  if (!a.resume.empty()) {
-    const fs::path resolved = fs::path(dir) / "scenario.resolved.yaml";
-    if (!fs::exists(resolved) || !fs::exists(hist))
-      throw InputError("command line", "--resume",
-                       "a directory of an earlier `fjr optimize` (scenario.resolved.yaml and "
-                       "history.csv)",
-                       dir);
-    std::ifstream rf(resolved);
-    const std::string before((std::istreambuf_iterator<char>(rf)), std::istreambuf_iterator<char>());
-    if (before != resolved_yaml(s))
-      throw InputError("command line", "--resume",
-                       "the same scenario and flags as the interrupted run (" + resolved.string() +
-                           " differs)");
-    previous = read_history(hist.string());
-  }
-  write_text_file((fs::path(dir) / "scenario.resolved.yaml").string(), resolved_yaml(s));
-  std::ofstream hf(hist, a.resume.empty() ? std::ios::trunc : std::ios::app);
-  if (!hf) throw InputError("command line", "--out", "a writable directory", dir);
-  if (a.resume.empty()) hf << history_header() << "\n";
-
-  std::unique_ptr<EpisodeEvaluator> evaluator;
-  std::string mode = "in-process";
+  OptimizeJob job;
+  job.dir = a.resume.empty() ? a.out : a.resume;
+  job.resume = !a.resume.empty();
+  job.plots = !a.no_plot;
   if (a.in_process) {
-    evaluator = std::make_unique<InProcessEvaluator>();
-  } else {
-#ifdef FJR_WITH_DDS
-    evaluator = make_distributed_evaluator(s, std::cerr);
-    mode = "distributed";
-#else
-    throw InputError("command line", "mode", "--in-process (this fjr was built without Fast DDS)");
-#endif
+    InProcessEvaluator ev;
+    return run_optimize_job(s, ev, job, std::cerr);
   }
-  GainOptimizer opt(s, *evaluator);
-  opt.preload(previous);
-  opt.on_history([&](const HistoryRow& r) { hf << history_line(r) << "\n" << std::flush; });
-  const int max_evals = s.optimizer.max_evals;
-  opt.on_progress([&](const OptimizeProgress& p) { print_progress(p, max_evals); });
-  std::cerr << "[optimize] " << s.name << ": " << s.optimizer.algorithm << " from gains "
-            << s.episode.members[0].gains[0] << ", " << s.episode.members[0].gains[1] << ", "
-            << s.episode.members[0].gains[2] << ", " << s.episode.members[0].gains[3] << " ("
-            << mode << (previous.empty() ? "" : ", resuming through the cache") << ")\n";
-  const OptimizeOutcome r = opt.run();
-  std::cerr << "\n";
-  hf.close();
-
-  // The answer, run in continuous mode for the trace and plots.
-  EpisodeSpec best = s.episode;
-  best.members = {best.members.at(0)};
-  best.members[0].gains = r.best_gains;
-  TraceCsvWriter tw((fs::path(dir) / "trace.csv").string());
-  const EpisodeOutcome bo = run_continuous(best, s.continuous,
-                                           [&](std::uint32_t, const TraceRow& row) { tw.write(row); });
-  tw.close();
-
-  SummaryInfo info;
-  info.mode = mode;
-  info.h_s = static_cast<double>(s.optimizer.h_ns) * 1e-9;
-  info.steps = s.episode.steps * s.episode.h_ns / s.optimizer.h_ns;
-  info.hold = s.optimizer.hold;
-  info.status = r.status;
-  info.wall_s = r.wall_s;
-  info.scenario = s.name;
-  info.specs = best.members;
-  info.results = bo.members;
-  nlohmann::json oj;
-  oj["algorithm"] = r.algorithm;
-  oj["objective"] = r.objective;
-  oj["evaluations"] = r.evaluations;
-  oj["episodes"] = r.episodes;
-  oj["cached_evaluations"] = r.cached;
-  oj["restarts"] = r.restarts;
-  oj["lanes"] = evaluator->lanes();
-  oj["start_gains"] = r.start;
-  oj["start_J"] = r.start_J;
-  oj["start_J_continuous"] = r.start_J_continuous;
-  oj["best_gains"] = r.best_gains;
-  oj["best_J"] = r.best_J;
-  oj["best_J_which"] = r.objective;
-  oj["best_J_continuous"] = r.best_J_continuous;
-  oj["wall_s"] = r.wall_s;
-  if (!r.reason.empty()) oj["reason"] = r.reason;
-  info.optimizer = oj;
-  write_summary_json((fs::path(dir) / "summary.json").string(), info);
-  std::printf("fjr optimize %s (%s, %s): %s in %.1f s, %d evaluations, %d episodes\n",
-              s.name.c_str(), mode.c_str(), r.algorithm.c_str(), to_string(r.status), r.wall_s,
-              r.evaluations, r.episodes);
-  std::printf("  %-10s %-58s %-16s %s\n", "", "gains", "J (optimised)", "J (continuous)");
-  std::printf("  %-10s %-58s %-16.10g %.10g\n", "start", fmt_gains(r.start).c_str(), r.start_J,
-              r.start_J_continuous);
-  std::printf("  %-10s %-58s %-16.10g %.10g\n", "best", fmt_gains(r.best_gains).c_str(), r.best_J,
-              r.best_J_continuous);
-  std::printf("  optimised J: %s\n", r.objective.c_str());
-  const bool plotted = !a.no_plot && make_plots(dir);
-  std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s\n",
-              dir.c_str(), plotted ? ", states.png, errors.png, input.png, convergence.png" : "");
-  return r.status == Status::ok ? 0 : exit_code_for(r.status);
+#ifdef FJR_WITH_DDS
+  return run_optimize_distributed(s, job, std::cerr);
+#else
+  throw InputError("command line", "mode", "--in-process (this fjr was built without Fast DDS)");
+#endif
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -218,6 +219,32 @@ void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
     if (!ok && !r.reason.empty()) os << "       reason: " << r.reason << '\n';
   }
   os.flags(saved_flags);
+}
+
+namespace fs = std::filesystem;
+
+// The plot script: installed beside the binary's share/ folder, or in the source tree.
+std::string plot_script() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  for (const fs::path& p : {exe.parent_path() / "../share/fjr/plot_run.py",
+                            fs::path(FJR_SOURCE_ROOT) / "scripts/plot_run.py"})
+    if (fs::exists(p, ec)) return p.string();
+  return {};
+}
+
+bool write_plots(const std::string& dir) {
+  const std::string script = plot_script();
+  if (script.empty()) {
+    std::cerr << "fjr: plot script not found; no PNG written\n";
+    return false;
+  }
+  const std::string cmd = "timeout 120 python3 '" + script + "' '" + dir + "' >/dev/null";
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "fjr: plotting failed (see " << script << "); no PNG written\n";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace fjr

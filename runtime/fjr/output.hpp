@@ -70,4 +70,8 @@ class TraceCsvWriter {
 void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
                          const std::vector<MemberResult>& results);
 
+// Runs scripts/plot_run.py on DIR (states.png, errors.png, input.png, convergence.png); false
+// with a message on stderr when python3/matplotlib or the script is missing.
+bool write_plots(const std::string& dir);
+
 }  // namespace fjr

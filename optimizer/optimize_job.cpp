@@ -1,0 +1,135 @@
+#include "fjr/optimize_job.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "fjr/output.hpp"
+
+namespace fs = std::filesystem;
+
+namespace fjr {
+
+namespace {
+
+std::string fmt_gains(const Gains& g) {
+  char b[160];
+  std::snprintf(b, sizeof b, "[%.9g, %.9g, %.9g, %.9g]", g[0], g[1], g[2], g[3]);
+  return b;
+}
+
+// The progress line: iteration, J, best J, episodes, elapsed, ETA (bounded by the budget).
+void print_progress(std::ostream& os, const OptimizeProgress& p, int max_evals) {
+  static double last = -1.0;
+  if (p.elapsed_s - last < 0.25 && p.evaluation != max_evals) return;
+  last = p.elapsed_s;
+  char line[256];
+  std::snprintf(line, sizeof line,
+               "\r[optimize] eval %4d  improved %3d  restart %d  J %-13.9g best %-13.9g  episodes %4d"
+               "  %6.1f s  (ETA <= %.0f s)   ",
+               p.evaluation, p.iteration, p.restart, p.J, p.best_J, p.episodes, p.elapsed_s,
+               p.eta_s < 0 ? 0.0 : p.eta_s);
+  os << line << std::flush;
+}
+
+}  // namespace
+
+int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const OptimizeJob& job,
+                     std::ostream& progress) {
+  const std::string& dir = job.dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InputError("command line", job.resume ? "--resume" : "--out",
+                     "a directory that can be created", dir);
+  const fs::path hist = fs::path(dir) / "history.csv";
+  std::vector<HistoryRow> previous;
+  if (job.resume) {
+    const fs::path resolved = fs::path(dir) / "scenario.resolved.yaml";
+    if (!fs::exists(resolved) || !fs::exists(hist))
+      throw InputError("command line", "--resume",
+                       "a directory of an earlier `fjr optimize` (scenario.resolved.yaml and "
+                       "history.csv)",
+                       dir);
+    std::ifstream rf(resolved);
+    const std::string before((std::istreambuf_iterator<char>(rf)), std::istreambuf_iterator<char>());
+    if (before != resolved_yaml(s))
+      throw InputError("command line", "--resume",
+                       "the same scenario and flags as the interrupted run (" + resolved.string() +
+                           " differs)");
+    previous = read_history(hist.string());
+  }
+  write_text_file((fs::path(dir) / "scenario.resolved.yaml").string(), resolved_yaml(s));
+  std::ofstream hf(hist, job.resume ? std::ios::app : std::ios::trunc);
+  if (!hf) throw InputError("command line", "--out", "a writable directory", dir);
+  if (!job.resume) hf << history_header() << "\n";
+
+  GainOptimizer opt(s, evaluator);
+  opt.preload(previous);
+  opt.on_history([&](const HistoryRow& r) { hf << history_line(r) << "\n" << std::flush; });
+  const int max_evals = s.optimizer.max_evals;
+  opt.on_progress([&](const OptimizeProgress& p) { print_progress(progress, p, max_evals); });
+  progress << "[optimize] " << s.name << ": " << s.optimizer.algorithm << " from gains "
+           << fmt_gains(s.episode.members[0].gains) << " (" << evaluator.mode() << ", "
+           << evaluator.lanes() << " lane(s)" << (previous.empty() ? "" : ", resuming through the cache")
+           << ")\n";
+  const OptimizeOutcome r = opt.run();
+  progress << "\n";
+  hf.close();
+
+  // The answer, run in continuous mode for the trace and plots.
+  EpisodeSpec best = s.episode;
+  best.members = {best.members.at(0)};
+  best.members[0].gains = r.best_gains;
+  TraceCsvWriter tw((fs::path(dir) / "trace.csv").string());
+  const EpisodeOutcome bo = run_continuous(
+      best, s.continuous, [&](std::uint32_t, const TraceRow& row) { tw.write(row); });
+  tw.close();
+
+  SummaryInfo info;
+  info.mode = evaluator.mode();
+  info.h_s = static_cast<double>(s.optimizer.h_ns) * 1e-9;
+  info.steps = s.episode.steps * s.episode.h_ns / s.optimizer.h_ns;
+  info.hold = s.optimizer.hold;
+  info.status = r.status;
+  info.wall_s = r.wall_s;
+  info.scenario = s.name;
+  info.specs = best.members;
+  info.results = bo.members;
+  nlohmann::json oj;
+  oj["algorithm"] = r.algorithm;
+  oj["objective"] = r.objective;
+  oj["evaluations"] = r.evaluations;
+  oj["episodes"] = r.episodes;
+  oj["cached_evaluations"] = r.cached;
+  oj["restarts"] = r.restarts;
+  oj["lanes"] = evaluator.lanes();
+  oj["start_gains"] = r.start;
+  oj["start_J"] = r.start_J;
+  oj["start_J_continuous"] = r.start_J_continuous;
+  oj["best_gains"] = r.best_gains;
+  oj["best_J"] = r.best_J;
+  oj["best_J_which"] = r.objective;
+  oj["best_J_continuous"] = r.best_J_continuous;
+  oj["wall_s"] = r.wall_s;
+  if (!r.reason.empty()) oj["reason"] = r.reason;
+  info.optimizer = oj;
+  write_summary_json((fs::path(dir) / "summary.json").string(), info);
+  std::printf("fjr optimize %s (%s, %s): %s in %.1f s, %d evaluations, %d episodes\n",
+              s.name.c_str(), evaluator.mode().c_str(), r.algorithm.c_str(), to_string(r.status),
+              r.wall_s, r.evaluations, r.episodes);
+  std::printf("  %-10s %-58s %-16s %s\n", "", "gains", "J (optimised)", "J (continuous)");
+  std::printf("  %-10s %-58s %-16.10g %.10g\n", "start", fmt_gains(r.start).c_str(), r.start_J,
+              r.start_J_continuous);
+  std::printf("  %-10s %-58s %-16.10g %.10g\n", "best", fmt_gains(r.best_gains).c_str(), r.best_J,
+              r.best_J_continuous);
+  std::printf("  optimised J: %s\n", r.objective.c_str());
+  std::fflush(stdout);
+  const bool plotted = job.plots && write_plots(dir);
+  std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s\n",
+              dir.c_str(), plotted ? ", states.png, errors.png, input.png, convergence.png" : "");
+  return r.status == Status::ok ? 0 : exit_code_for(r.status);
+}
+
+}  // namespace fjr
