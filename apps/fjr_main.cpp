@@ -17,6 +17,7 @@
 #include "fjr/version.hpp"
 #ifdef FJR_WITH_DDS
 #include "fjr/launcher.hpp"
+#include "fjr/optimize_launcher.hpp"
 #endif
 
 namespace fs = std::filesystem;

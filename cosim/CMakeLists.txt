@@ -4,9 +4,12 @@ add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/dds.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/wire_convert.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/lane.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/children.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/distributed_evaluator.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/optimize_launcher.cpp)
 target_include_directories(fjr_cosim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fjr_cosim PUBLIC fjr_idl fjr_runtime fastrtps fastcdr)
+target_link_libraries(fjr_cosim PUBLIC fjr_idl fjr_runtime fjr_optimizer fastrtps fastcdr)
 # The node programs sit next to `fjr` (apps/), so the launcher finds them beside
 # /proc/self/exe; FJR_NODE_BUILD_DIR is the fallback for tests and benches elsewhere.
 set(FJR_NODE_DIR ${CMAKE_BINARY_DIR}/apps)
@@ -20,4 +23,11 @@ foreach(role plant reference controller)
   fjr_target_warnings(fjr-${role})
   install(TARGETS fjr-${role} RUNTIME DESTINATION bin)
 endforeach()
-add_custom_target(fjr_nodes DEPENDS fjr-plant fjr-reference fjr-controller)
+
+# The optimiser node (`fjr optimize` starts it with the lanes).
+add_executable(fjr-optimizer ${CMAKE_CURRENT_SOURCE_DIR}/nodes/optimizer_main.cpp)
+target_link_libraries(fjr-optimizer PRIVATE fjr_cosim fjr_optimizer)
+set_target_properties(fjr-optimizer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FJR_NODE_DIR})
+fjr_target_warnings(fjr-optimizer)
+install(TARGETS fjr-optimizer RUNTIME DESTINATION bin)
+add_custom_target(fjr_nodes DEPENDS fjr-plant fjr-reference fjr-controller fjr-optimizer)

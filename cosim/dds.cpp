@@ -1,5 +1,8 @@
 #include "fjr/dds.hpp"
 
+#include <fastrtps/attributes/LibrarySettingsAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
 #include <csignal>
 #include <filesystem>
 
@@ -37,6 +40,12 @@ dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::strin
   q.transport().use_builtin_transports = false;
   if (t == Transport::shm_udp || t == Transport::shm) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    // On a loaded 2-core machine a starved listener misses the 1 s default health check and
+    // its port is then treated as dead, which silently stops discovery traffic to it: be
+    // patient, and give the ports room for bursts (64 members x deep histories).
+    shm->healthy_check_timeout_ms(10'000);
+    shm->port_queue_capacity(1024);
+    shm->segment_size(2 * 1024 * 1024);
     q.transport().user_transports.push_back(shm);
   }
   if (t == Transport::shm_udp || t == Transport::udp) {
@@ -63,7 +72,8 @@ std::pair<std::string, std::string> split_profile(const std::string& p) {
 
 }  // namespace
 
-Participant::Participant(const DdsOptions& opt, const std::string& name) : opt_(opt) {
+Participant::Participant(const DdsOptions& opt, const std::string& name, bool defer_enable)
+    : opt_(opt) {
   auto* f = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos q;
   if (opt.profile.empty()) {
@@ -84,13 +94,37 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) : opt_(
     }
     if (q.name().to_string().empty()) q.name(name);
   }
+  static std::mutex factory_mu;  // the factory's autoenable flag is process-wide
+  std::lock_guard<std::mutex> fg(factory_mu);
+  // Intra-process delivery between two participants of one process deadlocked Fast DDS 2.9
+  // here: a liveliness timer of one participant delivering into the other while that one was
+  // being deleted (both threads waiting in ResourceEvent::unregister_timer / WLPListener).
+  // Samples between participants of one process go through the transports instead.
+  static const bool intraprocess_off = [] {
+    eprosima::fastrtps::LibrarySettingsAttributes ls;
+    ls.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+    eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(ls);
+    return true;
+  }();
+  (void)intraprocess_off;
+  dds::DomainParticipantFactoryQos fq;
+  f->get_qos(fq);
+  fq.entity_factory().autoenable_created_entities = !defer_enable;
+  f->set_qos(fq);
   dp_ = f->create_participant(static_cast<dds::DomainId_t>(opt.domain_id), q, nullptr,
                               dds::StatusMask::none());
+  fq.entity_factory().autoenable_created_entities = true;
+  f->set_qos(fq);
   if (!dp_) throw DdsError("cannot create the DDS participant on domain " +
                            std::to_string(opt.domain_id));
 }
 
 Participant::~Participant() { close(); }
+
+void Participant::enable() {
+  std::lock_guard<std::mutex> g(mu_);
+  if (dp_ && dp_->enable() != ReturnCode_t::RETCODE_OK) throw DdsError("cannot enable the participant");
+}
 
 void Participant::close() {
   std::lock_guard<std::mutex> g(mu_);

@@ -84,7 +84,7 @@ class Node {
       : opt_(opt),
         role_(role),
         wrole_(wire_role(role)),
-        p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane)),
+        p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane), true),
         part_(lane_partition(opt.lane)),
         ack_w_(p_, topics::ack, part_, TopicClass::control),
         status_w_(p_, topics::status, kStatusPartition, TopicClass::status) {}
@@ -98,6 +98,7 @@ class Node {
     ctl_r_ = std::make_unique<Reader<wire::ControlPubSubType>>(
         p_, topics::control, part_, TopicClass::control,
         [this](const wire::Control& c, const dds::SampleInfo&) { on_control(c); });
+    p_.enable();  // every endpoint exists: announce them all at once
     std::int64_t next_status = 0;
     while (!stop_requested()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(kTickMs));
@@ -404,7 +405,9 @@ class ReferenceNode final : public Node {
                [this](const wire::Ack& a, const dds::SampleInfo&) { on_ack(a); }) {}
 
  private:
-  bool connected() const override { return ref_w_.matched() >= 1 && ack_r_.matched() >= 1; }
+  // The ack reader matches the ack writers of all three nodes of the lane, its own included
+  // (which matches at once): only with 3 has the controller's progress path been discovered.
+  bool connected() const override { return ref_w_.matched() >= 1 && ack_r_.matched() >= 3; }
   std::string match_text() const override {
     return "reference writer " + std::to_string(ref_w_.matched()) + ", ack reader " +
            std::to_string(ack_r_.matched());
@@ -500,6 +503,7 @@ class ControllerNode final : public Node {
     expect_ = 0;
     chunk_index_ = 0;
     plant_lost_ = false;
+    t_first_ = 0;
     episode_cnt_ = wire::CounterSet{};
     tbuf_.clear();
     if (!trace_members_.empty() && trace_every_ > 0) {
@@ -516,7 +520,6 @@ class ControllerNode final : public Node {
   }
   void on_start(std::int64_t now) override {
     last_progress_ = last_cmd_send_ = ref_wait_ = now;
-    t_first_ = 0;
   }
   void on_abort() override { end_episode(); }
 

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "fjr/children.hpp"
 #include "fjr/dds.hpp"
 #include "fjr/lane.hpp"
 
@@ -42,164 +43,19 @@ std::string find_node(const std::string& name, const std::string& hint_dir) {
                            "; set FJR_NODE_DIR)");
 }
 
-namespace {
-
-struct Child {
-  std::string node;
-  pid_t pid = -1;
-  bool exited = false;
-  int status = 0;
-};
-
-std::string describe_exit(const Child& c, std::uint32_t lane) {
-  std::string s = c.node + " node (lane " + std::to_string(lane) + ", pid " + std::to_string(c.pid) + ")";
-  if (WIFSIGNALED(c.status)) {
-    const int sig = WTERMSIG(c.status);
-    const char* n = sigabbrev_np(sig);
-    return s + " was killed by signal " + std::to_string(sig) + (n ? std::string(" (SIG") + n + ")" : "");
-  }
-  return s + " exited with code " + std::to_string(WEXITSTATUS(c.status));
-}
-
-// fork + exec with: its own process group (the first child's), PR_SET_PDEATHSIG, no
-// inherited descriptors beyond stdio (a child must never hold the launcher's DDS sockets).
-pid_t spawn(const std::string& exe, const std::vector<std::string>& args, pid_t pgid) {
-  std::vector<std::string> all;
-  all.push_back(exe);
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    // Only async-signal-safe calls from here on.
-    setpgid(0, pgid);
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(126);
-    sigset_t none;
-    sigemptyset(&none);
-    sigprocmask(SIG_SETMASK, &none, nullptr);
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
-#ifdef SYS_close_range
-    syscall(SYS_close_range, 3U, ~0U, 0U);
-#else
-    for (int fd = 3; fd < 4096; ++fd) close(fd);
-#endif
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  setpgid(pid, pgid == 0 ? pid : pgid);  // both sides, so there is no race
-  return pid;
-}
-
-void poll_children(std::vector<Child>& cs) {
-  for (auto& c : cs) {
-    if (c.exited || c.pid <= 0) continue;
-    int st = 0;
-    if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
-      c.exited = true;
-      c.status = st;
-    }
-  }
-}
-
-bool all_exited(std::vector<Child>& cs) {
-  poll_children(cs);
-  for (auto& c : cs)
-    if (!c.exited) return false;
-  return true;
-}
-
-void wait_all(std::vector<Child>& cs, double seconds) {
-  const auto dead = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!all_exited(cs) && std::chrono::steady_clock::now() < dead)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-}
-
-// Stops every child: they were asked to shut down; then SIGTERM, then SIGKILL, each for the
-// whole process group; reaps them all.
-void stop_children(std::vector<Child>& cs, pid_t pgid, double grace_s) {
-  if (cs.empty()) return;
-  wait_all(cs, grace_s);
-  if (!all_exited(cs) && pgid > 0) {
-    kill(-pgid, SIGTERM);
-    wait_all(cs, 3.0);
-  }
-  if (!all_exited(cs) && pgid > 0) {
-    kill(-pgid, SIGKILL);
-    wait_all(cs, 2.0);
-  }
-  for (auto& c : cs)
-    if (!c.exited && c.pid > 0) {
-      kill(c.pid, SIGKILL);
-      waitpid(c.pid, &c.status, 0);
-      c.exited = true;
-    }
-}
-
-// Installs the stop handlers for the duration of a run and restores the previous ones.
-class SignalScope {
- public:
-  SignalScope() {
-    sigaction(SIGINT, nullptr, &old_int_);
-    sigaction(SIGTERM, nullptr, &old_term_);
-    sigaction(SIGHUP, nullptr, &old_hup_);
-    install_stop_handlers();
-  }
-  ~SignalScope() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-    sigaction(SIGHUP, &old_hup_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {}, old_term_ {}, old_hup_ {};
-};
-
-}  // namespace
-
 EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                                const std::vector<std::uint32_t>& trace_members, int trace_every,
                                std::ostream& progress, const LaunchOptions& opt,
                                LaunchStats* stats) {
   // Bad input first, before any process starts (exit code 2 for the caller).
-  DdsOptions dds;
-  dds.domain_id = s.dds.domain_id;
-  try {
-    dds.transport = parse_transport(s.dds.transport);
-  } catch (const DdsError&) {
-    throw InputError(s.path.empty() ? "scenario" : s.path, "dds.transport", "shm+udp, udp or shm",
-                     s.dds.transport);
-  }
-  dds.data_sharing = s.dds.data_sharing;
-  dds.profile = s.dds.profile;
-  if (!dds.profile.empty()) {
-    const std::string file = dds.profile.substr(0, dds.profile.rfind('#'));
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec))
-      throw InputError(s.path.empty() ? "scenario" : s.path, "dds.profile",
-                       "an existing Fast DDS XML profile file", dds.profile);
-  }
-  if (s.dds.domain_id < 0 || s.dds.domain_id > 232)
-    throw InputError(s.path.empty() ? "scenario" : s.path, "dds.domain_id", "an integer in [0, 232]",
-                     std::to_string(s.dds.domain_id));
+  const DdsOptions dds = dds_options_of(s);
 
   const std::vector<std::string> names = {"plant", "reference", "controller"};
   std::vector<std::string> exes;
   for (const auto& n : names) exes.push_back(find_node("fjr-" + n, opt.node_dir));
 
-  std::vector<std::string> args = {"--lane", std::to_string(opt.lane), "--domain",
-                                   std::to_string(dds.domain_id), "--transport",
-                                   to_string(dds.transport)};
-  if (!dds.profile.empty()) {
-    args.push_back("--profile");
-    args.push_back(fs::absolute(dds.profile).string());
-  }
-  if (!dds.data_sharing) args.push_back("--no-data-sharing");
-  if (opt.verbose_nodes || std::getenv("FJR_NODE_VERBOSE")) args.push_back("--verbose");
+  std::vector<std::string> args = {"--lane", std::to_string(opt.lane)};
+  for (auto& f : node_flags(dds, opt.verbose_nodes)) args.push_back(f);
 
   SignalScope signals;
   std::vector<Child> children;
@@ -210,7 +66,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
     for (std::size_t i = 0; i < names.size(); ++i) {
       Child c;
       c.node = names[i];
-      c.pid = spawn(exes[i], args, pgid);
+      c.pid = spawn_child(exes[i], args, pgid);
       if (pgid == 0) pgid = c.pid;
       children.push_back(c);
       if (opt.on_spawn) opt.on_spawn(c.node, c.pid);
@@ -220,8 +76,9 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
              << "): started plant " << children[0].pid << ", reference " << children[1].pid
              << ", controller " << children[2].pid << "\n";
     {
-      Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane));
+      Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane), true);
       LaneClient client(p, opt.lane);
+      p.enable();
       ClientRunOptions co;
       co.ready_timeout_s = s.dds.ready_timeout_s;
       co.step_timeout_s = s.dds.step_timeout_s;

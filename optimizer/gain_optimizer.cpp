@@ -99,6 +99,11 @@ std::vector<GainOptimizer::Eval> GainOptimizer::evaluate(const std::vector<Gains
       const Eval e{r.status == Status::ok ? r.J : std::numeric_limits<double>::quiet_NaN(), r.status};
       // A lost lane is not a property of the gains: never cache it.
       if (r.status == Status::ok || r.status == Status::diverged) cache_[bits_of(todo[j])] = e;
+      if ((r.status == Status::timeout || r.status == Status::peer_lost ||
+           r.status == Status::rejected) && fatal_status_ == Status::ok) {
+        fatal_status_ = r.status;
+        fatal_reason_ = r.reason.empty() ? std::string("episode failed: ") + to_string(r.status) : r.reason;
+      }
       out[where[j]] = e;
       if (history_)
         history_(HistoryRow{prog_.evaluation, kinds[where[j]], todo[j], e.J, e.status, false});
@@ -116,6 +121,10 @@ double GainOptimizer::barrier(const Gains& g) const {
 }
 
 double GainOptimizer::objective(const std::vector<double>& z, std::vector<double>& grad) {
+  // NLopt may call again before it notices a forced stop (inside a line search): no more
+  // episodes after a run failure or once the budget is used up.
+  if (fatal_status_ != Status::ok || prog_.evaluation >= s_.optimizer.max_evals)
+    throw nlopt::forced_stop();
   ++prog_.evaluation;
   const Gains g = gains_of(z);
   const bool want_grad = !grad.empty();
@@ -164,6 +173,7 @@ double GainOptimizer::objective(const std::vector<double>& z, std::vector<double
         sim_kinds.push_back(kinds[i]);
       }
     const auto ev = evaluate(sim, sim_kinds);
+    if (fatal_status_ != Status::ok) throw nlopt::forced_stop();  // stop the search (run())
     auto J_of = [&](std::size_t i) {
       return idx[i] == SIZE_MAX ? std::numeric_limits<double>::quiet_NaN() : ev[idx[i]].J +
                                                                                   barrier(members[i]);
@@ -223,7 +233,13 @@ OptimizeOutcome GainOptimizer::run() {
   const auto e0 = evaluate({out.start}, {"start"});
   if (e0[0].status != Status::ok) {
     out.status = e0[0].status == Status::diverged ? Status::diverged : e0[0].status;
-    out.reason = "the starting gains give no finite J in the optimiser's episodes";
+    out.reason = fatal_status_ != Status::ok
+                     ? fatal_reason_
+                     : "the starting gains give no finite J in the optimiser's episodes";
+    out.best_gains = out.start;
+    out.evaluations = prog_.evaluation;
+    out.episodes = prog_.episodes;
+    out.wall_s = now_s() - t0_;
     return out;
   }
   best_J_ = out.start_J = e0[0].J;
@@ -289,6 +305,10 @@ OptimizeOutcome GainOptimizer::run() {
     out.restarts = r;
     if (r > 0 && !(best_J_ < before - 1e-13 * std::abs(before))) break;  // a restart gained nothing
     for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
+  }
+  if (fatal_status_ != Status::ok) {
+    out.status = fatal_status_;
+    out.reason = fatal_reason_;
   }
   out.best_gains = best_;
   out.best_J = best_J_;

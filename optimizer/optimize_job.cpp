@@ -125,6 +125,7 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   std::printf("  %-10s %-58s %-16.10g %.10g\n", "best", fmt_gains(r.best_gains).c_str(), r.best_J,
               r.best_J_continuous);
   std::printf("  optimised J: %s\n", r.objective.c_str());
+  if (!r.reason.empty()) std::printf("  stopped: %s\n", r.reason.c_str());
   std::fflush(stdout);
   const bool plotted = job.plots && write_plots(dir);
   std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s\n",

@@ -32,7 +32,7 @@
 //                                              # number of steps; `enabled` defaults to true
 //                                              # when the key is present
 //   continuous: {rtol: 1.0e-10, atol: 1.0e-12, max_steps: 1000000}
-//   dds: {domain: 42, profile: "", transport: shm+udp, data_sharing: true, ready_timeout: 10,
+//   dds: {domain: 42, profile: "", transport: shm+udp, data_sharing: false, ready_timeout: 10,
 //         step_timeout: 3, lanes: 1}
 //        # profile: a Fast DDS XML file; a relative path is taken relative to the scenario file
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
@@ -46,6 +46,7 @@
 #include "fjr/scenario.hpp"
 #include "fjr/output.hpp"  // hold_word
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -151,6 +152,34 @@ struct Ctx {
 };
 
 // A quoted scalar ("31", '31') or one tagged !!str is a string, never a number.
+// Ignores every event: used only to count the documents of a text.
+class NoEvents : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// True if the text holds more than one YAML document. Stops after the second: yaml-cpp 0.7's
+// LoadAll never ends on a stray top-level ',' (each call yields another empty document) and
+// grows memory without bound.
+bool more_than_one_document(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  NoEvents ignore;
+  int docs = 0;
+  while (docs < 2 && parser.HandleNextDocument(ignore)) ++docs;
+  return docs > 1;
+}
+
 bool is_quoted(const YAML::Node& n) {
   return n.IsScalar() && (n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str");
 }
@@ -450,17 +479,17 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
   const Ctx c{where};
   YAML::Node root;
   try {
-    // One document: YAML::Load would silently drop everything after a second `---`.
-    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
-    if (docs.size() > 1)
+    // One document: YAML::Load would silently drop everything after a second `---` (and
+    // reads a lone "," as an empty document).
+    if (more_than_one_document(yaml_text))
       throw InputError(where, "(top level)", "one YAML document",
-                       std::to_string(docs.size()) + " documents (separated by ---)");
-    if (!docs.empty()) root = docs.front();
+                       "a second document (after ---, or a stray ',' ']' or '}')");
+    root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
-    throw InputError(where + ":" + std::to_string(e.mark.line + 1) + ":" +
-                     std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+    throw InputError(one_line(where + ":" + std::to_string(e.mark.line + 1) + ":" +
+                              std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg));
   } catch (const YAML::Exception& e) {
-    throw InputError(where + ": cannot parse YAML: " + e.msg);
+    throw InputError(one_line(where + ": cannot parse YAML: " + e.msg));
   }
 
   Scenario s;
@@ -615,7 +644,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
       s.trace_every = static_cast<int>(read_integer(c, m.get("trace_every"), "trace_every"));
   } catch (const YAML::Exception& e) {
     // Should not happen (every node is type-checked first); keep the one-line contract.
-    throw InputError(where + ": cannot read the scenario: " + e.msg);
+    throw InputError(one_line(where + ": cannot read the scenario: " + e.msg));
   }
 
   validate(s);
@@ -625,14 +654,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
 Scenario load_scenario(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path + ": cannot read the scenario file: no such file");
+  if (!fs::exists(path, ec)) throw InputError(one_line(path + ": cannot read the scenario file: no such file"));
   if (fs::is_directory(path, ec))
-    throw InputError(path + ": cannot read the scenario file: it is a directory");
+    throw InputError(one_line(path + ": cannot read the scenario file: it is a directory"));
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the scenario file: cannot open it");
+  if (!in) throw InputError(one_line(path + ": cannot read the scenario file: cannot open it"));
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read the scenario file: read error");
+  if (in.bad()) throw InputError(one_line(path + ": cannot read the scenario file: read error"));
   return parse_scenario(text.str(), path);
 }
 
@@ -644,6 +673,9 @@ void validate(const Scenario& s) {
   check_plant(c, ep.model, "model");
   if (ep.h_ns <= 0) c.fail("h", "a positive step in seconds", ns_to_s(ep.h_ns));
   if (ep.steps < 1) c.fail("T", "a positive whole number of steps h", std::to_string(ep.steps) + " steps");
+  // An episode of more than 1e8 steps would run for hours: almost certainly a typo.
+  if (ep.steps > 100'000'000)
+    c.fail("T", "at most 1e8 steps of h", std::to_string(ep.steps) + " steps");
   if (ep.nodes < 1 || ep.nodes > kMaxNodes)
     c.fail("nodes", "an integer from 1 to " + std::to_string(kMaxNodes), std::to_string(ep.nodes));
   if (!(std::isfinite(ep.max_substep_s) && ep.max_substep_s > 0))

@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
               "reader callback, %d round trips after %d warm-up\n", a.round_trips, 200);
   std::printf("%-12s %4s %12s %12s %12s\n", "qos", "B", "median_us", "p99_us", "mean_us");
   double raw_median[2][3] = {};
+  (void)raw_median;
   const int Bs[3] = {1, 9, 64};
   for (int ri = 0; ri < 2; ++ri) {
     const LoopReliability rel = ri == 0 ? LoopReliability::best_effort : LoopReliability::reliable;
@@ -158,7 +159,7 @@ int main(int argc, char** argv) {
       s.dds.data_sharing = a.dds.data_sharing;
       std::ostringstream progress;
       LaunchStats ls;
-      EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, &ls);
+      EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, LaunchOptions{}, &ls);
       if (out.members.empty() || out.members[0].status != Status::ok) {
         std::fprintf(stderr, "bench_dds_loop: distributed run failed: %s\n",
                      out.members.empty() ? "no result" : out.members[0].reason.c_str());

@@ -46,7 +46,7 @@ enum class LoopReliability { best_effort, reliable };
 struct DdsOptions {
   int domain_id = 42;
   Transport transport = Transport::shm_udp;
-  bool data_sharing = true;
+  bool data_sharing = false;  // see DdsConfig::data_sharing
   // Fast DDS XML profile file, optionally "FILE#PROFILE_NAME". Empty: the built-in
   // loopback-only participant (SHM + UDPv4 whitelisted to 127.0.0.1, builtin transports off).
   // Given: the file must exist and load, else DdsError (Fast DDS itself only logs a bad path).
@@ -61,7 +61,11 @@ dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::strin
 // close()) removes them in order, which also removes the /dev/shm segments.
 class Participant {
  public:
-  Participant(const DdsOptions& opt, const std::string& name);
+  // defer_enable: the participant starts disabled and announces itself only at enable(),
+  // once every endpoint exists (all of them then go out in the first discovery exchange;
+  // endpoints created while discovery runs were seen to stay unmatched on a loaded machine).
+  Participant(const DdsOptions& opt, const std::string& name, bool defer_enable = false);
+  void enable();
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

@@ -92,6 +92,10 @@ class GainOptimizer {
   double penalty_ = 0.0;
   int cached_hits_ = 0;
   double t0_ = 0.0;
+  // A run failure (peer lost, timeout, rejected: the evaluator could not run an episode on any
+  // lane, or the run was interrupted) is not a property of the gains: the search stops with it.
+  Status fatal_status_ = Status::ok;
+  std::string fatal_reason_;
   std::array<std::pair<GainOptimizer*, std::size_t>, 6> constraint_ctx_{
       {{this, 0}, {this, 1}, {this, 2}, {this, 3}, {this, 4}, {this, 5}}};
 };

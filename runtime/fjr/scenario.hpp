@@ -25,7 +25,9 @@ struct DdsConfig {
   int domain_id = 42;
   std::string profile;           // Fast DDS XML profile file; empty = built-in loopback-only
   std::string transport = "shm+udp";  // shm+udp | udp | shm
-  bool data_sharing = true;
+  // Fast DDS 2.9 data-sharing lost a reliable sample now and then on this machine (the lane
+  // stalled until its timeout in about 1 of 8 episodes); off, no stall in 48. Opt in per scenario.
+  bool data_sharing = false;
   double ready_timeout_s = 10.0;  // barrier before steps
   double step_timeout_s = 3.0;    // no progress for this long ends the episode (peer_lost)
   int lanes = 1;

@@ -114,6 +114,13 @@ bad_cases() {
   bad_file yaml_syntax "YAML syntax error" 'gains: [1, 2'
   bad_file yaml_tab "YAML syntax error" "$(printf 'plant:\n\tk: 31')"
   bad_file undefined_anchor "YAML syntax error" 'gains: *nope'
+  bad_file two_documents "'(top level)'" "$(printf 'T: 7\n---\nT: 8')"
+  bad_file lone_comma "'(top level)'" ','   # yaml-cpp LoadAll never ends on this one
+  bad_file str_tagged_number "'T'" 'T: !!str 7'
+  # Values and keys with newlines or escapes still give one line.
+  bad_file newline_in_value "'plant.k'" 'plant: {k: "3\n1"}'
+  bad_file newline_in_key "expected one of the keys" '"a\nb": 1'
+  bad_file block_scalar "'hold'" "$(printf 'hold: |\n  zoh\n  affine\n')"
   bad_file deep_nesting "" "x: $(printf '%*s' 20000 '' | tr ' ' '[')"
   # ---- physics and ranges
   bad_file negative_inertia "'plant.I'" 'plant: {I: -0.031}'
@@ -208,6 +215,7 @@ bad_cases() {
   bad_flag seed_negative "--seed" --seed -1
   bad_flag seed_overflow "--seed" --seed 99999999999999999999999
   bad_flag seed_text "--seed" --seed one
+  bad_flag seed_empty "--seed" --seed ""
   bad_flag trace_every_zero "--trace-every" --trace-every 0
   bad_flag trace_every_negative "--trace-every" --trace-every -3
   bad_flag unknown_flag "--frobnicate" --frobnicate

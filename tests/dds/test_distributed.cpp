@@ -1,3 +1,7 @@
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 // Distributed runs (three node processes over loopback DDS) against the in-process loop.
 // Each test case runs on its own domain id (kDomainBase + n) so that ctest can run them in
 // parallel; each is registered as its own ctest test with a TIMEOUT (tests/dds/CMakeLists.txt).
@@ -365,11 +369,24 @@ TEST(Distributed, NoTrafficLeavesLoopback) {
   ASSERT_EQ(sh("ip netns exec " + ns + " ip link set lo up"), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
 
-  // The counters do see traffic: a ping into the namespace moves them.
+  // The counters do see traffic: a UDP datagram into the namespace moves them.
   const std::uint64_t p0 = counter(a, "tx_packets");
-  sh("ping -c 2 -W 1 -i 0.2 " + net + "2");
+  {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_port = htons(9);  // discard
+    ASSERT_EQ(::inet_pton(AF_INET, (net + "2").c_str(), &to.sin_addr), 1);
+    const char msg[] = "fjr";
+    for (int i = 0; i < 3; ++i) {
+      ::sendto(fd, msg, sizeof msg, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    ::close(fd);
+  }
   const std::uint64_t p1 = counter(a, "tx_packets");
-  if (p1 == p0) GTEST_SKIP() << "ping unavailable: cannot show the counters work";
+  ASSERT_GT(p1, p0) << "the veth counters do not move: the check could not see traffic";
 
   const std::uint64_t tx0 = counter(a, "tx_packets"), rx0 = counter(a, "rx_packets");
   Scenario s = paper(kDomainBase + 11);

@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""Wall time and episode count of the R = 10 optimisation, in-process and over DDS.
+
+Runs `fjr optimize scenarios/paper_r10.yaml` (LD_LBFGS, central finite differences, affine hold
+at h = 10 ms) in these configurations and prints a table:
+
+  in-process, ensemble gradients    one episode of 9 members per gradient (the default)
+  DDS 1 lane, ensemble gradients
+  DDS 2 lanes, ensemble gradients   each 9-member episode spread over both lanes (5 + 4)
+  DDS 2 lanes, no split             whole episodes only (FJR_NO_SPLIT=1): one lane idles
+  DDS 1 / 2 lanes, B = 1            every member its own episode (FJR_MAX_MEMBERS=1): the same
+                                    optimisation, nine times the episodes
+  ... LN_NELDERMEAD                 a derivative-free search, B = 1 by nature
+
+All DDS runs are loopback-only (the nodes' default participant), each on its own domain id
+(--domain-base, default 200 + n). Usage:
+
+  bench/bench_optimize.py [--fjr build/apps/fjr] [--quick] [--domain-base N] [--keep DIR]
+
+--quick skips the B = 1 and Nelder-Mead rows (they take minutes).
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+R10_OPTIMUM = 5.222066886061166
+
+
+def run(fjr, out, extra, env_extra, timeout):
+    env = dict(os.environ)
+    env.update(env_extra)
+    cmd = [fjr, "optimize", os.path.join(ROOT, "scenarios", "paper_r10.yaml"), "--no-plot",
+           "--out", out] + extra
+    t0 = time.monotonic()
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+    wall = time.monotonic() - t0
+    summary = {}
+    try:
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+    except OSError:
+        pass
+    runs = None
+    m = re.search(r"fjr-optimizer: (\d+) episode run\(s\) on lanes", p.stderr)
+    if m:
+        runs = int(m.group(1))
+    return p.returncode, wall, summary, runs, cmd, p.stderr
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fjr", default=None, help="the fjr binary (default: build-opt, build)")
+    ap.add_argument("--quick", action="store_true", help="skip the B = 1 rows")
+    ap.add_argument("--domain-base", type=int, default=200)
+    ap.add_argument("--keep", default=None, help="keep the output directories here")
+    ap.add_argument("--timeout", type=float, default=900.0, help="per run, seconds")
+    a = ap.parse_args()
+    fjr = a.fjr
+    if fjr is None:
+        for b in ("build-opt", "build"):
+            c = os.path.join(ROOT, b, "apps", "fjr")
+            if os.access(c, os.X_OK):
+                fjr = c
+                break
+    if not fjr or not os.access(fjr, os.X_OK):
+        sys.exit("bench_optimize: no fjr binary (pass --fjr)")
+
+    rows = [
+        ("in-process", "ensemble (B=9)", ["--in-process"], {}),
+        ("DDS 1 lane", "ensemble (B=9)", ["--lanes", "1"], {}),
+        ("DDS 2 lanes", "ensemble, split 5+4", ["--lanes", "2"], {}),
+        ("DDS 2 lanes", "ensemble, no split", ["--lanes", "2"], {"FJR_NO_SPLIT": "1"}),
+    ]
+    if not a.quick:
+        rows += [
+            ("in-process", "LN_NELDERMEAD (B=1)", ["--in-process", "--algorithm", "LN_NELDERMEAD"], {}),
+            ("DDS 1 lane", "B=1 (FD members 1/episode)", ["--lanes", "1"], {"FJR_MAX_MEMBERS": "1"}),
+            ("DDS 2 lanes", "B=1 (FD members 1/episode)", ["--lanes", "2"], {"FJR_MAX_MEMBERS": "1"}),
+            ("DDS 1 lane", "LN_NELDERMEAD (B=1)", ["--lanes", "1", "--algorithm", "LN_NELDERMEAD"], {}),
+        ]
+    base = a.keep or tempfile.mkdtemp(prefix="fjr-bench-optimize-")
+    os.makedirs(base, exist_ok=True)
+    print(f"fjr: {fjr}\nscenario: scenarios/paper_r10.yaml (LD_LBFGS unless named; affine hold, h = 10 ms)")
+    hdr = f"{'mode':<12} {'gradients':<28} {'wall [s]':>9} {'optimiser':>9} {'episodes':>9} {'lane runs':>9} {'evals':>6} {'best J (continuous)':>20} {'rel. err':>9} {'status':>8}"
+    print(hdr)
+    print("-" * len(hdr))
+    for i, (mode, grad, extra, env) in enumerate(rows):
+        out = os.path.join(base, f"run{i}")
+        shutil.rmtree(out, ignore_errors=True)
+        if not extra or extra[0] != "--in-process":
+            extra = extra + ["--domain", str(a.domain_base + i)]
+        try:
+            rc, wall, s, runs, cmd, err = run(fjr, out, extra, env, a.timeout)
+        except subprocess.TimeoutExpired:
+            print(f"{mode:<12} {grad:<28} timed out after {a.timeout} s")
+            continue
+        o = s.get("optimizer", {})
+        Jc = o.get("best_J_continuous")
+        rel = abs(Jc - R10_OPTIMUM) / R10_OPTIMUM if isinstance(Jc, (int, float)) else float("nan")
+        runs_s = str(runs) if runs is not None else str(o.get("episodes", "-"))
+        print(f"{mode:<12} {grad:<28} {wall:9.1f} {o.get('wall_s', float('nan')):9.1f} {o.get('episodes', '-'):>9} "
+              f"{runs_s:>9} {o.get('evaluations', '-'):>6} {Jc if Jc is not None else float('nan'):20.10f} "
+              f"{rel:9.1e} {s.get('status', 'rc=' + str(rc)):>8}", flush=True)
+        if rc != 0:
+            print("   " + " ".join(cmd) + "\n   " + "\n   ".join(err.replace("\r", "\n").splitlines()[-5:]))
+    print("wall: the whole command (lanes and optimiser start-up included); optimiser: GainOptimizer's own time;")
+    print("episodes: the optimiser's ensemble episodes; lane runs: episodes the lanes ran (split parts, B = 1 members).")
+    if not a.keep:
+        shutil.rmtree(base, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()

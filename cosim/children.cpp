@@ -1,0 +1,165 @@
+#include "fjr/children.hpp"
+
+#include <sys/prctl.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <thread>
+
+namespace fjr {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string exit_text(const Child& c) {
+  if (WIFSIGNALED(c.status)) {
+    const int sig = WTERMSIG(c.status);
+    const char* n = sigabbrev_np(sig);
+    return " was killed by signal " + std::to_string(sig) + (n ? std::string(" (SIG") + n + ")" : "");
+  }
+  return " exited with code " + std::to_string(WEXITSTATUS(c.status));
+}
+}  // namespace
+
+std::string describe_exit(const Child& c, std::uint32_t lane) {
+  return c.node + " node (lane " + std::to_string(lane) + ", pid " + std::to_string(c.pid) + ")" +
+         exit_text(c);
+}
+
+std::string describe_exit(const Child& c) {
+  if (c.lane >= 0) return describe_exit(c, static_cast<std::uint32_t>(c.lane));
+  return "fjr-" + c.node + " (pid " + std::to_string(c.pid) + ")" + exit_text(c);
+}
+
+// fork + exec with: its own process group (or pgid), PR_SET_PDEATHSIG, no inherited
+// descriptors beyond stdio.
+pid_t spawn_child(const std::string& exe, const std::vector<std::string>& args, pid_t pgid) {
+  std::vector<std::string> all;
+  all.push_back(exe);
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    // Only async-signal-safe calls from here on.
+    setpgid(0, pgid);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(126);
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+#ifdef SYS_close_range
+    syscall(SYS_close_range, 3U, ~0U, 0U);
+#else
+    for (int fd = 3; fd < 4096; ++fd) close(fd);
+#endif
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  setpgid(pid, pgid == 0 ? pid : pgid);  // both sides, so there is no race
+  return pid;
+}
+
+void poll_children(std::vector<Child>& cs) {
+  for (auto& c : cs) {
+    if (c.exited || c.pid <= 0) continue;
+    int st = 0;
+    if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+      c.exited = true;
+      c.status = st;
+    }
+  }
+}
+
+bool all_exited(std::vector<Child>& cs) {
+  poll_children(cs);
+  for (auto& c : cs)
+    if (!c.exited) return false;
+  return true;
+}
+
+void wait_all(std::vector<Child>& cs, double seconds) {
+  const auto dead = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!all_exited(cs) && std::chrono::steady_clock::now() < dead)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+}
+
+void stop_children(std::vector<Child>& cs, pid_t pgid, double grace_s) {
+  if (cs.empty()) return;
+  wait_all(cs, grace_s);
+  if (!all_exited(cs) && pgid > 0) {
+    kill(-pgid, SIGTERM);
+    wait_all(cs, 3.0);
+  }
+  if (!all_exited(cs) && pgid > 0) {
+    kill(-pgid, SIGKILL);
+    wait_all(cs, 2.0);
+  }
+  for (auto& c : cs)
+    if (!c.exited && c.pid > 0) {
+      kill(c.pid, SIGKILL);
+      waitpid(c.pid, &c.status, 0);
+      c.exited = true;
+    }
+}
+
+SignalScope::SignalScope() {
+  sigaction(SIGINT, nullptr, &old_int_);
+  sigaction(SIGTERM, nullptr, &old_term_);
+  sigaction(SIGHUP, nullptr, &old_hup_);
+  install_stop_handlers();
+}
+
+SignalScope::~SignalScope() {
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
+  sigaction(SIGHUP, &old_hup_, nullptr);
+}
+
+DdsOptions dds_options_of(const Scenario& s) {
+  const std::string where = s.path.empty() ? "scenario" : s.path;
+  DdsOptions dds;
+  dds.domain_id = s.dds.domain_id;
+  try {
+    dds.transport = parse_transport(s.dds.transport);
+  } catch (const DdsError&) {
+    throw InputError(where, "dds.transport", "shm+udp, udp or shm", s.dds.transport);
+  }
+  dds.data_sharing = s.dds.data_sharing;
+  dds.profile = s.dds.profile;
+  if (!dds.profile.empty()) {
+    const std::string file = dds.profile.substr(0, dds.profile.rfind('#'));
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw InputError(where, "dds.profile", "an existing Fast DDS XML profile file", dds.profile);
+  }
+  if (s.dds.domain_id < 0 || s.dds.domain_id > 232)
+    throw InputError(where, "dds.domain_id", "an integer in [0, 232]", std::to_string(s.dds.domain_id));
+  return dds;
+}
+
+std::vector<std::string> node_flags(const DdsOptions& dds, bool verbose) {
+  std::vector<std::string> args = {"--domain", std::to_string(dds.domain_id), "--transport",
+                                   to_string(dds.transport)};
+  if (!dds.profile.empty()) {
+    args.push_back("--profile");
+    args.push_back(fs::absolute(dds.profile).string());
+  }
+  if (!dds.data_sharing) args.push_back("--no-data-sharing");
+  if (verbose || std::getenv("FJR_NODE_VERBOSE")) args.push_back("--verbose");
+  return args;
+}
+
+}  // namespace fjr

@@ -1,0 +1,87 @@
+#pragma once
+// EpisodeEvaluator over DDS: runs the optimiser's episodes on the live lanes of a domain.
+//
+// * Lanes are discovered from their LaneStatus announcements (topic fjr/lane_status): a lane is
+//   live when its plant, reference and controller all announce themselves (not stopping) and
+//   were heard within status_loss_s. discover() waits up to discovery_timeout_s for the
+//   expected number of lanes, then goes on with what is live (at least one). Lanes that appear
+//   later are picked up at the next batch.
+// * One LaneClient per lane, all on one participant that the evaluator owns. The independent
+//   episodes of a batch run in parallel, one thread per idle lane (entities are created only on
+//   the caller's thread, never inside a listener callback), handed out round robin. With more
+//   lanes than episodes (split_ensembles), an ensemble's members are spread over the lanes and
+//   their results put back together in order.
+// * A lane that fails mid-episode (peer_lost, timeout, rejected) is marked dead and the episode
+//   is re-run on another live lane, at most max_attempts runs per episode. When no lane is
+//   left the episode's members come back with Status::peer_lost and a reason that starts with
+//   "no live lane". A dead lane gets another chance only when it is the last one and all three
+//   of its nodes have announced themselves again after the failure (a transient fault).
+// * SIGINT/SIGTERM (stop_requested()) abort the running episodes (Status::timeout, reason
+//   "interrupted by signal ...") and nothing more is dispatched.
+// The episode mathematics is the same role code as InProcessEvaluator: the results are
+// bit-identical to it, whatever lane ran an episode and how often.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "fjr/dds.hpp"
+#include "fjr/evaluator.hpp"
+#include "fjr/lane.hpp"
+
+namespace fjr {
+
+struct DistributedEvaluatorOptions {
+  int expected_lanes = 1;
+  double discovery_timeout_s = 30.0;  // wait this long for expected_lanes live lanes
+  double status_loss_s = 2.5;         // a node silent on the status topic this long is lost
+  double ready_timeout_s = 10.0;      // per episode: spec to every node ready
+  double step_timeout_s = 3.0;        // per episode: no progress for this long fails it
+  int max_attempts = 3;               // runs of one episode at most (first run + re-runs)
+  // With more usable lanes than episodes in a batch, spread an ensemble's members over lanes.
+  bool split_ensembles = true;
+  // 0: no limit. 1: every member is an episode of its own (B = 1; the benchmark's baseline).
+  int max_members_per_episode = 0;
+  // Lane ids whose client endpoints are created before the participant announces itself
+  // (the launcher knows them; any other live lane is still found). Only a speed-up of matching.
+  std::vector<std::uint32_t> prepare_lanes;
+  std::ostream* log = nullptr;        // lane discovery, failures and re-runs
+};
+
+class DistributedEvaluator final : public EpisodeEvaluator {
+ public:
+  // Creates the participant (loopback-only unless dds.profile says otherwise) and the status
+  // reader. Throws DdsError.
+  DistributedEvaluator(const DdsOptions& dds, const DistributedEvaluatorOptions& opt);
+  ~DistributedEvaluator() override;
+  DistributedEvaluator(const DistributedEvaluator&) = delete;
+  DistributedEvaluator& operator=(const DistributedEvaluator&) = delete;
+
+  // Waits for the lanes (see above); returns the number of live lanes; throws DdsError when
+  // none is live after the timeout, or when interrupted.
+  int discover();
+
+  std::vector<EpisodeOutcome> run(const std::vector<EpisodeSpec>& episodes) override;
+  std::string mode() const override { return "distributed"; }
+  int lanes() const override;  // live lanes that are not dead
+
+  // Lane ids in use (with a client, not dead) and the dead ones.
+  std::vector<std::uint32_t> live_lane_ids() const;
+  std::vector<std::uint32_t> dead_lane_ids() const;
+  std::uint64_t episodes_run() const;  // runs on lanes, re-runs included
+  std::uint64_t reruns() const;
+
+  // Asks every known lane's nodes to exit (Control(shutdown)), then waits up to wait_s for
+  // their STOPPING announcements.
+  void shutdown_lanes(double wait_s = 1.0);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fjr

@@ -1,0 +1,16 @@
+#pragma once
+// `fjr optimize` over DDS: starts dds.lanes lanes (an fjr-plant, fjr-reference and
+// fjr-controller each) and the fjr-optimizer node as child processes, supervises them with the
+// rules of run_distributed (no child outlives the launcher; a dead child is named), and
+// returns the optimiser's exit code. The optimiser discovers the live lanes from their status
+// announcements and runs the same optimize job as `fjr optimize --in-process`.
+#include <ostream>
+
+#include "fjr/optimize_job.hpp"
+#include "fjr/scenario.hpp"
+
+namespace fjr {
+
+int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ostream& progress);
+
+}  // namespace fjr

@@ -1,0 +1,182 @@
+#include "fjr/optimize_launcher.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "fjr/children.hpp"
+#include "fjr/launcher.hpp"
+
+namespace fjr {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The scenario as the optimiser node reads it: the resolved YAML (every default and override
+// filled in), so that its scenario.resolved.yaml is the same as the launcher's.
+class ScenarioFile {
+ public:
+  explicit ScenarioFile(const Scenario& s) {
+    path_ = (fs::temp_directory_path() / ("fjr-optimize-" + std::to_string(getpid()) + ".yaml")).string();
+    std::ofstream f(path_, std::ios::trunc);
+    f << resolved_yaml(s);
+    if (!f.flush()) throw std::runtime_error("cannot write " + path_);
+  }
+  ~ScenarioFile() {
+    std::error_code ec;
+    fs::remove(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ostream& progress) {
+  // Bad input first, before any process starts (exit code 2 for the caller).
+  const DdsOptions dds = dds_options_of(s);
+  const int nlanes = s.dds.lanes;
+  if (nlanes < 1 || nlanes > 64)
+    throw InputError(s.path.empty() ? "scenario" : s.path, "dds.lanes", "an integer in [1, 64]",
+                     std::to_string(nlanes));
+  const std::vector<std::string> roles = {"plant", "reference", "controller"};
+  std::vector<std::string> exes;
+  for (const auto& r : roles) exes.push_back(find_node("fjr-" + r));
+  const std::string opt_exe = find_node("fjr-optimizer");
+  const ScenarioFile scenario_file(s);
+  const std::vector<std::string> flags = node_flags(dds, false);
+
+  SignalScope signals;
+  std::vector<Child> lanes_c;  // lane nodes: one process group
+  std::vector<Child> opt_c;    // the optimiser: a group of its own (it is stopped first)
+  pid_t lane_pgid = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto stop_all = [&] {
+    if (!opt_c.empty()) stop_children(opt_c, opt_c[0].pid, 0.0);
+    stop_children(lanes_c, lane_pgid, 0.0);
+  };
+  int code = 3;
+  try {
+    for (int l = 0; l < nlanes; ++l) {
+      std::vector<std::string> args = {"--lane", std::to_string(l)};
+      args.insert(args.end(), flags.begin(), flags.end());
+      std::string pids;
+      for (std::size_t r = 0; r < roles.size(); ++r) {
+        Child c;
+        c.node = roles[r];
+        c.lane = l;
+        c.pid = spawn_child(exes[r], args, lane_pgid);
+        if (lane_pgid == 0) lane_pgid = c.pid;
+        lanes_c.push_back(c);
+        pids += (r ? ", " : "") + roles[r] + " " + std::to_string(c.pid);
+      }
+      progress << "fjr: lane " << l << " on domain " << dds.domain_id << " ("
+               << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
+               << "): started " << pids << "\n";
+    }
+    std::vector<std::string> oargs = {"--scenario", scenario_file.path(), "--out", job.dir};
+    if (!s.path.empty()) {
+      oargs.push_back("--origin");
+      oargs.push_back(s.path);
+    }
+    if (job.resume) oargs.push_back("--resume");
+    if (!job.plots) oargs.push_back("--no-plot");
+    Child oc;
+    oc.node = "optimizer";
+    oc.pid = spawn_child(opt_exe, oargs, 0);
+    opt_c.push_back(oc);
+    progress << "fjr: started fjr-optimizer " << oc.pid << " (" << nlanes << " lane(s) expected)\n"
+             << std::flush;
+
+    // Supervision: the optimiser decides; lane nodes may die (it re-runs their episodes on the
+    // other lanes) unless every lane is gone; a signal is forwarded to the optimiser, which
+    // stops its episodes and writes its files.
+    std::vector<bool> reported(lanes_c.size(), false);
+    int abnormal = 0;
+    bool forwarded = false, all_lanes_dead = false, term_sent = false, kill_sent = false;
+    auto forwarded_at = t0, lanes_dead_at = t0;
+    const double all_dead_grace = s.dds.ready_timeout_s + s.dds.step_timeout_s + 5.0;
+    for (;;) {
+      poll_children(opt_c);
+      poll_children(lanes_c);
+      if (opt_c[0].exited) break;
+      // A lane node that exits with code 0 was asked to by the optimiser (shutdown); any other
+      // exit is reported once.
+      for (std::size_t i = 0; i < lanes_c.size(); ++i)
+        if (lanes_c[i].exited && !reported[i]) {
+          reported[i] = true;
+          const int st = lanes_c[i].status;
+          if (WIFEXITED(st) && WEXITSTATUS(st) == 0) continue;
+          ++abnormal;
+          progress << "\nfjr: " << describe_exit(lanes_c[i])
+                   << (nlanes > 1 ? " (the optimiser re-runs its episodes on the other lanes)" : "")
+                   << "\n" << std::flush;
+        }
+      if (!all_lanes_dead) {
+        bool any = false;
+        for (int l = 0; l < nlanes && !any; ++l) {
+          bool whole = true;
+          for (std::size_t r = 0; r < roles.size(); ++r) whole = whole && !lanes_c[l * roles.size() + r].exited;
+          any = whole;
+        }
+        if (!any) {
+          all_lanes_dead = true;
+          lanes_dead_at = std::chrono::steady_clock::now();
+          if (abnormal > 0) progress << "fjr: every lane has lost a node\n" << std::flush;
+        }
+      }
+      if (stop_requested() && !forwarded) {
+        forwarded = true;
+        forwarded_at = std::chrono::steady_clock::now();
+        kill(opt_c[0].pid, stop_signal() ? stop_signal() : SIGINT);
+      }
+      // The optimiser should stop by itself; if it does not, it is stopped.
+      const bool overdue = (forwarded && since(forwarded_at) > 15.0) ||
+                           (all_lanes_dead && since(lanes_dead_at) > all_dead_grace);
+      if (overdue && !term_sent) {
+        term_sent = true;
+        progress << "fjr: fjr-optimizer (pid " << opt_c[0].pid << ") does not stop: sending SIGTERM\n";
+        kill(opt_c[0].pid, SIGTERM);
+      } else if (overdue && term_sent && !kill_sent &&
+                 since(forwarded ? forwarded_at : lanes_dead_at) > (forwarded ? 20.0 : all_dead_grace + 5.0)) {
+        kill_sent = true;
+        kill(opt_c[0].pid, SIGKILL);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    const Child& o = opt_c[0];
+    if (WIFSIGNALED(o.status)) {
+      progress << "\nfjr: " << describe_exit(o) << "\n";
+      code = 3;
+    } else {
+      code = WEXITSTATUS(o.status);
+      if (code != 0 && code != 2 && code != 3 && code != 4) {
+        progress << "\nfjr: " << describe_exit(o) << "\n";
+        code = 3;
+      }
+    }
+    // The optimiser asked the lanes to shut down; give them a moment, then stop them.
+    stop_children(lanes_c, lane_pgid, forwarded ? 0.5 : 2.0);
+  } catch (...) {
+    stop_all();
+    throw;
+  }
+  stop_all();
+  progress << "fjr: optimize finished in " << since(t0) << " s (exit code " << code << ")\n";
+  return code;
+}
+
+}  // namespace fjr
