@@ -755,7 +755,9 @@ void validate(const Scenario& s) {
   check_choice(c, dds.transport, kTransports, "dds.transport");
   if (!dds.profile.empty()) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(dds.profile, ec))
+    // "FILE#NAME" names a participant profile inside FILE (as the node flag --profile does).
+    const std::string file = dds.profile.substr(0, dds.profile.rfind('#'));
+    if (!std::filesystem::is_regular_file(file, ec))
       c.fail("dds.profile", "an existing Fast DDS XML profile file (or \"\")",
              "\"" + dds.profile + "\", which does not exist");
   }

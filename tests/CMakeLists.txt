@@ -22,3 +22,10 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+# The compose file of docker/ is valid (docker-compose validates offline; no engine needed).
+find_program(FJR_DOCKER_COMPOSE docker-compose)
+if(FJR_DOCKER_COMPOSE)
+  add_test(NAME DockerComposeConfigIsValid
+           COMMAND ${FJR_DOCKER_COMPOSE} -f ${FJR_SOURCE_ROOT}/docker/compose.yaml config -q)
+  set_tests_properties(DockerComposeConfigIsValid PROPERTIES TIMEOUT 60)
+endif()

@@ -1,0 +1,8 @@
+# The paper's R = 10 case for docker/compose.yaml: the nodes talk UDP over the compose network
+# through an explicit profile (the default is loopback-only). Not for use on a bare host.
+name: compose_r10
+T: 7.0
+h: 0.001
+gains: [3.28, -703.66, 1416.4, 25.2]
+cost: {Q: [1, 0.01, 0.01, 0.01], R: 10}
+dds: {domain: 42, profile: ../docker/fastdds_compose.xml, transport: udp, lanes: 1}
