@@ -6,8 +6,10 @@ at h = 10 ms) in these configurations and prints a table:
 
   in-process, ensemble gradients    one episode of 9 members per gradient (the default)
   DDS 1 lane, ensemble gradients
-  DDS 2 lanes, ensemble gradients   each 9-member episode spread over both lanes (5 + 4)
-  DDS 2 lanes, no split             whole episodes only (FJR_NO_SPLIT=1): one lane idles
+  DDS 2 lanes, ensemble gradients   whole episodes, round robin over the lanes (the default;
+                                    the optimiser asks for one episode at a time, so one idles)
+  DDS 2 lanes, split                each 9-member episode spread over both lanes, 5 + 4
+                                    (FJR_SPLIT=1)
   DDS 1 / 2 lanes, B = 1            every member its own episode (FJR_MAX_MEMBERS=1): the same
                                     optimisation, nine times the episodes
   ... LN_NELDERMEAD                 a derivative-free search, B = 1 by nature
@@ -76,8 +78,8 @@ def main():
     rows = [
         ("in-process", "ensemble (B=9)", ["--in-process"], {}),
         ("DDS 1 lane", "ensemble (B=9)", ["--lanes", "1"], {}),
-        ("DDS 2 lanes", "ensemble, split 5+4", ["--lanes", "2"], {}),
-        ("DDS 2 lanes", "ensemble, no split", ["--lanes", "2"], {"FJR_NO_SPLIT": "1"}),
+        ("DDS 2 lanes", "ensemble (B=9)", ["--lanes", "2"], {}),
+        ("DDS 2 lanes", "ensemble, split 5+4", ["--lanes", "2"], {"FJR_SPLIT": "1"}),
     ]
     if not a.quick:
         rows += [

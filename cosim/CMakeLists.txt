@@ -6,6 +6,7 @@ add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/lane.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/children.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distributed_evaluator.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/optimize_launcher.cpp)
 target_include_directories(fjr_cosim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,5 +1,7 @@
 #include "fjr/children.hpp"
 
+#include <sstream>
+
 #include <sys/prctl.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
@@ -138,6 +140,10 @@ DdsOptions dds_options_of(const Scenario& s) {
     throw InputError(where, "dds.transport", "shm+udp, udp or shm", s.dds.transport);
   }
   dds.data_sharing = s.dds.data_sharing;
+  if (!(s.dds.drop_data_percent >= 0 && s.dds.drop_data_percent <= 100))
+    throw InputError(where, "dds.drop_data_percent", "a number in [0, 100]",
+                     std::to_string(s.dds.drop_data_percent));
+  dds.drop_data_percent = s.dds.drop_data_percent;
   dds.profile = s.dds.profile;
   if (!dds.profile.empty()) {
     const std::string file = dds.profile.substr(0, dds.profile.rfind('#'));
@@ -158,6 +164,13 @@ std::vector<std::string> node_flags(const DdsOptions& dds, bool verbose) {
     args.push_back(fs::absolute(dds.profile).string());
   }
   if (!dds.data_sharing) args.push_back("--no-data-sharing");
+  if (dds.drop_data_percent > 0) {
+    std::ostringstream p;
+    p.precision(17);
+    p << dds.drop_data_percent;
+    args.push_back("--drop-data-percent");
+    args.push_back(p.str());
+  }
   if (verbose || std::getenv("FJR_NODE_VERBOSE")) args.push_back("--verbose");
   return args;
 }

@@ -3,12 +3,15 @@
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 
 namespace fjr {
 
@@ -33,12 +36,22 @@ const char* to_string(Transport t) {
 
 std::string lane_partition(std::uint32_t lane) { return "fjr.lane." + std::to_string(lane); }
 
-dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name) {
+dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name,
+                                                   double drop_data_percent) {
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   q.name(name);
   // Network safety: never the builtin transports (they announce on every interface).
   q.transport().use_builtin_transports = false;
-  if (t == Transport::shm_udp || t == Transport::shm) {
+  if (drop_data_percent > 0) {
+    // Loss injection: UDP only through the test shim, which drops a percentage of the DATA
+    // submessages it sends. Still loopback only.
+    auto lossy = std::make_shared<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor>();
+    lossy->interfaceWhiteList.push_back("127.0.0.1");
+    lossy->dropDataMessagesPercentage =
+        static_cast<std::uint8_t>(std::lround(std::min(100.0, drop_data_percent)));
+    q.transport().user_transports.push_back(lossy);
+    t = Transport::udp;  // no SHM below
+  } else if (t == Transport::shm_udp || t == Transport::shm) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     // On a loaded 2-core machine a starved listener misses the 1 s default health check and
     // its port is then treated as dead, which silently stops discovery traffic to it: be
@@ -48,7 +61,7 @@ dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::strin
     shm->segment_size(2 * 1024 * 1024);
     q.transport().user_transports.push_back(shm);
   }
-  if (t == Transport::shm_udp || t == Transport::udp) {
+  if (drop_data_percent <= 0 && (t == Transport::shm_udp || t == Transport::udp)) {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.push_back("127.0.0.1");  // loopback only, multicast over lo too
     q.transport().user_transports.push_back(udp);
@@ -76,8 +89,13 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
     : opt_(opt) {
   auto* f = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos q;
+  if (!(opt.drop_data_percent >= 0 && opt.drop_data_percent <= 100))
+    throw DdsError("drop_data_percent: expected a number in [0, 100], got " +
+                   std::to_string(opt.drop_data_percent));
   if (opt.profile.empty()) {
-    q = loopback_participant_qos(opt.transport, name);
+    q = loopback_participant_qos(opt.transport, name, opt.drop_data_percent);
+  } else if (opt.drop_data_percent > 0) {
+    throw DdsError("drop_data_percent needs the built-in loopback profile, not '" + opt.profile + "'");
   } else {
     auto [file, prof] = split_profile(opt.profile);
     std::error_code ec;
@@ -192,7 +210,7 @@ void common(Q& q, const DdsOptions& o) {
   q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   q.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = dur_ns(ms(1000));
-  if (o.data_sharing) {
+  if (o.data_sharing && o.drop_data_percent <= 0) {  // loss tests really go through UDP
     q.data_sharing().automatic();
   } else {
     q.data_sharing().off();

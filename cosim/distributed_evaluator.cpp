@@ -1,6 +1,7 @@
 #include "fjr/distributed_evaluator.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <array>
 #include <chrono>
 #include <condition_variable>
@@ -97,6 +98,7 @@ struct DistributedEvaluator::Impl {
   mutable std::mutex lanes_mu;  // guards lanes' dead flags and the counters
   std::map<std::uint32_t, Lane> lanes;
   std::uint64_t runs = 0, reruns = 0;
+  double sum_ready_s = 0, sum_loop_s = 0, sum_wall_s = 0;  // over all runs
   std::size_t rr = 0;  // round-robin offset over the usable lanes
 
   void log(const std::string& m) const {
@@ -297,11 +299,15 @@ struct DistributedEvaluator::Impl {
         lk.unlock();
         if (rerun) log("re-running an episode on lane " + std::to_string(lane->id) + " (run " +
                        std::to_string(attempts[i]) + " of at most " + std::to_string(opt.max_attempts) + ")");
-        EpisodeOutcome o = lane->client->run(parts[i].spec, {}, run_options(lane->id), nullptr);
+        ClientRunStats cs;
+        EpisodeOutcome o = lane->client->run(parts[i].spec, {}, run_options(lane->id), &cs);
         {
           std::lock_guard<std::mutex> g(lanes_mu);
           ++runs;
           if (rerun) ++reruns;
+          sum_ready_s += cs.ready_s;
+          sum_loop_s += cs.loop_wall_s;
+          sum_wall_s += o.wall_s;
         }
         lk.lock();
         --inflight;
@@ -454,6 +460,16 @@ std::vector<std::uint32_t> DistributedEvaluator::dead_lane_ids() const {
 std::uint64_t DistributedEvaluator::episodes_run() const {
   std::lock_guard<std::mutex> g(impl_->lanes_mu);
   return impl_->runs;
+}
+
+std::string DistributedEvaluator::timing_text() const {
+  std::lock_guard<std::mutex> g(impl_->lanes_mu);
+  const double n = impl_->runs > 0 ? static_cast<double>(impl_->runs) : 1.0;
+  char b[256];
+  std::snprintf(b, sizeof b,
+                "per lane run: %.1f ms in all, %.1f ms to ready, %.1f ms stepping (controller)",
+                1e3 * impl_->sum_wall_s / n, 1e3 * impl_->sum_ready_s / n, 1e3 * impl_->sum_loop_s / n);
+  return b;
 }
 
 std::uint64_t DistributedEvaluator::reruns() const {

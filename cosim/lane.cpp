@@ -20,6 +20,7 @@
 #include "fjrPubSubTypes.h"
 #include "fjr/plant_role.hpp"
 #include "fjr/reference.hpp"
+#include "fjr/shm_cleanup.hpp"
 #include "fjr/version.hpp"
 #include "fjr/wire_convert.hpp"
 
@@ -37,12 +38,22 @@ const char* to_string(NodeRole r) {
 namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
-constexpr std::int64_t kResendFirstNs = 20 * kMs;   // first resend of a step's message
+// First resend of a step's message. A round trip takes 0.05-0.2 ms (FAST_DDS_NOTES.md), so a
+// step whose message was lost is repaired after about 2 ms (was 20 ms: at 10 % loss that made
+// the R=10 episode several times slower). A spurious resend is harmless (duplicates are
+// answered from the cache or ignored).
+constexpr std::int64_t kResendFirstNs = 2 * kMs;
 constexpr std::int64_t kResendMaxNs = 320 * kMs;    // backoff limit
 constexpr std::int64_t kRefAheadSteps = 4 * 32;     // reference runs this far ahead
 constexpr std::int64_t kRefRerequestNs = 50 * kMs;  // controller asks again for a late chunk
 constexpr std::int64_t kStatusPeriodNs = 250 * kMs;
+// The liveliness assertions (DATA of the builtin participant-message writer) are lost with
+// the data under loss (4 in a row at 30 %: p = 0.8 % per 1 s lease, a false "plant lost" every
+// two minutes or so of stepping; seen once in four R=10 runs). An expired plant liveliness
+// therefore ends the episode only if no PlantState of the episode follows within this time.
+constexpr std::int64_t kLivelinessGraceNs = 1000 * kMs;
 constexpr int kTickMs = 5;
+constexpr int kBusyTickMs = 1;  // while an episode runs: resends at millisecond resolution
 
 std::uint8_t wire_role(NodeRole r) {
   switch (r) {
@@ -100,14 +111,16 @@ class Node {
         [this](const wire::Control& c, const dds::SampleInfo&) { on_control(c); });
     p_.enable();  // every endpoint exists: announce them all at once
     std::int64_t next_status = 0;
+    bool busy = false;
     while (!stop_requested()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(kTickMs));
+      std::this_thread::sleep_for(std::chrono::milliseconds(busy ? kBusyTickMs : kTickMs));
       const std::int64_t now = monotonic_ns();
       {
         std::lock_guard<std::mutex> g(mu_);
         if (shutdown_) break;
         try_ready();
         if (have_episode_ && started_ && !finished_) tick(now);
+        busy = have_episode_ && started_ && !finished_;
         if (opt_.verbose && have_episode_ && !ready_sent_ && now - last_diag_ > 1'000'000'000) {
           log("waiting for matches: " + match_text());
           last_diag_ = now;
@@ -477,9 +490,11 @@ class ControllerNode final : public Node {
             p_, topics::state, part_, TopicClass::step,
             [this](const wire::PlantState& s, const dds::SampleInfo&) { on_state(s); },
             [this](int alive, int not_alive_change) {
+              std::lock_guard<std::mutex> g(mu_);
               if (alive == 0 && not_alive_change > 0) {
-                std::lock_guard<std::mutex> g(mu_);
-                plant_lost_ = true;
+                if (plant_lost_at_ == 0) plant_lost_at_ = monotonic_ns();
+              } else if (alive > 0) {
+                plant_lost_at_ = 0;
               }
             }),
         ref_r_(p_, topics::reference, part_, TopicClass::stream,
@@ -502,7 +517,7 @@ class ControllerNode final : public Node {
     pending_.reset();
     expect_ = 0;
     chunk_index_ = 0;
-    plant_lost_ = false;
+    plant_lost_at_ = 0;
     t_first_ = 0;
     episode_cnt_ = wire::CounterSet{};
     tbuf_.clear();
@@ -548,6 +563,7 @@ class ControllerNode final : public Node {
   void on_state(const wire::PlantState& s) {
     std::lock_guard<std::mutex> g(mu_);
     if (!accept_header(s.header())) return;
+    plant_lost_at_ = 0;  // a state of this episode: the plant lives (its liveliness may lag)
     const std::int64_t k = s.header().step();
     if (finished_ || k < expect_ || (pending_ && pending_->step == k)) {
       ++cnt_.duplicate();
@@ -652,9 +668,10 @@ class ControllerNode final : public Node {
 
   void tick(std::int64_t now) override {
     const std::string lane = "lane " + std::to_string(opt_.lane);
-    if (plant_lost_) {
-      finish(Status::peer_lost, "plant of " + lane + " lost (liveliness expired) while the "
-                                "controller waited for PlantState(" + std::to_string(expect_) + ")");
+    if (plant_lost_at_ != 0 && now - plant_lost_at_ > kLivelinessGraceNs) {
+      finish(Status::peer_lost, "plant of " + lane + " lost (liveliness expired, then no PlantState "
+                                "for " + secs(kLivelinessGraceNs * 1e-9) + " s) while the controller "
+                                "waited for PlantState(" + std::to_string(expect_) + ")");
       return;
     }
     if (expect_ > 0 && !pending_ && now - last_cmd_send_ > resend_ns_) {
@@ -696,7 +713,7 @@ class ControllerNode final : public Node {
   std::int64_t last_progress_ = 0, last_cmd_send_ = 0, ref_wait_ = 0, t_first_ = 0;
   std::int64_t resend_ns_ = kResendFirstNs;
   std::uint64_t resends_ = 0;
-  bool plant_lost_ = false;
+  std::int64_t plant_lost_at_ = 0;  // when the plant's liveliness expired; 0: alive
   wire::CounterSet episode_cnt_;
 };
 
@@ -704,6 +721,7 @@ class ControllerNode final : public Node {
 
 int run_node(NodeRole role, const NodeOptions& opt) {
   install_stop_handlers();
+  clean_stale_shm();  // /dev/shm leftovers of killed processes
   std::unique_ptr<Node> n;
   switch (role) {
     case NodeRole::plant: n = std::make_unique<PlantNode>(opt); break;
@@ -743,10 +761,24 @@ int node_main(NodeRole role, int argc, char** argv) {
       else if (a == "--transport") o.dds.transport = parse_transport(value());
       else if (a == "--no-data-sharing") o.dds.data_sharing = false;
       else if (a == "--reliable-loop") o.dds.loop = LoopReliability::reliable;
+      else if (a == "--drop-data-percent") {
+        const std::string v = value();
+        std::size_t pos = 0;
+        double x = -1;
+        try {
+          x = std::stod(v, &pos);
+        } catch (...) {
+          pos = 0;
+        }
+        if (pos != v.size() || !(x >= 0 && x <= 100))
+          throw DdsError("flag " + a + ": expected a number in [0, 100], got '" + v + "'");
+        o.dds.drop_data_percent = x;
+      }
       else if (a == "--verbose") o.verbose = true;
       else if (a == "--help" || a == "-h") {
         std::cout << "usage: " << prog << " [--lane N] [--domain D] [--profile FILE[#NAME]]"
                   << " [--transport shm+udp|udp|shm] [--no-data-sharing] [--reliable-loop]"
+                  << " [--drop-data-percent P]"
                   << " [--verbose]\n";
         return 0;
       } else {

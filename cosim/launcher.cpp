@@ -16,6 +16,7 @@
 #include "fjr/children.hpp"
 #include "fjr/dds.hpp"
 #include "fjr/lane.hpp"
+#include "fjr/shm_cleanup.hpp"
 
 #ifndef FJR_NODE_BUILD_DIR
 #define FJR_NODE_BUILD_DIR ""
@@ -49,6 +50,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                                LaunchStats* stats) {
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
+  clean_stale_shm();  // leftovers of killed processes never break this run
 
   const std::vector<std::string> names = {"plant", "reference", "controller"};
   std::vector<std::string> exes;

@@ -52,10 +52,17 @@ struct DdsOptions {
   // Given: the file must exist and load, else DdsError (Fast DDS itself only logs a bad path).
   std::string profile;
   LoopReliability loop = LoopReliability::best_effort;
+  // Fault injection (tests, measurements): > 0 replaces the transports by Fast DDS's
+  // test_UDPv4Transport, UDP only (no SHM, no data-sharing), whitelisted to 127.0.0.1, which
+  // drops this percentage of the DATA messages it sends (user and discovery data; heartbeats,
+  // ack-nacks and gaps go through). Only with the built-in profile.
+  double drop_data_percent = 0;
 };
 
 // The participant QoS of the built-in loopback-only profile (participant lease 3 s).
-dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name);
+// drop_data_percent > 0: the lossy test transport instead (see DdsOptions::drop_data_percent).
+dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name,
+                                                   double drop_data_percent = 0);
 
 // Owns a participant and every entity created through it; deleting it (destructor or
 // close()) removes them in order, which also removes the /dev/shm segments.

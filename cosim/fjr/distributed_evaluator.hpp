@@ -9,8 +9,8 @@
 // * One LaneClient per lane, all on one participant that the evaluator owns. The independent
 //   episodes of a batch run in parallel, one thread per idle lane (entities are created only on
 //   the caller's thread, never inside a listener callback), handed out round robin. With more
-//   lanes than episodes (split_ensembles), an ensemble's members are spread over the lanes and
-//   their results put back together in order.
+//   lanes than episodes and split_ensembles on, an ensemble's members are spread over the lanes
+//   and their results put back together in order.
 // * A lane that fails mid-episode (peer_lost, timeout, rejected) is marked dead and the episode
 //   is re-run on another live lane, at most max_attempts runs per episode. When no lane is
 //   left the episode's members come back with Status::peer_lost and a reason that starts with
@@ -43,7 +43,9 @@ struct DistributedEvaluatorOptions {
   double step_timeout_s = 3.0;        // per episode: no progress for this long fails it
   int max_attempts = 3;               // runs of one episode at most (first run + re-runs)
   // With more usable lanes than episodes in a batch, spread an ensemble's members over lanes.
-  bool split_ensembles = true;
+  // Off by default: on a 2-core host the lanes are CPU-bound and splitting was slower
+  // (bench/bench_optimize.py); it pays where the lanes run on other cores or hosts.
+  bool split_ensembles = false;
   // 0: no limit. 1: every member is an episode of its own (B = 1; the benchmark's baseline).
   int max_members_per_episode = 0;
   // Lane ids whose client endpoints are created before the participant announces itself
@@ -74,6 +76,7 @@ class DistributedEvaluator final : public EpisodeEvaluator {
   std::vector<std::uint32_t> dead_lane_ids() const;
   std::uint64_t episodes_run() const;  // runs on lanes, re-runs included
   std::uint64_t reruns() const;
+  std::string timing_text() const;  // mean wall, ready barrier and stepping time per lane run
 
   // Asks every known lane's nodes to exit (Control(shutdown)), then waits up to wait_s for
   // their STOPPING announcements.

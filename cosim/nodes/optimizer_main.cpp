@@ -4,7 +4,7 @@
 // lanes; it can also be started by hand against lanes started elsewhere.
 //
 //   fjr-optimizer --scenario FILE --out DIR [--resume] [--domain D] [--lanes N]
-//                 [--discovery-timeout S] [--no-plot] [--keep-lanes] [--no-split]
+//                 [--discovery-timeout S] [--no-plot] [--keep-lanes] [--split]
 //
 // `fjr optimize` passes the resolved scenario in a temporary file and the user's file as --origin.
 //
@@ -26,7 +26,7 @@ namespace {
 
 void usage(std::ostream& os) {
   os << "usage: fjr-optimizer --scenario FILE --out DIR [--resume] [--domain D] [--lanes N]\n"
-        "                     [--discovery-timeout S] [--no-plot] [--keep-lanes] [--no-split]\n"
+        "                     [--discovery-timeout S] [--no-plot] [--keep-lanes] [--split]\n"
         "  --scenario FILE        scenario YAML (e.g. the resolved scenario of a run)\n"
         "  --origin PATH          the file FILE was resolved from (named in the outputs)\n"
         "  --out DIR              output directory (history.csv, summary.json, ...)\n"
@@ -36,8 +36,9 @@ void usage(std::ostream& os) {
         "  --discovery-timeout S  wait at most S s for them, then go on with the live ones\n"
         "  --no-plot              do not write PNG plots\n"
         "  --keep-lanes           do not ask the lanes to shut down at the end\n"
-        "  --no-split             never spread one ensemble's members over several lanes\n"
-        "                         (also: FJR_NO_SPLIT=1 in the environment)\n";
+        "  --split                spread one ensemble's members over several idle lanes\n"
+        "                         (also: FJR_SPLIT=1 in the environment); FJR_MAX_MEMBERS=N\n"
+        "                         caps the members per episode (1: B = 1, for benchmarks)\n";
 }
 
 long parse_int(const std::string& flag, const std::string& v, long lo, long hi) {
@@ -55,8 +56,8 @@ int main(int argc, char** argv) {
   install_stop_handlers();
   std::string scenario, out, origin;
   bool resume = false, plots = true, keep_lanes = false;
-  // $FJR_NO_SPLIT=1 (inherited from `fjr optimize`) is the same as --no-split.
-  bool split = !(std::getenv("FJR_NO_SPLIT") && std::string(std::getenv("FJR_NO_SPLIT")) == "1");
+  // $FJR_SPLIT=1 (inherited from `fjr optimize`) is the same as --split.
+  bool split = std::getenv("FJR_SPLIT") && std::string(std::getenv("FJR_SPLIT")) == "1";
   std::optional<int> domain, lanes;
   double discovery_timeout = -1.0;
   try {
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
           throw InputError("command line", a, "seconds in (0, 3600]", v);
       } else if (a == "--no-plot") plots = false;
       else if (a == "--keep-lanes") keep_lanes = true;
-      else if (a == "--no-split") split = false;
+      else if (a == "--split") split = true;
       else if (a == "--help" || a == "-h") {
         usage(std::cout);
         return 0;
@@ -125,7 +126,7 @@ int main(int argc, char** argv) {
         ev.discover();
         code = run_optimize_job(s, ev, job, std::cerr);
         std::cerr << "fjr-optimizer: " << ev.episodes_run() << " episode run(s) on lanes, "
-                  << ev.reruns() << " re-run(s) after a lane failure\n";
+                  << ev.reruns() << " re-run(s) after a lane failure; " << ev.timing_text() << "\n";
       } catch (...) {
         if (!keep_lanes) ev.shutdown_lanes(0.5);
         throw;

@@ -31,6 +31,10 @@ struct DdsConfig {
   double ready_timeout_s = 10.0;  // barrier before steps
   double step_timeout_s = 3.0;    // no progress for this long ends the episode (peer_lost)
   int lanes = 1;
+  // Fault injection: > 0 runs every node over Fast DDS's lossy test transport (UDP only,
+  // loopback), dropping this percentage of DATA messages (DdsOptions::drop_data_percent).
+  // Not read from YAML; set by tests and benches.
+  double drop_data_percent = 0;
 };
 
 // Settings of `fjr optimize`.

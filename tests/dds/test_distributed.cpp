@@ -1,3 +1,7 @@
+#include <string_view>
+#include <net/if.h>
+#include <net/ethernet.h>
+#include <linux/if_packet.h>
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -388,16 +392,68 @@ TEST(Distributed, NoTrafficLeavesLoopback) {
   const std::uint64_t p1 = counter(a, "tx_packets");
   ASSERT_GT(p1, p0) << "the veth counters do not move: the check could not see traffic";
 
+  // Capture every frame on the host side of the veth during the run (AF_PACKET), and count
+  // the ones DDS could have sent: IPv4/IPv6 UDP, or any frame with the RTPS magic. The kernel's
+  // own chatter (IGMP reports, ARP) is printed but not counted against DDS.
+  const int cap = ::socket(AF_PACKET, SOCK_RAW | SOCK_NONBLOCK, htons(ETH_P_ALL));
+  ASSERT_GE(cap, 0) << "cannot open a packet socket";
+  sockaddr_ll ll{};
+  ll.sll_family = AF_PACKET;
+  ll.sll_protocol = htons(ETH_P_ALL);
+  ll.sll_ifindex = static_cast<int>(::if_nametoindex(a.c_str()));
+  ASSERT_EQ(::bind(cap, reinterpret_cast<sockaddr*>(&ll), sizeof ll), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  {  // drain what the setup left in the queue
+    unsigned char buf[2048];
+    while (::recv(cap, buf, sizeof buf, 0) > 0) {
+    }
+  }
+  std::atomic<bool> stop{false};
+  std::atomic<int> frames{0}, dds_like{0};
+  std::thread sniffer([&] {
+    unsigned char buf[65536];
+    while (!stop.load()) {
+      const ssize_t n = ::recv(cap, buf, sizeof buf, 0);
+      if (n <= 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        continue;
+      }
+      ++frames;
+      const std::string_view f(reinterpret_cast<const char*>(buf), static_cast<std::size_t>(n));
+      const bool ipv4_udp = n > 23 && buf[12] == 0x08 && buf[13] == 0x00 && buf[23] == 17;
+      const bool ipv6_udp = n > 20 && buf[12] == 0x86 && buf[13] == 0xdd && buf[20] == 17;
+      if (ipv4_udp || ipv6_udp || f.find("RTPS") != std::string_view::npos) ++dds_like;
+    }
+  });
+  {  // the capture itself sees a UDP datagram sent out of the veth
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_port = htons(9);
+    ::inet_pton(AF_INET, (net + "2").c_str(), &to.sin_addr);
+    ::sendto(fd, "fjr", 3, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    ::close(fd);
+    for (int i = 0; i < 100 && dds_like.load() == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(dds_like.load(), 1) << "the packet capture does not see a UDP datagram";
+  const int seen_before = dds_like.load();
   const std::uint64_t tx0 = counter(a, "tx_packets"), rx0 = counter(a, "rx_packets");
   Scenario s = paper(kDomainBase + 11);
   s.episode.steps = 3000;
   const RunResult d = distributed(s);
   EXPECT_EQ(d.out.members[0].status, Status::ok) << d.out.members[0].reason;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  stop = true;
+  sniffer.join();
+  ::close(cap);
   const std::uint64_t tx1 = counter(a, "tx_packets"), rx1 = counter(a, "rx_packets");
-  std::printf("veth %s: %llu packets sent, %llu received during the distributed run\n", a.c_str(),
-              static_cast<unsigned long long>(tx1 - tx0), static_cast<unsigned long long>(rx1 - rx0));
-  EXPECT_EQ(tx1 - tx0, 0u);
-  EXPECT_EQ(rx1 - rx0, 0u);
+  std::printf("veth %s during the distributed run: %llu sent, %llu received, %d frames captured, "
+              "%d of them UDP or RTPS\n",
+              a.c_str(), static_cast<unsigned long long>(tx1 - tx0),
+              static_cast<unsigned long long>(rx1 - rx0), frames.load(), dds_like.load() - seen_before);
+  EXPECT_EQ(dds_like.load() - seen_before, 0);
+  EXPECT_LE(tx1 - tx0, 4u) << "more than the kernel's own IGMP/ARP chatter left by this interface";
 }
 
 }  // namespace
