@@ -32,6 +32,7 @@
 #include "fjr/plant.hpp"
 #include "fjr/runners.hpp"
 #include "fjr/scenario.hpp"
+#include "../support/dds_runs.hpp"
 
 namespace {
 
@@ -39,46 +40,8 @@ using namespace fjr;
 
 constexpr int kDomainBase = 150;
 
-using Trace = std::map<std::uint32_t, std::vector<TraceRow>>;
+using namespace fjr::testing;
 
-Scenario paper(int domain) {
-  Scenario s = load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/paper_r10.yaml");
-  s.dds.domain_id = domain;
-  return s;
-}
-
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-bool same_bits(const Vec4& a, const Vec4& b) { return std::memcmp(a.data(), b.data(), sizeof a) == 0; }
-
-struct RunResult {
-  EpisodeOutcome out;
-  Trace trace;
-  LaunchStats stats;
-  double wall_s = 0;
-};
-
-std::vector<std::uint32_t> all_members(const Scenario& s) {
-  std::vector<std::uint32_t> m;
-  for (std::uint32_t i = 0; i < s.episode.members.size(); ++i) m.push_back(i);
-  return m;
-}
-
-RunResult in_process(const Scenario& s) {
-  RunResult r;
-  r.out = run_in_process(s.episode, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); },
-                         all_members(s), 1);
-  return r;
-}
-
-RunResult distributed(const Scenario& s, LaunchOptions opt = {}) {
-  RunResult r;
-  std::ostringstream progress;
-  const auto t0 = std::chrono::steady_clock::now();
-  r.out = run_distributed(s, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); },
-                          all_members(s), 1, progress, opt, &r.stats);
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
-}
 
 // J, every metric and the whole trace, bit for bit.
 void expect_identical(const RunResult& a, const RunResult& b, std::uint32_t ma = 0, std::uint32_t mb = 0,

@@ -38,6 +38,7 @@
 #include "fjr/plant_role.hpp"
 #include "fjr/runners.hpp"
 #include "fjr/scenario.hpp"
+#include "../support/dds_runs.hpp"
 #include "fjr/shm_cleanup.hpp"
 #include "fjr/version.hpp"
 #include "fjr/wire_convert.hpp"
@@ -50,49 +51,12 @@ namespace fs = std::filesystem;
 
 constexpr int kDomainBase = 120;
 
-using Trace = std::map<std::uint32_t, std::vector<TraceRow>>;
+using namespace fjr::testing;
+
 using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-Scenario paper(int domain) {
-  Scenario s = load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/paper_r10.yaml");
-  s.dds.domain_id = domain;
-  return s;
-}
-
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-bool same_bits(const Vec4& a, const Vec4& b) { return std::memcmp(a.data(), b.data(), sizeof a) == 0; }
-
-struct RunResult {
-  EpisodeOutcome out;
-  Trace trace;
-  LaunchStats stats;
-  double wall_s = 0;
-};
-
-std::vector<std::uint32_t> all_members(const EpisodeSpec& e) {
-  std::vector<std::uint32_t> m;
-  for (std::uint32_t i = 0; i < e.members.size(); ++i) m.push_back(i);
-  return m;
-}
-
-RunResult in_process(const EpisodeSpec& e) {
-  RunResult r;
-  r.out = run_in_process(e, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); },
-                         all_members(e), 1);
-  return r;
-}
-
-RunResult distributed(const Scenario& s, LaunchOptions opt = {}) {
-  RunResult r;
-  std::ostringstream progress;
-  const auto t0 = Clock::now();
-  r.out = run_distributed(s, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); },
-                          all_members(s.episode), 1, progress, opt, &r.stats);
-  r.wall_s = since(t0);
-  return r;
-}
 
 // Status, J, every metric and the trace of member ma of a and mb of b, bit for bit.
 void expect_member_identical(const RunResult& a, const RunResult& b, std::uint32_t ma, std::uint32_t mb,
