@@ -12,7 +12,8 @@ set(FJR_OPTIMIZE_CASES
   "Optimize.KillingOneOfTwoLanesGivesTheSameAnswer\;240"
   "Optimize.InterruptedAndResumedEndsWithTheSameGains\;300"
   "Optimize.R01TwoLanesEqualsInProcessAndFindsTheOptimum\;180"
-  "Optimize.NoLaneLeftIsAClearError\;120")
+  "Optimize.NoLaneLeftIsAClearError\;120"
+  "Optimize.KillingTheOptimizerFailsNamingItAndLeavesNothing\;120")
 foreach(entry ${FJR_OPTIMIZE_CASES})
   list(GET entry 0 case)
   list(GET entry 1 timeout)

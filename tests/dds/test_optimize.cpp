@@ -335,4 +335,30 @@ TEST(Optimize, NoLaneLeftIsAClearError) {
   fs::remove_all(dir);
 }
 
+TEST(Optimize, KillingTheOptimizerFailsNamingItAndLeavesNothing) {
+  // kill -9 of fjr-optimizer mid-run: the launcher names it, exits 3, and stops every lane.
+  const fs::path dir = work_dir("killopt");
+  const fs::path out = dir / "dds";
+  Proc p = start(distributed_args("paper_r10.yaml", 5, 1, out), dir, "dds");
+  ASSERT_TRUE(wait_for(p, 60, [&] { return history_rows(out) >= 30; })) << diagnostics(p);
+  const std::regex re("started fjr-optimizer ([0-9]+)");
+  std::smatch m;
+  const std::string text = slurp(p.err);
+  ASSERT_TRUE(std::regex_search(text, m, re)) << diagnostics(p);
+  const pid_t opt = static_cast<pid_t>(std::stol(m[1].str()));
+  ASSERT_EQ(parent_of(opt), p.pid) << "pid " << opt << " is not our launcher's child";
+  const auto plant = lane_node_pid(p.err, 0, "plant");
+  ASSERT_TRUE(plant.has_value());
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(kill(opt, SIGKILL), 0);
+  EXPECT_EQ(finish(p, 30), 3) << diagnostics(p);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(took, 10.0) << "the launcher took " << took << " s to notice";
+  const std::string err = diagnostics(p);
+  EXPECT_NE(err.find("fjr-optimizer"), std::string::npos) << err;
+  EXPECT_NE(kill(*plant, 0), 0) << "the lane's plant outlived the launcher";
+  std::cout << "launcher ended " << took << " s after the optimiser was killed\n";
+  fs::remove_all(dir);
+}
+
 }  // namespace
