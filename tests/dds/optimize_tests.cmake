@@ -17,6 +17,11 @@ set(FJR_OPTIMIZE_CASES
 foreach(entry ${FJR_OPTIMIZE_CASES})
   list(GET entry 0 case)
   list(GET entry 1 timeout)
-  add_test(NAME dds.${case} COMMAND test_optimize --gtest_filter=${case})
+  if(case MATCHES "Kill|NoLaneLeft")  # tests that kill nodes: a private /dev/shm of their own
+    add_test(NAME dds.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
+             $<TARGET_FILE:test_optimize> --gtest_filter=${case})
+  else()
+    add_test(NAME dds.${case} COMMAND test_optimize --gtest_filter=${case})
+  endif()
   set_tests_properties(dds.${case} PROPERTIES TIMEOUT ${timeout} LABELS "dds;integration;optimize")
 endforeach()
