@@ -163,7 +163,7 @@ std::vector<std::string> node_flags(const DdsOptions& dds, bool verbose) {
     args.push_back("--profile");
     args.push_back(fs::absolute(dds.profile).string());
   }
-  if (!dds.data_sharing) args.push_back("--no-data-sharing");
+  args.push_back(dds.data_sharing ? "--data-sharing" : "--no-data-sharing");
   if (dds.drop_data_percent > 0) {
     std::ostringstream p;
     p.precision(17);

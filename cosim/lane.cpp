@@ -760,6 +760,7 @@ int node_main(NodeRole role, int argc, char** argv) {
       else if (a == "--profile") o.dds.profile = value();
       else if (a == "--transport") o.dds.transport = parse_transport(value());
       else if (a == "--no-data-sharing") o.dds.data_sharing = false;
+      else if (a == "--data-sharing") o.dds.data_sharing = true;
       else if (a == "--reliable-loop") o.dds.loop = LoopReliability::reliable;
       else if (a == "--drop-data-percent") {
         const std::string v = value();
@@ -777,7 +778,7 @@ int node_main(NodeRole role, int argc, char** argv) {
       else if (a == "--verbose") o.verbose = true;
       else if (a == "--help" || a == "-h") {
         std::cout << "usage: " << prog << " [--lane N] [--domain D] [--profile FILE[#NAME]]"
-                  << " [--transport shm+udp|udp|shm] [--no-data-sharing] [--reliable-loop]"
+                  << " [--transport shm+udp|udp|shm] [--data-sharing|--no-data-sharing] [--reliable-loop]"
                   << " [--drop-data-percent P]"
                   << " [--verbose]\n";
         return 0;
