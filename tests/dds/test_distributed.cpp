@@ -43,50 +43,6 @@ constexpr int kDomainBase = 150;
 using namespace fjr::testing;
 
 
-// J, every metric and the whole trace, bit for bit.
-void expect_identical(const RunResult& a, const RunResult& b, std::uint32_t ma = 0, std::uint32_t mb = 0,
-                      bool whole = true) {
-  const std::size_t n = whole ? a.out.members.size() : 1;
-  if (whole) {
-    ASSERT_EQ(a.out.members.size(), b.out.members.size());
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& x = a.out.members[whole ? i : ma];
-    const auto& y = b.out.members[whole ? i : mb];
-    EXPECT_EQ(x.status, y.status) << "member " << i << ": " << x.reason << " | " << y.reason;
-    EXPECT_TRUE(same_bits(x.J, y.J)) << x.J << " vs " << y.J;
-    EXPECT_TRUE(same_bits(x.J_e, y.J_e));
-    EXPECT_TRUE(same_bits(x.int_du2, y.int_du2));
-    EXPECT_TRUE(same_bits(x.u0, y.u0));
-    EXPECT_TRUE(same_bits(x.tube_s, y.tube_s));
-    EXPECT_TRUE(same_bits(x.max_e_after, y.max_e_after));
-    EXPECT_EQ(x.diverged_step, y.diverged_step);
-    const auto& ta = a.trace.at(whole ? static_cast<std::uint32_t>(i) : ma);
-    const auto& tb = b.trace.at(whole ? static_cast<std::uint32_t>(i) : mb);
-    ASSERT_EQ(ta.size(), tb.size());
-    ASSERT_GT(ta.size(), 0u);
-    std::size_t bad = 0;
-    for (std::size_t k = 0; k < ta.size(); ++k) {
-      const TraceRow& p = ta[k];
-      const TraceRow& q = tb[k];
-      const bool same = p.step == q.step && same_bits(p.t, q.t) && same_bits(p.x, q.x) &&
-                        same_bits(p.xd, q.xd) && same_bits(p.e, q.e) && same_bits(p.u, q.u) &&
-                        same_bits(p.uss, q.uss);
-      if (!same && bad++ < 3) ADD_FAILURE() << "trace row " << k << " differs";
-    }
-    EXPECT_EQ(bad, 0u);
-  }
-}
-
-std::vector<pid_t> children_of(pid_t parent) {
-  std::vector<pid_t> out;
-  std::ifstream f("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) + "/children");
-  pid_t p;
-  while (f >> p) out.push_back(p);
-  return out;
-}
-
-bool process_exists(pid_t p) { return kill(p, 0) == 0 || errno != ESRCH; }
 
 // --------------------------------------------------------------------------- bit identity
 
@@ -211,7 +167,7 @@ TEST(Distributed, EnsembleOf9EqualsNineSingleRuns) {
     one.episode.members = {s.episode.members[m]};
     const RunResult single = distributed(one);
     ASSERT_EQ(single.out.members.size(), 1u);
-    expect_identical(ens, single, m, 0, false);
+    expect_member_identical(ens, single, m, 0);
   }
 }
 

@@ -1,7 +1,12 @@
 #pragma once
 // Shared helpers of the DDS integration tests: run a scenario in-process or distributed and
 // keep the outcome with the whole trace, compare doubles bit for bit.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cerrno>
 #include <chrono>
+#include <fstream>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -58,6 +63,54 @@ inline RunResult distributed(const Scenario& s, LaunchOptions opt = {}) {
       all_members(s.episode), 1, progress, opt, &r.stats);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+// Status, J, every metric and the trace of member ma of a and mb of b, bit for bit.
+inline void expect_member_identical(const RunResult& a, const RunResult& b, std::uint32_t ma, std::uint32_t mb,
+                             bool with_trace = true) {
+  ASSERT_LT(ma, a.out.members.size());
+  ASSERT_LT(mb, b.out.members.size());
+  const auto& x = a.out.members[ma];
+  const auto& y = b.out.members[mb];
+  EXPECT_EQ(x.status, y.status) << "member " << ma << ": " << x.reason << " | " << y.reason;
+  EXPECT_TRUE(same_bits(x.J, y.J)) << x.J << " vs " << y.J;
+  EXPECT_TRUE(same_bits(x.J_e, y.J_e));
+  EXPECT_TRUE(same_bits(x.int_du2, y.int_du2));
+  EXPECT_TRUE(same_bits(x.u0, y.u0));
+  EXPECT_TRUE(same_bits(x.tube_s, y.tube_s));
+  EXPECT_TRUE(same_bits(x.max_e_after, y.max_e_after));
+  EXPECT_EQ(x.diverged_step, y.diverged_step);
+  if (!with_trace) return;
+  ASSERT_TRUE(a.trace.count(ma) && b.trace.count(mb));
+  const auto& ta = a.trace.at(ma);
+  const auto& tb = b.trace.at(mb);
+  ASSERT_EQ(ta.size(), tb.size());
+  ASSERT_GT(ta.size(), 0u);
+  std::size_t bad = 0;
+  for (std::size_t k = 0; k < ta.size(); ++k) {
+    const TraceRow& p = ta[k];
+    const TraceRow& q = tb[k];
+    const bool same = p.step == q.step && same_bits(p.t, q.t) && same_bits(p.x, q.x) &&
+                      same_bits(p.xd, q.xd) && same_bits(p.e, q.e) && same_bits(p.u, q.u) &&
+                      same_bits(p.uss, q.uss);
+    if (!same && bad++ < 3) ADD_FAILURE() << "trace row " << k << " differs";
+  }
+  EXPECT_EQ(bad, 0u);
+}
+
+inline void expect_identical(const RunResult& a, const RunResult& b) {
+  ASSERT_EQ(a.out.members.size(), b.out.members.size());
+  for (std::uint32_t m = 0; m < a.out.members.size(); ++m) expect_member_identical(a, b, m, m);
+}
+
+inline bool process_exists(pid_t p) { return kill(p, 0) == 0 || errno != ESRCH; }
+
+inline std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  std::ifstream f("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) + "/children");
+  pid_t p;
+  while (f >> p) out.push_back(p);
+  return out;
 }
 
 }  // namespace fjr::testing
