@@ -38,16 +38,6 @@ std::string interrupted_reason() {
   return "interrupted by signal " + std::to_string(sig) + (n ? std::string(" (SIG") + n + ")" : "");
 }
 
-EpisodeOutcome failed(std::size_t B, Status st, const std::string& reason) {
-  EpisodeOutcome o;
-  o.members.assign(B, MemberResult{});
-  for (auto& m : o.members) {
-    m.status = st;
-    m.reason = reason;
-    m.J = m.J_e = m.int_du2 = m.u0 = std::numeric_limits<double>::quiet_NaN();
-  }
-  return o;
-}
 
 // A failure of the lane (not of the gains): the episode may succeed elsewhere.
 bool lane_failure(const EpisodeOutcome& o, std::string* reason) {
@@ -315,7 +305,7 @@ struct DistributedEvaluator::Impl {
         const std::size_t B = parts[i].spec.members.size();
         if (stop_requested()) {
           interrupted = true;
-          pout[i] = lane_failure(o, nullptr) ? failed(B, Status::timeout, interrupted_reason()) : std::move(o);
+          pout[i] = lane_failure(o, nullptr) ? failed_outcome(B, Status::timeout, interrupted_reason()) : std::move(o);
           done[i] = true;
           cv.notify_all();
           return;
@@ -338,7 +328,7 @@ struct DistributedEvaluator::Impl {
         if (attempts[i] < opt.max_attempts) {
           pending.push_front(i);
         } else {
-          pout[i] = failed(B, Status::peer_lost,
+          pout[i] = failed_outcome(B, Status::peer_lost,
                            "episode failed on " + std::to_string(attempts[i]) + " runs; last: " +
                                last_reason[i]);
           done[i] = true;
@@ -370,12 +360,12 @@ struct DistributedEvaluator::Impl {
       if (done[i]) continue;
       const std::size_t B = parts[i].spec.members.size();
       if (stop_requested()) {
-        pout[i] = failed(B, Status::timeout, interrupted_reason());
+        pout[i] = failed_outcome(B, Status::timeout, interrupted_reason());
       } else {
         std::string why = "no live lane";
         const std::string dead = dead_text();
         if (!dead.empty()) why += " (" + dead + ")";
-        pout[i] = failed(B, Status::peer_lost, why);
+        pout[i] = failed_outcome(B, Status::peer_lost, why);
       }
     }
     // The parts back into their episodes, members in order.

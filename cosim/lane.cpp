@@ -889,16 +889,6 @@ struct LaneClient::Impl {
     ctl_w.write(c);
   }
 
-  static EpisodeOutcome failed(std::size_t B, Status st, const std::string& reason) {
-    EpisodeOutcome o;
-    o.members.assign(B, MemberResult{});
-    for (auto& m : o.members) {
-      m.status = st;
-      m.reason = reason;
-      m.J = m.J_e = m.int_du2 = m.u0 = std::numeric_limits<double>::quiet_NaN();
-    }
-    return o;
-  }
 
   EpisodeOutcome run(const EpisodeSpec& spec, const TraceSink& sink, const ClientRunOptions& o,
                      ClientRunStats* stats) {
@@ -912,7 +902,7 @@ struct LaneClient::Impl {
     try {
       to_wire(spec, w);
     } catch (const WireError& e) {
-      return failed(B, Status::invalid_input, std::string("episode spec: ") + e.what());
+      return failed_outcome(B, Status::invalid_input, std::string("episode spec: ") + e.what());
     }
     std::unique_lock<std::mutex> lk(mu);
     key = EpisodeKey{lane, nonce, ++episode};
@@ -943,14 +933,14 @@ struct LaneClient::Impl {
     };
     auto abort_with = [&](Status st, const std::string& reason) {
       send_control(wire::CONTROL_ABORT, reason);
-      return failed(B, st, reason);
+      return failed_outcome(B, st, reason);
     };
 
     // The ready barrier: the spec again every 100 ms until all three nodes are ready.
     const std::array<std::uint8_t, 3> roles = {wire::ROLE_PLANT, wire::ROLE_REFERENCE,
                                                wire::ROLE_CONTROLLER};
     while (ready.size() < 3 || !std::all_of(roles.begin(), roles.end(), [&](auto r) { return ready.count(r); })) {
-      if (!refused.empty()) return failed(B, Status::invalid_input, "lane refused the episode: " + refused);
+      if (!refused.empty()) return failed_outcome(B, Status::invalid_input, "lane refused the episode: " + refused);
       if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
       if (elapsed() > o.ready_timeout_s) {
         std::string missing;

@@ -16,6 +16,17 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
+EpisodeOutcome failed_outcome(std::size_t B, Status status, const std::string& reason) {
+  EpisodeOutcome o;
+  o.members.assign(B, MemberResult{});
+  for (auto& m : o.members) {
+    m.status = status;
+    m.reason = reason;
+    m.J = m.J_e = m.int_du2 = m.u0 = std::numeric_limits<double>::quiet_NaN();
+  }
+  return o;
+}
+
 EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
                               const std::vector<std::uint32_t>& trace_members, int trace_every) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -2,6 +2,7 @@
 // The two single-process modes: continuous (the law inside CVODE) and in-process sampled
 // (the lock-step loop of the three roles without DDS). The distributed mode runs the same
 // roles in separate processes.
+#include <string>
 #include <vector>
 
 #include "fjr/controller_role.hpp"
@@ -15,6 +16,10 @@ struct EpisodeOutcome {
   double wall_s = 0.0;
   long integrator_steps = 0;  // continuous mode: CVODE steps
 };
+
+// An episode that produced no result: every one of its B members gets `status` and `reason`
+// and no metrics (NaN), as the result contract wants for a failed run.
+EpisodeOutcome failed_outcome(std::size_t B, Status status, const std::string& reason);
 
 // Sampled-data loop in one process: reference -> controller -> plant, step by step.
 EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink = {},
