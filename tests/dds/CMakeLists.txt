@@ -2,6 +2,24 @@
 # (FJR_TEST_DOMAIN_BASE + n) and is bounded by a ctest TIMEOUT.
 include(GoogleTest)
 
+# Registers every "Suite.Case;timeout" entry of the list named CASES_VAR as its own ctest test NAME_PREFIX.<case>
+# running EXE --gtest_filter=<case>, with LABELS; cases matching KILL_REGEX (tests that kill
+# processes) run in their own mount namespace with a private /dev/shm (private_shm.sh).
+function(fjr_add_gtest_cases exe name_prefix labels kill_regex cases_var)
+  foreach(entry ${${cases_var}})
+    list(GET entry 0 case)
+    list(GET entry 1 timeout)
+    string(REPLACE "/" "." tname "${case}")
+    if(NOT kill_regex STREQUAL "" AND case MATCHES "${kill_regex}")
+      add_test(NAME ${name_prefix}.${tname} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
+               $<TARGET_FILE:${exe}> --gtest_filter=${case})
+    else()
+      add_test(NAME ${name_prefix}.${tname} COMMAND ${exe} --gtest_filter=${case})
+    endif()
+    set_tests_properties(${name_prefix}.${tname} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
+  endforeach()
+endfunction()
+
 add_executable(test_idl_roundtrip test_idl_roundtrip.cpp)
 target_link_libraries(test_idl_roundtrip PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
 fjr_target_warnings(test_idl_roundtrip)

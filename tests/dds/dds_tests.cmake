@@ -18,15 +18,4 @@ set(FJR_DDS_CASES
   "Distributed.BadProfileIsInputError\;60"
   "Distributed.KillingThePlantFailsFastNamingIt\;90"
   "Distributed.NoTrafficLeavesLoopback\;120")
-foreach(entry ${FJR_DDS_CASES})
-  list(GET entry 0 case)
-  list(GET entry 1 timeout)
-  string(REPLACE "/" "." tname "${case}")
-  if(case MATCHES "Killing")  # tests that kill nodes: a private /dev/shm of their own
-    add_test(NAME dds.${tname} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
-             $<TARGET_FILE:test_distributed> --gtest_filter=${case})
-  else()
-    add_test(NAME dds.${tname} COMMAND test_distributed --gtest_filter=${case})
-  endif()
-  set_tests_properties(dds.${tname} PROPERTIES TIMEOUT ${timeout} LABELS "dds;integration")
-endforeach()
+fjr_add_gtest_cases(test_distributed dds "dds;integration" "Killing" FJR_DDS_CASES)

@@ -14,14 +14,4 @@ set(FJR_OPTIMIZE_CASES
   "Optimize.R01TwoLanesEqualsInProcessAndFindsTheOptimum\;180"
   "Optimize.NoLaneLeftIsAClearError\;120"
   "Optimize.KillingTheOptimizerFailsNamingItAndLeavesNothing\;120")
-foreach(entry ${FJR_OPTIMIZE_CASES})
-  list(GET entry 0 case)
-  list(GET entry 1 timeout)
-  if(case MATCHES "Kill|NoLaneLeft")  # tests that kill nodes: a private /dev/shm of their own
-    add_test(NAME dds.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
-             $<TARGET_FILE:test_optimize> --gtest_filter=${case})
-  else()
-    add_test(NAME dds.${case} COMMAND test_optimize --gtest_filter=${case})
-  endif()
-  set_tests_properties(dds.${case} PROPERTIES TIMEOUT ${timeout} LABELS "dds;integration;optimize")
-endforeach()
+fjr_add_gtest_cases(test_optimize dds "dds;integration;optimize" "Kill|NoLaneLeft" FJR_OPTIMIZE_CASES)

@@ -21,15 +21,4 @@ set(FJR_RELIABILITY_CASES
   "Crash/KillNode.ReportedByNameFastAndNothingLeft/controller\;90"
   "Crash/KillNode.ReportedByNameFastAndNothingLeft/reference\;90"
   "Soak.FiveHundredEpisodesThroughOneSetOfNodes\;300")
-foreach(entry ${FJR_RELIABILITY_CASES})
-  list(GET entry 0 case)
-  list(GET entry 1 timeout)
-  string(REPLACE "/" "." tname "${case}")
-  if(case MATCHES "^Crash/")  # tests that kill nodes: a private /dev/shm of their own
-    add_test(NAME reliability.${tname} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
-             $<TARGET_FILE:test_reliability> --gtest_filter=${case})
-  else()
-    add_test(NAME reliability.${tname} COMMAND test_reliability --gtest_filter=${case})
-  endif()
-  set_tests_properties(reliability.${tname} PROPERTIES TIMEOUT ${timeout} LABELS "dds;integration;reliability")
-endforeach()
+fjr_add_gtest_cases(test_reliability reliability "dds;integration;reliability" "^Crash/" FJR_RELIABILITY_CASES)
