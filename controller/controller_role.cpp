@@ -32,13 +32,12 @@ bool finite4(const Vec4& v) {
 }  // namespace
 
 void ControllerRole::trace(std::uint32_t m, std::int64_t k, const Vec4& x, const RefPoint& d,
-                           double u) {
+                           const Vec4& e, double u) {
   if (!sink_ || k % trace_every_ != 0) return;
   bool wanted = false;
   for (auto tm : trace_members_) wanted = wanted || tm == m;
   if (!wanted) return;
-  const auto L = law(nu_[m], spec_.members[m].gains, x, d);
-  sink_(m, TraceRow{k, grid_.t(k), x, d[0], {L.e1, L.e2, L.e3, L.e4}, u, u_ss(nu_[m], d)});
+  sink_(m, TraceRow{k, grid_.t(k), x, d[0], e, u, u_ss(nu_[m], d)});
 }
 
 const CommandData& ControllerRole::on_state(const PlantStateData& s, const ReferenceData& ref_k) {
@@ -99,7 +98,7 @@ const CommandData& ControllerRole::on_state(const PlantStateData& s, const Refer
     c.K = lin.K;
     c.g = lin.g;
     c.x_ref = ms.y;
-    trace(static_cast<std::uint32_t>(m), k, ms.x, ref_k.at_step, lin.u);
+    trace(static_cast<std::uint32_t>(m), k, ms.x, ref_k.at_step, e_true, lin.u);
   }
   for (std::size_t m = 0; m < acc_.size(); ++m)
     if (status_[m] != Status::ok) cmd_.members[m].status = status_[m];

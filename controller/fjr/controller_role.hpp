@@ -39,7 +39,9 @@ class ControllerRole {
   std::vector<MemberResult> results() const;
 
  private:
-  void trace(std::uint32_t m, std::int64_t k, const Vec4& x, const RefPoint& d, double u);
+  // e: the error coordinates at the true state x (already computed for the metrics).
+  void trace(std::uint32_t m, std::int64_t k, const Vec4& x, const RefPoint& d, const Vec4& e,
+             double u);
   EpisodeSpec spec_;
   TimeGrid grid_;
   std::vector<Nu> nu_;
