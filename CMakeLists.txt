@@ -15,6 +15,12 @@ set(FJR_FP_FLAGS -ffp-contract=off -fno-fast-math)
 set(FJR_WARN_FLAGS -Wall -Wextra -Wpedantic)
 add_compile_options(${FJR_FP_FLAGS})
 
+# ccache, when installed, makes rebuilds (and builds in several work trees) cheap.
+find_program(FJR_CCACHE ccache)
+if(FJR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FJR_CCACHE})
+endif()
+
 option(FJR_WITH_DDS "Build the Fast DDS nodes, launcher and tests" ON)
 option(FJR_BUILD_TESTS "Build the tests" ON)
 option(FJR_BUILD_BENCH "Build the benchmarks" ON)
@@ -32,7 +38,7 @@ function(fjr_target_warnings tgt)
 endfunction()
 
 set(FJR_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
-configure_file(core/fjr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/fjr/version.hpp @ONLY)
+configure_file(core/fjr/core/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/fjr/core/version.hpp @ONLY)
 
 add_subdirectory(core)
 add_subdirectory(reference)

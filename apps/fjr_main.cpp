@@ -10,14 +10,14 @@
 #include <map>
 #include <memory>
 
-#include "fjr/optimize_job.hpp"
-#include "fjr/output.hpp"
-#include "fjr/runners.hpp"
-#include "fjr/scenario.hpp"
-#include "fjr/version.hpp"
+#include "fjr/core/version.hpp"
+#include "fjr/optimizer/optimize_job.hpp"
+#include "fjr/runtime/output.hpp"
+#include "fjr/runtime/runners.hpp"
+#include "fjr/runtime/scenario.hpp"
 #ifdef FJR_WITH_DDS
-#include "fjr/launcher.hpp"
-#include "fjr/optimize_launcher.hpp"
+#include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/optimize_launcher.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -113,8 +113,8 @@ int cmd_run(const RunArgs& a) {
   info.results = out.members;
   write_summary_json((fs::path(a.out) / "summary.json").string(), info);
   write_text_file((fs::path(a.out) / "scenario.resolved.yaml").string(), resolved_yaml(s));
-  std::cout << "fjr run " << s.name << " (" << mode << ", h = " << s.episode.h() * 1e3
-            << " ms, " << hold_word(s.episode.hold) << ", B = " << B << "): " << to_string(info.status)
+  std::cout << "fjr run " << s.name << " (" << mode << ", h = " << s.episode.h() * 1e3 << " ms, "
+            << hold_word(s.episode.hold) << ", B = " << B << "): " << to_string(info.status)
             << " in " << out.wall_s << " s\n";
   print_summary_table(std::cout, info.specs, info.results);
   const bool plotted = !a.no_plot && write_plots(a.out);

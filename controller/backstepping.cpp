@@ -1,4 +1,4 @@
-#include "fjr/backstepping.hpp"
+#include "fjr/controller/backstepping.hpp"
 
 #include <unsupported/Eigen/AutoDiff>
 
@@ -46,13 +46,13 @@ double law_closed_form(const Nu& nu, const Gains& lam, const Vec4& e, const RefP
                     n1 * (n4 + l1s - 1) - l2 * l2;
   const double a2 = -(l1 + l2) * (n4 - l1s + l2 * l2) + n1 * (l1 + l2) +
                     n3 * n3 * (l1 + 2 * l2 + l3) - 2 * (l1s - 1) * (l1 + l2);
-  const double a3 = n3 * (l1s + l1 * l2 + l2 * l2 + (l1 + l2) * l3 + l3 * l3) +
-                    n3 * (n4 - n1 - n3 * n3 - 2);
+  const double a3 =
+      n3 * (l1s + l1 * l2 + l2 * l2 + (l1 + l2) * l3 + l3 * l3) + n3 * (n4 - n1 - n3 * n3 - 2);
   const double a4 = -n3 * (l1 + l2 + l3 + l4);
   // gamma_1..gamma_5 of Sec. 3.3
   const double g1 = -n3 * n4 * xd + n4 * ddxd + d4xd - n1 * n4 * xd - n1 * ddxd;
-  const double g2 = -n2 * ddxd * c - n2 * n4 * s + n2 * dxd * dxd * s +
-                    (e1 * l1 + e2) * (e1 * l1 + e2) * n2 * s;
+  const double g2 =
+      -n2 * ddxd * c - n2 * n4 * s + n2 * dxd * dxd * s + (e1 * l1 + e2) * (e1 * l1 + e2) * n2 * s;
   const double g3 = (-n2 * (l1s - 1) * c - 2 * n2 * (dxd + e2) * l1 * s) * e1;
   const double g4 = (n2 * (l1 + l2) * c + 2 * n2 * (dxd - e1 * l1) * s) * e2;
   const double g5 = -n3 * n2 * c * e3;
@@ -71,7 +71,7 @@ Vec4 zero_error_state(const Nu& nu, const Gains& l, const RefPoint& d) {
 Eigen::Matrix4d error_matrix(double nu3, const Gains& l) {
   Eigen::Matrix4d A;
   // eq. (8)
-  A << -l[0], 1, 0, 0,  //
+  A << -l[0], 1, 0, 0,    //
       -1, -l[1], nu3, 0,  //
       0, -nu3, -l[2], 1,  //
       0, 0, -1, -l[3];

@@ -1,4 +1,4 @@
-#include "fjr/controller_role.hpp"
+#include "fjr/controller/controller_role.hpp"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "fjr/cost.hpp"
+#include "fjr/controller/cost.hpp"
 
 #include <cmath>
 #include <limits>

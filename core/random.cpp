@@ -1,4 +1,4 @@
-#include "fjr/random.hpp"
+#include "fjr/core/random.hpp"
 
 #include <cmath>
 

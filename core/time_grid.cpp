@@ -1,4 +1,4 @@
-#include "fjr/time_grid.hpp"
+#include "fjr/core/time_grid.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -58,7 +58,7 @@ GaussLegendre GaussLegendre::make(int n) {
     const double x = middle ? 0.0 : legendre_root(n, i);
     const double dp = legendre(n, x).dp;
     const double w = 1.0 / ((1.0 - x * x) * dp * dp);  // W/2
-    const int hi = n - 1 - i;                           // x_i > 0 maps to the upper half
+    const int hi = n - 1 - i;                          // x_i > 0 maps to the upper half
     gl.c[hi] = middle ? 0.5 : 0.5 * (1.0 + x);
     gl.w[hi] = w;
     gl.c[i] = middle ? 0.5 : 0.5 * (1.0 - x);

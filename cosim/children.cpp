@@ -1,6 +1,4 @@
-#include "fjr/children.hpp"
-
-#include <sstream>
+#include "fjr/cosim/children.hpp"
 
 #include <sys/prctl.h>
 #include <sys/syscall.h>
@@ -12,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -24,7 +23,8 @@ std::string exit_text(const Child& c) {
   if (WIFSIGNALED(c.status)) {
     const int sig = WTERMSIG(c.status);
     const char* n = sigabbrev_np(sig);
-    return " was killed by signal " + std::to_string(sig) + (n ? std::string(" (SIG") + n + ")" : "");
+    return " was killed by signal " + std::to_string(sig) +
+           (n ? std::string(" (SIG") + n + ")" : "");
   }
   return " exited with code " + std::to_string(WEXITSTATUS(c.status));
 }
@@ -152,7 +152,8 @@ DdsOptions dds_options_of(const Scenario& s) {
       throw InputError(where, "dds.profile", "an existing Fast DDS XML profile file", dds.profile);
   }
   if (s.dds.domain_id < 0 || s.dds.domain_id > 232)
-    throw InputError(where, "dds.domain_id", "an integer in [0, 232]", std::to_string(s.dds.domain_id));
+    throw InputError(where, "dds.domain_id", "an integer in [0, 232]",
+                     std::to_string(s.dds.domain_id));
   return dds;
 }
 

@@ -1,17 +1,16 @@
-#include "fjr/dds.hpp"
+#include "fjr/cosim/dds.hpp"
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <algorithm>
 #include <cmath>
 #include <csignal>
-#include <filesystem>
-
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
+#include <filesystem>
 
 namespace fjr {
 
@@ -27,14 +26,19 @@ Transport parse_transport(const std::string& text) {
 
 const char* to_string(Transport t) {
   switch (t) {
-    case Transport::shm_udp: return "shm+udp";
-    case Transport::udp: return "udp";
-    case Transport::shm: return "shm";
+    case Transport::shm_udp:
+      return "shm+udp";
+    case Transport::udp:
+      return "udp";
+    case Transport::shm:
+      return "shm";
   }
   return "?";
 }
 
-std::string lane_partition(std::uint32_t lane) { return "fjr.lane." + std::to_string(lane); }
+std::string lane_partition(std::uint32_t lane) {
+  return "fjr.lane." + std::to_string(lane);
+}
 
 dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name,
                                                    double drop_data_percent) {
@@ -67,7 +71,7 @@ dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::strin
     q.transport().user_transports.push_back(udp);
   }
   auto& disc = q.wire_protocol().builtin.discovery_config;
-  disc.leaseDuration = Duration_t(3, 0);                          // a dead peer in ~3 s
+  disc.leaseDuration = Duration_t(3, 0);  // a dead peer in ~3 s
   disc.leaseDuration_announcementperiod = Duration_t(0, 500'000'000);
   disc.initial_announcements.count = 5;
   disc.initial_announcements.period = Duration_t(0, 30'000'000);  // match fast at start
@@ -95,7 +99,8 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
   if (opt.profile.empty()) {
     q = loopback_participant_qos(opt.transport, name, opt.drop_data_percent);
   } else if (opt.drop_data_percent > 0) {
-    throw DdsError("drop_data_percent needs the built-in loopback profile, not '" + opt.profile + "'");
+    throw DdsError("drop_data_percent needs the built-in loopback profile, not '" + opt.profile +
+                   "'");
   } else {
     auto [file, prof] = split_profile(opt.profile);
     std::error_code ec;
@@ -133,15 +138,18 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
                               dds::StatusMask::none());
   fq.entity_factory().autoenable_created_entities = true;
   f->set_qos(fq);
-  if (!dp_) throw DdsError("cannot create the DDS participant on domain " +
-                           std::to_string(opt.domain_id));
+  if (!dp_)
+    throw DdsError("cannot create the DDS participant on domain " + std::to_string(opt.domain_id));
 }
 
-Participant::~Participant() { close(); }
+Participant::~Participant() {
+  close();
+}
 
 void Participant::enable() {
   std::lock_guard<std::mutex> g(mu_);
-  if (dp_ && dp_->enable() != ReturnCode_t::RETCODE_OK) throw DdsError("cannot enable the participant");
+  if (dp_ && dp_->enable() != ReturnCode_t::RETCODE_OK)
+    throw DdsError("cannot enable the participant");
 }
 
 void Participant::close() {
@@ -198,7 +206,9 @@ dds::Topic* Participant::topic(const std::string& name, dds::TopicDataType* type
 
 namespace {
 
-constexpr std::int64_t ms(std::int64_t v) { return v * 1'000'000; }
+constexpr std::int64_t ms(std::int64_t v) {
+  return v * 1'000'000;
+}
 
 Duration_t dur_ns(std::int64_t ns) {
   return Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000),
@@ -322,8 +332,14 @@ void install_stop_handlers() {
   sigaction(SIGHUP, &sa, nullptr);
 }
 
-bool stop_requested() { return g_stop.load(); }
-void request_stop() { g_stop.store(true); }
-int stop_signal() { return g_stop_signal.load(); }
+bool stop_requested() {
+  return g_stop.load();
+}
+void request_stop() {
+  g_stop.store(true);
+}
+int stop_signal() {
+  return g_stop_signal.load();
+}
 
 }  // namespace fjr

@@ -1,11 +1,11 @@
-#include "fjr/distributed_evaluator.hpp"
+#include "fjr/cosim/distributed_evaluator.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <array>
 #include <chrono>
 #include <condition_variable>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <limits>
@@ -13,8 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
-#include "fjr/wire_convert.hpp"
 
 namespace fjr {
 
@@ -25,9 +25,12 @@ constexpr std::array<std::uint8_t, 3> kRoles = {wire::ROLE_PLANT, wire::ROLE_REF
 
 const char* role_word(std::uint8_t r) {
   switch (r) {
-    case wire::ROLE_PLANT: return "plant";
-    case wire::ROLE_REFERENCE: return "reference";
-    case wire::ROLE_CONTROLLER: return "controller";
+    case wire::ROLE_PLANT:
+      return "plant";
+    case wire::ROLE_REFERENCE:
+      return "reference";
+    case wire::ROLE_CONTROLLER:
+      return "controller";
   }
   return "node";
 }
@@ -38,11 +41,11 @@ std::string interrupted_reason() {
   return "interrupted by signal " + std::to_string(sig) + (n ? std::string(" (SIG") + n + ")" : "");
 }
 
-
 // A failure of the lane (not of the gains): the episode may succeed elsewhere.
 bool lane_failure(const EpisodeOutcome& o, std::string* reason) {
   for (const auto& m : o.members)
-    if (m.status == Status::peer_lost || m.status == Status::timeout || m.status == Status::rejected) {
+    if (m.status == Status::peer_lost || m.status == Status::timeout ||
+        m.status == Status::rejected) {
       if (reason) *reason = m.reason;
       return true;
     }
@@ -118,11 +121,13 @@ struct DistributedEvaluator::Impl {
         why = "never announced";
       } else {
         const Seen& e = it->second.at(r);
-        if (e.state == wire::LANE_STOPPING) why = "stopping";
+        if (e.state == wire::LANE_STOPPING)
+          why = "stopping";
         else if (static_cast<double>(now - e.last_ns) * 1e-9 > opt.status_loss_s)
           why = "(pid " + std::to_string(e.pid) + ") silent on the status topic for " +
                 std::to_string(static_cast<double>(now - e.last_ns) * 1e-9).substr(0, 4) + " s";
-        else if (e.last_ns <= since) why = "(pid " + std::to_string(e.pid) + ") not heard again";
+        else if (e.last_ns <= since)
+          why = "(pid " + std::to_string(e.pid) + ") not heard again";
       }
       if (!why.empty())
         missing += std::string(missing.empty() ? "" : "; ") + role_word(r) + " of lane " +
@@ -171,15 +176,16 @@ struct DistributedEvaluator::Impl {
 
   // The last resort: a dead lane whose three nodes all announced themselves after the failure.
   Lane* revivable_lane() {
-    const auto until = std::chrono::steady_clock::now() +
-                       std::chrono::duration<double>(opt.status_loss_s);
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(opt.status_loss_s);
     while (std::chrono::steady_clock::now() < until && !stop_requested()) {
       {
         std::lock_guard<std::mutex> g(lanes_mu);
         for (auto& [id, l] : lanes)
           if (l.dead && lane_missing(id, l.dead_since_ns).empty()) {
             l.dead = false;
-            log("lane " + std::to_string(id) + " announces all its nodes again: trying it once more");
+            log("lane " + std::to_string(id) +
+                " announces all its nodes again: trying it once more");
             return &l;
           }
       }
@@ -287,8 +293,10 @@ struct DistributedEvaluator::Impl {
         ++attempts[i];
         const bool rerun = attempts[i] > 1;
         lk.unlock();
-        if (rerun) log("re-running an episode on lane " + std::to_string(lane->id) + " (run " +
-                       std::to_string(attempts[i]) + " of at most " + std::to_string(opt.max_attempts) + ")");
+        if (rerun)
+          log("re-running an episode on lane " + std::to_string(lane->id) + " (run " +
+              std::to_string(attempts[i]) + " of at most " + std::to_string(opt.max_attempts) +
+              ")");
         ClientRunStats cs;
         EpisodeOutcome o = lane->client->run(parts[i].spec, {}, run_options(lane->id), &cs);
         {
@@ -305,7 +313,9 @@ struct DistributedEvaluator::Impl {
         const std::size_t B = parts[i].spec.members.size();
         if (stop_requested()) {
           interrupted = true;
-          pout[i] = lane_failure(o, nullptr) ? failed_outcome(B, Status::timeout, interrupted_reason()) : std::move(o);
+          pout[i] = lane_failure(o, nullptr)
+                        ? failed_outcome(B, Status::timeout, interrupted_reason())
+                        : std::move(o);
           done[i] = true;
           cv.notify_all();
           return;
@@ -329,8 +339,8 @@ struct DistributedEvaluator::Impl {
           pending.push_front(i);
         } else {
           pout[i] = failed_outcome(B, Status::peer_lost,
-                           "episode failed on " + std::to_string(attempts[i]) + " runs; last: " +
-                               last_reason[i]);
+                                   "episode failed on " + std::to_string(attempts[i]) +
+                                       " runs; last: " + last_reason[i]);
           done[i] = true;
         }
         cv.notify_all();
@@ -345,7 +355,8 @@ struct DistributedEvaluator::Impl {
       }
       if (use.empty() || stop_requested()) break;
       // Round robin over the lanes, so that every lane takes its share of single episodes.
-      std::rotate(use.begin(), use.begin() + static_cast<std::ptrdiff_t>(rr % use.size()), use.end());
+      std::rotate(use.begin(), use.begin() + static_cast<std::ptrdiff_t>(rr % use.size()),
+                  use.end());
       ++rr;
       if (use.size() == 1 || pending.size() == 1) {
         worker(use[0]);  // one lane or one unit of work: no thread
@@ -382,13 +393,16 @@ struct DistributedEvaluator::Impl {
     std::lock_guard<std::mutex> g(lanes_mu);
     std::string s;
     for (const auto& [id, l] : lanes)
-      if (l.dead) s += (s.empty() ? "" : "; ") + std::string("lane ") + std::to_string(id) + ": " + l.dead_reason;
+      if (l.dead)
+        s += (s.empty() ? "" : "; ") + std::string("lane ") + std::to_string(id) + ": " +
+             l.dead_reason;
     if (lanes.empty()) s = "no lane has announced itself";
     return s;
   }
 };
 
-DistributedEvaluator::DistributedEvaluator(const DdsOptions& dds, const DistributedEvaluatorOptions& opt)
+DistributedEvaluator::DistributedEvaluator(const DdsOptions& dds,
+                                           const DistributedEvaluatorOptions& opt)
     : impl_(std::make_unique<Impl>(dds, opt)) {}
 
 DistributedEvaluator::~DistributedEvaluator() = default;
@@ -400,7 +414,8 @@ int DistributedEvaluator::discover() {
   std::size_t live = 0;
   while (!stop_requested()) {
     live = m.announced_live().size();
-    if (static_cast<int>(live) >= m.opt.expected_lanes || std::chrono::steady_clock::now() >= until) break;
+    if (static_cast<int>(live) >= m.opt.expected_lanes || std::chrono::steady_clock::now() >= until)
+      break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (stop_requested()) throw DdsError("lane discovery " + interrupted_reason());
@@ -412,10 +427,11 @@ int DistributedEvaluator::discover() {
       for (const auto& [id, roles] : m.seen) seen += " " + std::to_string(id);
     }
     std::string why;
-    for (std::uint32_t id = 0; id < static_cast<std::uint32_t>(std::max(1, m.opt.expected_lanes)); ++id)
+    for (std::uint32_t id = 0; id < static_cast<std::uint32_t>(std::max(1, m.opt.expected_lanes));
+         ++id)
       why += (why.empty() ? "" : "; ") + m.lane_missing(id);
-    throw DdsError("no live lane on DDS domain " + std::to_string(m.p.options().domain_id) + " after " +
-                   std::to_string(took).substr(0, 4) + " s (" + why + ")");
+    throw DdsError("no live lane on DDS domain " + std::to_string(m.p.options().domain_id) +
+                   " after " + std::to_string(took).substr(0, 4) + " s (" + why + ")");
   }
   m.usable_lanes();  // creates the clients of every live lane
   std::ostringstream ids;
@@ -429,7 +445,9 @@ std::vector<EpisodeOutcome> DistributedEvaluator::run(const std::vector<EpisodeS
   return impl_->run(episodes);
 }
 
-int DistributedEvaluator::lanes() const { return impl_->live_count(); }
+int DistributedEvaluator::lanes() const {
+  return impl_->live_count();
+}
 
 std::vector<std::uint32_t> DistributedEvaluator::live_lane_ids() const {
   std::vector<std::uint32_t> v;
@@ -456,9 +474,9 @@ std::string DistributedEvaluator::timing_text() const {
   std::lock_guard<std::mutex> g(impl_->lanes_mu);
   const double n = impl_->runs > 0 ? static_cast<double>(impl_->runs) : 1.0;
   char b[256];
-  std::snprintf(b, sizeof b,
-                "per lane run: %.1f ms in all, %.1f ms to ready, %.1f ms stepping (controller)",
-                1e3 * impl_->sum_wall_s / n, 1e3 * impl_->sum_ready_s / n, 1e3 * impl_->sum_loop_s / n);
+  std::snprintf(
+      b, sizeof b, "per lane run: %.1f ms in all, %.1f ms to ready, %.1f ms stepping (controller)",
+      1e3 * impl_->sum_wall_s / n, 1e3 * impl_->sum_ready_s / n, 1e3 * impl_->sum_loop_s / n);
   return b;
 }
 
@@ -488,7 +506,8 @@ void DistributedEvaluator::shutdown_lanes(double wait_s) {
         auto it = m.seen.find(id);
         if (it == m.seen.end()) continue;
         for (const auto& [r, e] : it->second)
-          if (e.state != wire::LANE_STOPPING && static_cast<double>(now - e.last_ns) * 1e-9 < m.opt.status_loss_s)
+          if (e.state != wire::LANE_STOPPING &&
+              static_cast<double>(now - e.last_ns) * 1e-9 < m.opt.status_loss_s)
             all = false;
       }
     }

@@ -1,4 +1,4 @@
-#include "fjr/lane.hpp"
+#include "fjr/cosim/lane.hpp"
 
 #include <unistd.h>
 
@@ -17,20 +17,23 @@
 #include <sstream>
 #include <thread>
 
+#include "fjr/core/version.hpp"
+#include "fjr/cosim/shm_cleanup.hpp"
+#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/plant/plant_role.hpp"
+#include "fjr/reference/reference.hpp"
 #include "fjrPubSubTypes.h"
-#include "fjr/plant_role.hpp"
-#include "fjr/reference.hpp"
-#include "fjr/shm_cleanup.hpp"
-#include "fjr/version.hpp"
-#include "fjr/wire_convert.hpp"
 
 namespace fjr {
 
 const char* to_string(NodeRole r) {
   switch (r) {
-    case NodeRole::plant: return "plant";
-    case NodeRole::reference: return "reference";
-    case NodeRole::controller: return "controller";
+    case NodeRole::plant:
+      return "plant";
+    case NodeRole::reference:
+      return "reference";
+    case NodeRole::controller:
+      return "controller";
   }
   return "?";
 }
@@ -57,19 +60,26 @@ constexpr int kBusyTickMs = 1;  // while an episode runs: resends at millisecond
 
 std::uint8_t wire_role(NodeRole r) {
   switch (r) {
-    case NodeRole::plant: return wire::ROLE_PLANT;
-    case NodeRole::reference: return wire::ROLE_REFERENCE;
-    case NodeRole::controller: return wire::ROLE_CONTROLLER;
+    case NodeRole::plant:
+      return wire::ROLE_PLANT;
+    case NodeRole::reference:
+      return wire::ROLE_REFERENCE;
+    case NodeRole::controller:
+      return wire::ROLE_CONTROLLER;
   }
   return wire::ROLE_NONE;
 }
 
 const char* role_name(std::uint8_t r) {
   switch (r) {
-    case wire::ROLE_PLANT: return "plant";
-    case wire::ROLE_REFERENCE: return "reference";
-    case wire::ROLE_CONTROLLER: return "controller";
-    case wire::ROLE_CLIENT: return "client";
+    case wire::ROLE_PLANT:
+      return "plant";
+    case wire::ROLE_REFERENCE:
+      return "reference";
+    case wire::ROLE_CONTROLLER:
+      return "controller";
+    case wire::ROLE_CLIENT:
+      return "client";
   }
   return "unknown role";
 }
@@ -95,7 +105,8 @@ class Node {
       : opt_(opt),
         role_(role),
         wrole_(wire_role(role)),
-        p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane), true),
+        p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane),
+           true),
         part_(lane_partition(opt.lane)),
         ack_w_(p_, topics::ack, part_, TopicClass::control),
         status_w_(p_, topics::status, kStatusPartition, TopicClass::status) {}
@@ -224,7 +235,8 @@ class Node {
     try {
       s = from_wire(w);
       for (auto m : w.trace().members())
-        if (m >= s.members.size()) throw WireError("trace member " + std::to_string(m) + " out of range");
+        if (m >= s.members.size())
+          throw WireError("trace member " + std::to_string(m) + " out of range");
     } catch (const std::exception& e) {
       ++cnt_.malformed();
       send_ack(wire::ACK_REFUSED, k, -1, 0, std::string(to_string(role_)) + ": " + e.what());
@@ -297,7 +309,7 @@ class Node {
     {
       std::lock_guard<std::mutex> g(mu_);
       s.header(make_header(wrole_, EpisodeKey{opt_.lane, key_.nonce, key_.episode}, -1));
-      s.state(forced == wire::LANE_STOPPING ? wire::LANE_STOPPING
+      s.state(forced == wire::LANE_STOPPING   ? wire::LANE_STOPPING
               : (have_episode_ && !finished_) ? wire::LANE_BUSY
                                               : wire::LANE_IDLE);
       s.counters(cnt_);
@@ -335,9 +347,7 @@ class PlantNode final : public Node {
   void on_new_episode(const wire::EpisodeSpec&) override {
     plant_ = std::make_unique<PlantRole>(spec_);
   }
-  void on_start(std::int64_t now) override {
-    publish(plant_->initial(), 0, now);
-  }
+  void on_start(std::int64_t now) override { publish(plant_->initial(), 0, now); }
   void publish(const PlantStateData& d, std::int64_t compute_ns, std::int64_t now) {
     to_wire(d, spec_.nodes, out_);
     out_.header(make_header(wire::ROLE_PLANT, key_, d.step));
@@ -394,8 +404,8 @@ class PlantNode final : public Node {
       resend_ns_ = std::min(2 * resend_ns_, kResendMaxNs);
     }
     if (static_cast<double>(now - last_progress_) * 1e-9 > step_timeout_s_) {
-      log("no ControlCommand(" + std::to_string(plant_->step()) + ") for " +
-          secs(step_timeout_s_) + " s: the episode is abandoned");
+      log("no ControlCommand(" + std::to_string(plant_->step()) + ") for " + secs(step_timeout_s_) +
+          " s: the episode is abandoned");
       have_episode_ = false;
     }
   }
@@ -503,12 +513,14 @@ class ControllerNode final : public Node {
  private:
   bool connected() const override {
     return cmd_w_.matched() >= 1 && result_w_.matched() >= 1 && state_r_.matched() >= 1 &&
-           ref_r_.matched() >= 1 && (trace_members_.empty() || trace_every_ <= 0 || trace_w_.matched() >= 1);
+           ref_r_.matched() >= 1 &&
+           (trace_members_.empty() || trace_every_ <= 0 || trace_w_.matched() >= 1);
   }
   std::string match_text() const override {
     return "command writer " + std::to_string(cmd_w_.matched()) + ", result writer " +
-           std::to_string(result_w_.matched()) + ", state reader " + std::to_string(state_r_.matched()) +
-           ", reference reader " + std::to_string(ref_r_.matched()) + ", trace writer " +
+           std::to_string(result_w_.matched()) + ", state reader " +
+           std::to_string(state_r_.matched()) + ", reference reader " +
+           std::to_string(ref_r_.matched()) + ", trace writer " +
            std::to_string(trace_w_.matched());
   }
   void on_new_episode(const wire::EpisodeSpec&) override {
@@ -533,9 +545,7 @@ class ControllerNode final : public Node {
           trace_members_, trace_every_);
     }
   }
-  void on_start(std::int64_t now) override {
-    last_progress_ = last_cmd_send_ = ref_wait_ = now;
-  }
+  void on_start(std::int64_t now) override { last_progress_ = last_cmd_send_ = ref_wait_ = now; }
   void on_abort() override { end_episode(); }
 
   void on_ref(const wire::ReferenceSample& r) {
@@ -669,9 +679,13 @@ class ControllerNode final : public Node {
   void tick(std::int64_t now) override {
     const std::string lane = "lane " + std::to_string(opt_.lane);
     if (plant_lost_at_ != 0 && now - plant_lost_at_ > kLivelinessGraceNs) {
-      finish(Status::peer_lost, "plant of " + lane + " lost (liveliness expired, then no PlantState "
-                                "for " + secs(kLivelinessGraceNs * 1e-9) + " s) while the controller "
-                                "waited for PlantState(" + std::to_string(expect_) + ")");
+      finish(Status::peer_lost, "plant of " + lane +
+                                    " lost (liveliness expired, then no PlantState "
+                                    "for " +
+                                    secs(kLivelinessGraceNs * 1e-9) +
+                                    " s) while the controller "
+                                    "waited for PlantState(" +
+                                    std::to_string(expect_) + ")");
       return;
     }
     if (expect_ > 0 && !pending_ && now - last_cmd_send_ > resend_ns_) {
@@ -724,9 +738,15 @@ int run_node(NodeRole role, const NodeOptions& opt) {
   clean_stale_shm();  // /dev/shm leftovers of killed processes
   std::unique_ptr<Node> n;
   switch (role) {
-    case NodeRole::plant: n = std::make_unique<PlantNode>(opt); break;
-    case NodeRole::reference: n = std::make_unique<ReferenceNode>(opt); break;
-    case NodeRole::controller: n = std::make_unique<ControllerNode>(opt); break;
+    case NodeRole::plant:
+      n = std::make_unique<PlantNode>(opt);
+      break;
+    case NodeRole::reference:
+      n = std::make_unique<ReferenceNode>(opt);
+      break;
+    case NodeRole::controller:
+      n = std::make_unique<ControllerNode>(opt);
+      break;
   }
   return n->run();
 }
@@ -755,13 +775,20 @@ int node_main(NodeRole role, int argc, char** argv) {
                          std::to_string(hi) + "], got '" + v + "'");
         return x;
       };
-      if (a == "--lane") o.lane = static_cast<std::uint32_t>(integer(0, 1'000'000));
-      else if (a == "--domain") o.dds.domain_id = static_cast<int>(integer(0, 232));
-      else if (a == "--profile") o.dds.profile = value();
-      else if (a == "--transport") o.dds.transport = parse_transport(value());
-      else if (a == "--no-data-sharing") o.dds.data_sharing = false;
-      else if (a == "--data-sharing") o.dds.data_sharing = true;
-      else if (a == "--reliable-loop") o.dds.loop = LoopReliability::reliable;
+      if (a == "--lane")
+        o.lane = static_cast<std::uint32_t>(integer(0, 1'000'000));
+      else if (a == "--domain")
+        o.dds.domain_id = static_cast<int>(integer(0, 232));
+      else if (a == "--profile")
+        o.dds.profile = value();
+      else if (a == "--transport")
+        o.dds.transport = parse_transport(value());
+      else if (a == "--no-data-sharing")
+        o.dds.data_sharing = false;
+      else if (a == "--data-sharing")
+        o.dds.data_sharing = true;
+      else if (a == "--reliable-loop")
+        o.dds.loop = LoopReliability::reliable;
       else if (a == "--drop-data-percent") {
         const std::string v = value();
         std::size_t pos = 0;
@@ -774,13 +801,14 @@ int node_main(NodeRole role, int argc, char** argv) {
         if (pos != v.size() || !(x >= 0 && x <= 100))
           throw DdsError("flag " + a + ": expected a number in [0, 100], got '" + v + "'");
         o.dds.drop_data_percent = x;
-      }
-      else if (a == "--verbose") o.verbose = true;
+      } else if (a == "--verbose")
+        o.verbose = true;
       else if (a == "--help" || a == "-h") {
-        std::cout << "usage: " << prog << " [--lane N] [--domain D] [--profile FILE[#NAME]]"
-                  << " [--transport shm+udp|udp|shm] [--data-sharing|--no-data-sharing] [--reliable-loop]"
-                  << " [--drop-data-percent P]"
-                  << " [--verbose]\n";
+        std::cout
+            << "usage: " << prog << " [--lane N] [--domain D] [--profile FILE[#NAME]]"
+            << " [--transport shm+udp|udp|shm] [--data-sharing|--no-data-sharing] [--reliable-loop]"
+            << " [--drop-data-percent P]"
+            << " [--verbose]\n";
         return 0;
       } else {
         throw DdsError("unknown flag '" + a + "'");
@@ -814,7 +842,8 @@ struct LaneClient::Impl {
                  [this](const wire::LaneStatus& s, const dds::SampleInfo&) { on_status(s); }) {
     std::random_device rd;
     nonce = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
-            static_cast<std::uint64_t>(monotonic_ns()) ^ (static_cast<std::uint64_t>(getpid()) << 20);
+            static_cast<std::uint64_t>(monotonic_ns()) ^
+            (static_cast<std::uint64_t>(getpid()) << 20);
     if (nonce == 0) nonce = 1;
   }
 
@@ -844,15 +873,20 @@ struct LaneClient::Impl {
     std::lock_guard<std::mutex> g(mu);
     if (!same_episode(a.header(), key)) return;
     switch (a.kind()) {
-      case wire::ACK_READY: ready.insert(a.header().source_role()); break;
-      case wire::ACK_REFUSED: refused = a.detail().to_string(); break;
+      case wire::ACK_READY:
+        ready.insert(a.header().source_role());
+        break;
+      case wire::ACK_REFUSED:
+        refused = a.detail().to_string();
+        break;
       case wire::ACK_PROGRESS:
         if (a.code() == 0 && a.header().step() > progress_step) {
           progress_step = a.header().step();
           progress_ns = monotonic_ns();
         }
         break;
-      default: break;
+      default:
+        break;
     }
     cv.notify_all();
   }
@@ -889,7 +923,6 @@ struct LaneClient::Impl {
     ctl_w.write(c);
   }
 
-
   EpisodeOutcome run(const EpisodeSpec& spec, const TraceSink& sink, const ClientRunOptions& o,
                      ClientRunStats* stats) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -918,7 +951,8 @@ struct LaneClient::Impl {
     w.trace().members().clear();
     if (sink && o.trace_every > 0)
       for (auto m : o.trace_members)
-        if (m < B && w.trace().members().size() < wire::MAX_MEMBERS) w.trace().members().push_back(m);
+        if (m < B && w.trace().members().size() < wire::MAX_MEMBERS)
+          w.trace().members().push_back(m);
     w.trace().every(w.trace().members().empty() ? 0u : static_cast<std::uint32_t>(o.trace_every));
     w.step_timeout_s(o.step_timeout_s);
     w.reserved(0);
@@ -939,8 +973,10 @@ struct LaneClient::Impl {
     // The ready barrier: the spec again every 100 ms until all three nodes are ready.
     const std::array<std::uint8_t, 3> roles = {wire::ROLE_PLANT, wire::ROLE_REFERENCE,
                                                wire::ROLE_CONTROLLER};
-    while (ready.size() < 3 || !std::all_of(roles.begin(), roles.end(), [&](auto r) { return ready.count(r); })) {
-      if (!refused.empty()) return failed_outcome(B, Status::invalid_input, "lane refused the episode: " + refused);
+    while (ready.size() < 3 ||
+           !std::all_of(roles.begin(), roles.end(), [&](auto r) { return ready.count(r); })) {
+      if (!refused.empty())
+        return failed_outcome(B, Status::invalid_input, "lane refused the episode: " + refused);
       if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
       if (elapsed() > o.ready_timeout_s) {
         std::string missing;
@@ -965,7 +1001,8 @@ struct LaneClient::Impl {
       if (result) break;
       if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
       const std::int64_t now = monotonic_ns();
-      if (progress_step < 0 && std::chrono::steady_clock::now() - last_start > std::chrono::milliseconds(200)) {
+      if (progress_step < 0 &&
+          std::chrono::steady_clock::now() - last_start > std::chrono::milliseconds(200)) {
         send_control(wire::CONTROL_START, "");  // idempotent
         last_start = std::chrono::steady_clock::now();
       }
@@ -973,17 +1010,20 @@ struct LaneClient::Impl {
         last_step_seen = progress_step;
         last_change_ns = now;
         if (o.progress && progress_step >= next_report) {
-          *o.progress << "fjr: " << lane_s << " step " << progress_step << "/" << spec.steps << "\n";
-          while (next_report <= progress_step) next_report += std::max<std::int64_t>(1, spec.steps / 10);
+          *o.progress << "fjr: " << lane_s << " step " << progress_step << "/" << spec.steps
+                      << "\n";
+          while (next_report <= progress_step)
+            next_report += std::max<std::int64_t>(1, spec.steps / 10);
         }
       }
       for (auto r : roles) {
         auto it = seen.find(r);
-        if (it != seen.end() && static_cast<double>(now - it->second.first) * 1e-9 > o.status_loss_s) {
-          return abort_with(Status::peer_lost,
-                            std::string(role_name(r)) + " of " + lane_s + " (pid " +
-                                std::to_string(it->second.second) + ") lost: no lane status for " +
-                                secs(o.status_loss_s) + " s");
+        if (it != seen.end() &&
+            static_cast<double>(now - it->second.first) * 1e-9 > o.status_loss_s) {
+          return abort_with(Status::peer_lost, std::string(role_name(r)) + " of " + lane_s +
+                                                   " (pid " + std::to_string(it->second.second) +
+                                                   ") lost: no lane status for " +
+                                                   secs(o.status_loss_s) + " s");
         }
       }
       if (static_cast<double>(now - last_change_ns) * 1e-9 > o.step_timeout_s + 2.0) {
@@ -1007,8 +1047,8 @@ struct LaneClient::Impl {
       for (auto& m : out.members)
         if (m.status == Status::ok) {
           m.status = Status::timeout;
-          m.reason = "trace incomplete: " + std::to_string(got.size()) + " of " + std::to_string(want) +
-                     " chunks arrived";
+          m.reason = "trace incomplete: " + std::to_string(got.size()) + " of " +
+                     std::to_string(want) + " chunks arrived";
         }
     }
     std::uint64_t rows = 0;
@@ -1030,7 +1070,8 @@ struct LaneClient::Impl {
   }
 };
 
-LaneClient::LaneClient(Participant& p, std::uint32_t lane) : impl_(std::make_unique<Impl>(p, lane)) {}
+LaneClient::LaneClient(Participant& p, std::uint32_t lane)
+    : impl_(std::make_unique<Impl>(p, lane)) {}
 LaneClient::~LaneClient() = default;
 EpisodeOutcome LaneClient::run(const EpisodeSpec& spec, const TraceSink& sink,
                                const ClientRunOptions& o, ClientRunStats* stats) {
@@ -1040,6 +1081,8 @@ void LaneClient::shutdown_lane() {
   std::lock_guard<std::mutex> g(impl_->mu);
   impl_->send_control(wire::CONTROL_SHUTDOWN, "shutdown");
 }
-std::uint64_t LaneClient::nonce() const { return impl_->nonce; }
+std::uint64_t LaneClient::nonce() const {
+  return impl_->nonce;
+}
 
 }  // namespace fjr

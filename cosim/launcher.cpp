@@ -1,4 +1,4 @@
-#include "fjr/launcher.hpp"
+#include "fjr/cosim/launcher.hpp"
 
 #include <sys/prctl.h>
 #include <sys/syscall.h>
@@ -13,10 +13,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "fjr/children.hpp"
-#include "fjr/dds.hpp"
-#include "fjr/lane.hpp"
-#include "fjr/shm_cleanup.hpp"
+#include "fjr/cosim/children.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/shm_cleanup.hpp"
 
 #ifndef FJR_NODE_BUILD_DIR
 #define FJR_NODE_BUILD_DIR ""
@@ -92,7 +92,8 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
           st = Status::timeout;
           const int sig = stop_signal();
           const char* n = sig ? sigabbrev_np(sig) : nullptr;
-          return "interrupted by signal " + std::to_string(sig) + (n ? std::string(" (SIG") + n + ")" : "");
+          return "interrupted by signal " + std::to_string(sig) +
+                 (n ? std::string(" (SIG") + n + ")" : "");
         }
         poll_children(children);
         for (const auto& c : children)

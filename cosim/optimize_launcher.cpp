@@ -1,4 +1,4 @@
-#include "fjr/optimize_launcher.hpp"
+#include "fjr/cosim/optimize_launcher.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,8 +10,8 @@
 #include <fstream>
 #include <thread>
 
-#include "fjr/children.hpp"
-#include "fjr/launcher.hpp"
+#include "fjr/cosim/children.hpp"
+#include "fjr/cosim/launcher.hpp"
 
 namespace fjr {
 
@@ -28,7 +28,8 @@ double since(std::chrono::steady_clock::time_point t) {
 class ScenarioFile {
  public:
   explicit ScenarioFile(const Scenario& s) {
-    path_ = (fs::temp_directory_path() / ("fjr-optimize-" + std::to_string(getpid()) + ".yaml")).string();
+    path_ = (fs::temp_directory_path() / ("fjr-optimize-" + std::to_string(getpid()) + ".yaml"))
+                .string();
     std::ofstream f(path_, std::ios::trunc);
     f << resolved_yaml(s);
     if (!f.flush()) throw std::runtime_error("cannot write " + path_);
@@ -123,13 +124,15 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
           ++abnormal;
           progress << "\nfjr: " << describe_exit(lanes_c[i])
                    << (nlanes > 1 ? " (the optimiser re-runs its episodes on the other lanes)" : "")
-                   << "\n" << std::flush;
+                   << "\n"
+                   << std::flush;
         }
       if (!all_lanes_dead) {
         bool any = false;
         for (int l = 0; l < nlanes && !any; ++l) {
           bool whole = true;
-          for (std::size_t r = 0; r < roles.size(); ++r) whole = whole && !lanes_c[l * roles.size() + r].exited;
+          for (std::size_t r = 0; r < roles.size(); ++r)
+            whole = whole && !lanes_c[l * roles.size() + r].exited;
           any = whole;
         }
         if (!any) {
@@ -148,10 +151,12 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
                            (all_lanes_dead && since(lanes_dead_at) > all_dead_grace);
       if (overdue && !term_sent) {
         term_sent = true;
-        progress << "fjr: fjr-optimizer (pid " << opt_c[0].pid << ") does not stop: sending SIGTERM\n";
+        progress << "fjr: fjr-optimizer (pid " << opt_c[0].pid
+                 << ") does not stop: sending SIGTERM\n";
         kill(opt_c[0].pid, SIGTERM);
       } else if (overdue && term_sent && !kill_sent &&
-                 since(forwarded ? forwarded_at : lanes_dead_at) > (forwarded ? 20.0 : all_dead_grace + 5.0)) {
+                 since(forwarded ? forwarded_at : lanes_dead_at) >
+                     (forwarded ? 20.0 : all_dead_grace + 5.0)) {
         kill_sent = true;
         kill(opt_c[0].pid, SIGKILL);
       }

@@ -1,4 +1,4 @@
-#include "fjr/shm_cleanup.hpp"
+#include "fjr/cosim/shm_cleanup.hpp"
 
 #include <dirent.h>
 #include <sys/stat.h>
@@ -21,7 +21,9 @@ namespace {
 
 using FileId = std::pair<dev_t, ino_t>;
 
-bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
+bool starts_with(const std::string& s, const char* p) {
+  return s.rfind(p, 0) == 0;
+}
 
 bool is_pid(const char* n) {
   if (!*n) return false;
@@ -72,7 +74,8 @@ bool files_in_use(dev_t shm_dev, std::set<FileId>& out) {
     }
     // A process of our user that we cannot inspect at all may hold anything. (One whose maps
     // alone are hidden, like a container's init, is judged by its descriptors.)
-    if (!fds_read && !maps_read && ps.st_uid == me && access(base.c_str(), F_OK) == 0) complete = false;
+    if (!fds_read && !maps_read && ps.st_uid == me && access(base.c_str(), F_OK) == 0)
+      complete = false;
   }
   closedir(proc);
   return complete;

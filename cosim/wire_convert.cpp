@@ -1,4 +1,4 @@
-#include "fjr/wire_convert.hpp"
+#include "fjr/cosim/wire_convert.hpp"
 
 #include <cmath>
 #include <ctime>
@@ -25,8 +25,8 @@ wire::MsgHeader make_header(std::uint8_t role, const EpisodeKey& key, std::int64
 }
 
 bool same_episode(const wire::MsgHeader& h, const EpisodeKey& key) {
-  return h.version() == kWireProtocolVersion && h.lane() == key.lane && h.run_nonce() == key.nonce &&
-         h.episode() == key.episode;
+  return h.version() == kWireProtocolVersion && h.lane() == key.lane &&
+         h.run_nonce() == key.nonce && h.episode() == key.episode;
 }
 
 namespace {
@@ -67,14 +67,24 @@ void to_wire(const NoiseSpec& in, wire::NoiseSpec& out) {
   out.hold_ns(in.hold_ns);
 }
 
-NoiseSpec from_wire(const wire::NoiseSpec& in) { return NoiseSpec{in.sigma(), in.hold_ns()}; }
+NoiseSpec from_wire(const wire::NoiseSpec& in) {
+  return NoiseSpec{in.sigma(), in.hold_ns()};
+}
 
 }  // namespace
 
-std::uint8_t status_to_wire(Status s) { return static_cast<std::uint8_t>(s); }
-Status status_from_wire(std::uint8_t s) { return checked_enum<Status>(s, 6, "status"); }
-std::uint8_t hold_to_wire(Hold h) { return static_cast<std::uint8_t>(h); }
-Hold hold_from_wire(std::uint8_t h) { return checked_enum<Hold>(h, 2, "hold"); }
+std::uint8_t status_to_wire(Status s) {
+  return static_cast<std::uint8_t>(s);
+}
+Status status_from_wire(std::uint8_t s) {
+  return checked_enum<Status>(s, 6, "status");
+}
+std::uint8_t hold_to_wire(Hold h) {
+  return static_cast<std::uint8_t>(h);
+}
+Hold hold_from_wire(std::uint8_t h) {
+  return checked_enum<Hold>(h, 2, "hold");
+}
 
 void to_wire(const EpisodeSpec& in, wire::EpisodeSpec& out) {
   check_size(in.members.size(), kMaxMembers, "members");
@@ -152,11 +162,11 @@ EpisodeSpec from_wire(const wire::EpisodeSpec& in) {
   s.settle_ns = in.settle_ns();
 
   const auto& r = in.reference();
-  s.reference.kind = checked_enum<ReferenceKind>(r.kind(), 3,
-                                                 "reference.kind");
+  s.reference.kind = checked_enum<ReferenceKind>(r.kind(), 3, "reference.kind");
   s.reference.offset = r.offset();
   s.reference.terms.clear();
-  for (const auto& t : r.terms()) s.reference.terms.push_back({t.amplitude(), t.omega(), t.phase()});
+  for (const auto& t : r.terms())
+    s.reference.terms.push_back({t.amplitude(), t.omega(), t.phase()});
   s.reference.from = r.from();
   s.reference.to = r.to();
   s.reference.start_ns = r.start_ns();
@@ -167,7 +177,8 @@ EpisodeSpec from_wire(const wire::EpisodeSpec& in) {
   s.disturbances.link = from_wire(d.link());
   s.disturbances.sensor_sigma = d.sensor_sigma();
   s.disturbances.step.enabled = d.step().enabled();
-  s.disturbances.step.channel = checked_enum<TorqueChannel>(d.step().channel(), 2, "disturbances.step.channel");
+  s.disturbances.step.channel =
+      checked_enum<TorqueChannel>(d.step().channel(), 2, "disturbances.step.channel");
   s.disturbances.step.value = d.step().value();
   s.disturbances.step.start_ns = d.step().start_ns();
 

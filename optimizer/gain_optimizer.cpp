@@ -1,6 +1,4 @@
-#include "fjr/gain_optimizer.hpp"
-
-#include <nlopt.hpp>
+#include "fjr/optimizer/gain_optimizer.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -8,10 +6,11 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <nlopt.hpp>
 #include <sstream>
 
-#include "fjr/backstepping.hpp"
-#include "fjr/output.hpp"
+#include "fjr/controller/backstepping.hpp"
+#include "fjr/runtime/output.hpp"
 
 namespace fjr {
 
@@ -34,11 +33,15 @@ bool uses_constraints(const std::string& a) {
 // Barrier threshold on the normalised Routh-Hurwitz margins r_i = c_i(l) / c_i(l_0).
 constexpr double kBarrierDelta = 1e-6;
 // phi(r) = (delta/r - 1)^2 for 0 < r < delta, else 0: C^1 at r = delta, infinite at r = 0.
-double phi(double r) { return r < kBarrierDelta ? std::pow(kBarrierDelta / r - 1.0, 2) : 0.0; }
+double phi(double r) {
+  return r < kBarrierDelta ? std::pow(kBarrierDelta / r - 1.0, 2) : 0.0;
+}
 
 }  // namespace
 
-bool is_gradient_based(const std::string& algorithm) { return algorithm.rfind("LD_", 0) == 0; }
+bool is_gradient_based(const std::string& algorithm) {
+  return algorithm.rfind("LD_", 0) == 0;
+}
 
 GainOptimizer::GainOptimizer(const Scenario& s, EpisodeEvaluator& eval)
     : s_(s), eval_(eval), nu3_(Nu::of(s.episode.model).nu3) {
@@ -96,13 +99,16 @@ std::vector<GainOptimizer::Eval> GainOptimizer::evaluate(const std::vector<Gains
     ++prog_.episodes;
     for (std::size_t j = 0; j < todo.size(); ++j) {
       const MemberResult& r = res.at(0).members.at(j);
-      const Eval e{r.status == Status::ok ? r.J : std::numeric_limits<double>::quiet_NaN(), r.status};
+      const Eval e{r.status == Status::ok ? r.J : std::numeric_limits<double>::quiet_NaN(),
+                   r.status};
       // A lost lane is not a property of the gains: never cache it.
       if (r.status == Status::ok || r.status == Status::diverged) cache_[bits_of(todo[j])] = e;
       if ((r.status == Status::timeout || r.status == Status::peer_lost ||
-           r.status == Status::rejected) && fatal_status_ == Status::ok) {
+           r.status == Status::rejected) &&
+          fatal_status_ == Status::ok) {
         fatal_status_ = r.status;
-        fatal_reason_ = r.reason.empty() ? std::string("episode failed: ") + to_string(r.status) : r.reason;
+        fatal_reason_ =
+            r.reason.empty() ? std::string("episode failed: ") + to_string(r.status) : r.reason;
       }
       out[where[j]] = e;
       if (history_)
@@ -175,8 +181,8 @@ double GainOptimizer::objective(const std::vector<double>& z, std::vector<double
     const auto ev = evaluate(sim, sim_kinds);
     if (fatal_status_ != Status::ok) throw nlopt::forced_stop();  // stop the search (run())
     auto J_of = [&](std::size_t i) {
-      return idx[i] == SIZE_MAX ? std::numeric_limits<double>::quiet_NaN() : ev[idx[i]].J +
-                                                                                  barrier(members[i]);
+      return idx[i] == SIZE_MAX ? std::numeric_limits<double>::quiet_NaN()
+                                : ev[idx[i]].J + barrier(members[i]);
     };
     J = J_of(0);
     if (!std::isfinite(J)) {
@@ -246,7 +252,8 @@ OptimizeOutcome GainOptimizer::run() {
   best_ = out.start;
   penalty_ = 10.0 * std::abs(best_J_) + 1.0;
 
-  const auto alg = static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(out.algorithm.c_str()));
+  const auto alg =
+      static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(out.algorithm.c_str()));
   std::vector<double> z(4);
   for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
   for (int r = 0; r <= s_.optimizer.restarts; ++r) {
@@ -326,7 +333,9 @@ OptimizeOutcome GainOptimizer::run() {
   return out;
 }
 
-const char* history_header() { return "evaluation,kind,l1,l2,l3,l4,J,status"; }
+const char* history_header() {
+  return "evaluation,kind,l1,l2,l3,l4,J,status";
+}
 
 std::string history_line(const HistoryRow& r) {
   char buf[512];
@@ -357,7 +366,9 @@ std::vector<HistoryRow> read_history(const std::string& path) {
       r.kind = c[1];
       for (std::size_t i = 0; i < 4; ++i) r.gains[i] = std::stod(c[2 + i]);
       r.J = std::strtod(c[6].c_str(), nullptr);
-      r.status = c[7] == "ok" ? Status::ok : c[7] == "diverged" ? Status::diverged : Status::timeout;
+      r.status = c[7] == "ok"         ? Status::ok
+                 : c[7] == "diverged" ? Status::diverged
+                                      : Status::timeout;
       if (r.status == Status::ok || r.status == Status::diverged) rows.push_back(r);
     } catch (const std::exception&) {
       if (f.peek() != EOF)

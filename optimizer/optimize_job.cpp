@@ -1,11 +1,11 @@
-#include "fjr/optimize_job.hpp"
+#include "fjr/optimizer/optimize_job.hpp"
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 
-#include "fjr/output.hpp"
+#include "fjr/runtime/output.hpp"
 
 namespace fs = std::filesystem;
 
@@ -25,11 +25,12 @@ void print_progress(std::ostream& os, const OptimizeProgress& p, int max_evals) 
   if (p.elapsed_s - last < 0.25 && p.evaluation != max_evals) return;
   last = p.elapsed_s;
   char line[256];
-  std::snprintf(line, sizeof line,
-               "\r[optimize] eval %4d  improved %3d  restart %d  J %-13.9g best %-13.9g  episodes %4d"
-               "  %6.1f s  (ETA <= %.0f s)   ",
-               p.evaluation, p.iteration, p.restart, p.J, p.best_J, p.episodes, p.elapsed_s,
-               p.eta_s < 0 ? 0.0 : p.eta_s);
+  std::snprintf(
+      line, sizeof line,
+      "\r[optimize] eval %4d  improved %3d  restart %d  J %-13.9g best %-13.9g  episodes %4d"
+      "  %6.1f s  (ETA <= %.0f s)   ",
+      p.evaluation, p.iteration, p.restart, p.J, p.best_J, p.episodes, p.elapsed_s,
+      p.eta_s < 0 ? 0.0 : p.eta_s);
   os << line << std::flush;
 }
 
@@ -53,11 +54,12 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
                        "history.csv)",
                        dir);
     std::ifstream rf(resolved);
-    const std::string before((std::istreambuf_iterator<char>(rf)), std::istreambuf_iterator<char>());
+    const std::string before((std::istreambuf_iterator<char>(rf)),
+                             std::istreambuf_iterator<char>());
     if (before != resolved_yaml(s))
-      throw InputError("command line", "--resume",
-                       "the same scenario and flags as the interrupted run (" + resolved.string() +
-                           " differs)");
+      throw InputError(
+          "command line", "--resume",
+          "the same scenario and flags as the interrupted run (" + resolved.string() + " differs)");
     previous = read_history(hist.string());
   }
   write_text_file((fs::path(dir) / "scenario.resolved.yaml").string(), resolved_yaml(s));
@@ -72,8 +74,8 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   opt.on_progress([&](const OptimizeProgress& p) { print_progress(progress, p, max_evals); });
   progress << "[optimize] " << s.name << ": " << s.optimizer.algorithm << " from gains "
            << fmt_gains(s.episode.members[0].gains) << " (" << evaluator.mode() << ", "
-           << evaluator.lanes() << " lane(s)" << (previous.empty() ? "" : ", resuming through the cache")
-           << ")\n";
+           << evaluator.lanes() << " lane(s)"
+           << (previous.empty() ? "" : ", resuming through the cache") << ")\n";
   const OptimizeOutcome r = opt.run();
   progress << "\n";
   hf.close();

@@ -1,4 +1,4 @@
-#include "fjr/cvode_solver.hpp"
+#include "fjr/plant/cvode_solver.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -65,7 +65,9 @@ bool CvodeSolver::advance(double t_out, double t_stop) {
   return flag >= 0;
 }
 
-void CvodeSolver::restart() { CVodeReInit(impl_->mem, t_, impl_->y); }
+void CvodeSolver::restart() {
+  CVodeReInit(impl_->mem, t_, impl_->y);
+}
 
 long CvodeSolver::steps() const {
   long n = 0;

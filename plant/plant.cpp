@@ -1,4 +1,4 @@
-#include "fjr/plant.hpp"
+#include "fjr/plant/plant.hpp"
 
 #include <cmath>
 

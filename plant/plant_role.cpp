@@ -1,8 +1,8 @@
-#include "fjr/plant_role.hpp"
+#include "fjr/plant/plant_role.hpp"
 
 #include <cmath>
 
-#include "fjr/random.hpp"
+#include "fjr/core/random.hpp"
 
 namespace fjr {
 
@@ -36,11 +36,11 @@ Vec4 DisturbanceModel::sensor_noise(std::int64_t k) const {
   Vec4 n{0, 0, 0, 0};
   for (std::size_t i = 0; i < 4; ++i) {
     if (d_.sensor_sigma[i] > 0.0)
-      n[i] = d_.sensor_sigma[i] *
-             random_normal(seed_, member_,
-                           static_cast<std::uint32_t>(NoiseChannel::sensor_x1) +
-                               static_cast<std::uint32_t>(i),
-                           static_cast<std::uint64_t>(k));
+      n[i] =
+          d_.sensor_sigma[i] * random_normal(seed_, member_,
+                                             static_cast<std::uint32_t>(NoiseChannel::sensor_x1) +
+                                                 static_cast<std::uint32_t>(i),
+                                             static_cast<std::uint64_t>(k));
   }
   return n;
 }

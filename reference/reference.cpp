@@ -1,4 +1,4 @@
-#include "fjr/reference.hpp"
+#include "fjr/reference/reference.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -100,9 +100,9 @@ std::unique_ptr<Trajectory> make_trajectory(const ReferenceSpec& spec) {
     case ReferenceKind::sines:
       return std::make_unique<SinesTrajectory>(spec.offset, spec.terms);
     case ReferenceKind::rest_to_rest:
-      return std::make_unique<RestToRestTrajectory>(
-          spec.from, spec.to, static_cast<double>(spec.start_ns) * 1e-9,
-          static_cast<double>(spec.duration_ns) * 1e-9);
+      return std::make_unique<RestToRestTrajectory>(spec.from, spec.to,
+                                                    static_cast<double>(spec.start_ns) * 1e-9,
+                                                    static_cast<double>(spec.duration_ns) * 1e-9);
   }
   throw std::invalid_argument("make_trajectory: unknown reference kind");
 }

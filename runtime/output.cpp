@@ -1,5 +1,5 @@
 // Writers of the result contract: summary.json, the trace CSV, exit codes, the summary table.
-#include "fjr/output.hpp"
+#include "fjr/runtime/output.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -18,7 +18,9 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-Json number_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json number_or_null(double v) {
+  return std::isfinite(v) ? Json(v) : Json(nullptr);
+}
 
 Json per_error(const Vec4& v) {
   return {{"e1", number_or_null(v[0])},
@@ -31,11 +33,15 @@ Json plant_json(const PlantParams& p) {
   return {{"k", p.k}, {"Mgl", p.Mgl}, {"Jm", p.Jm}, {"I", p.I}, {"gravity_sign", p.gravity_sign}};
 }
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+  return std::strerror(errno);
+}
 
 }  // namespace
 
-const char* hold_word(Hold h) { return h == Hold::affine ? "affine" : "zoh"; }
+const char* hold_word(Hold h) {
+  return h == Hold::affine ? "affine" : "zoh";
+}
 
 Json summary_json(const SummaryInfo& info) {
   Json j;
@@ -129,12 +135,16 @@ Status overall_status(const std::vector<MemberResult>& results) {
 
 int exit_code_for(Status s) {
   switch (s) {
-    case Status::ok: return 0;
+    case Status::ok:
+      return 0;
     case Status::invalid_input:
-    case Status::rejected: return 2;
+    case Status::rejected:
+      return 2;
     case Status::peer_lost:
-    case Status::timeout: return 3;
-    case Status::diverged: return 4;
+    case Status::timeout:
+      return 3;
+    case Status::diverged:
+      return 4;
   }
   return 3;  // a value outside the enumeration: a failed run
 }
@@ -153,8 +163,7 @@ TraceCsvWriter::~TraceCsvWriter() {
 
 void TraceCsvWriter::write(const TraceRow& r) {
   if (!f_) throw std::runtime_error(path_ + ": the trace is closed");
-  std::fprintf(f_,
-               "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.t,
+  std::fprintf(f_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.t,
                r.x[0], r.x[1], r.x[2], r.x[3], r.xd, r.e[0], r.e[1], r.e[2], r.e[3], r.u, r.uss);
   ++rows_;
 }
@@ -180,9 +189,9 @@ void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
     const char* title;
     int width;
   };
-  const Col cols[] = {{"member", 6}, {"status", 13}, {"J", 16}, {"J_e", 13}, {"int_du2", 13},
-                      {"u0", 13},    {"tube_e1", 9},  {"tube_e2", 9}, {"tube_e3", 9},
-                      {"tube_e4", 9}};
+  const Col cols[] = {{"member", 6},   {"status", 13}, {"J", 16},      {"J_e", 13},
+                      {"int_du2", 13}, {"u0", 13},     {"tube_e1", 9}, {"tube_e2", 9},
+                      {"tube_e3", 9},  {"tube_e4", 9}};
   auto cell = [](double v, int prec) {
     if (!std::isfinite(v)) return std::string("-");
     std::ostringstream s;
@@ -203,16 +212,11 @@ void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
   for (std::size_t i = 0; i < results.size(); ++i) {
     const MemberResult& r = results[i];
     const bool ok = r.status == Status::ok;
-    const std::string row[] = {std::to_string(i),
-                               to_string(r.status),
-                               ok ? cell(r.J, 12) : "-",
-                               ok ? cell(r.J_e, 8) : "-",
-                               ok ? cell(r.int_du2, 8) : "-",
-                               cell(r.u0, 8),
-                               cell(r.tube_s[0], 4),
-                               cell(r.tube_s[1], 4),
-                               cell(r.tube_s[2], 4),
-                               cell(r.tube_s[3], 4)};
+    const std::string row[] = {
+        std::to_string(i),         to_string(r.status),           ok ? cell(r.J, 12) : "-",
+        ok ? cell(r.J_e, 8) : "-", ok ? cell(r.int_du2, 8) : "-", cell(r.u0, 8),
+        cell(r.tube_s[0], 4),      cell(r.tube_s[1], 4),          cell(r.tube_s[2], 4),
+        cell(r.tube_s[3], 4)};
     for (std::size_t c = 0; c < std::size(cols); ++c)
       os << (c ? "  " : "") << std::right << std::setw(cols[c].width) << row[c];
     os << '\n';

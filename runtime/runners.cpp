@@ -1,12 +1,12 @@
-#include "fjr/runners.hpp"
+#include "fjr/runtime/runners.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <set>
 
-#include "fjr/plant_role.hpp"
-#include "fjr/reference.hpp"
+#include "fjr/plant/plant_role.hpp"
+#include "fjr/reference/reference.hpp"
 
 namespace fjr {
 
@@ -63,10 +63,9 @@ std::vector<std::int64_t> disturbance_breaks_ns(const EpisodeSpec& spec) {
   return {b.begin(), b.end()};
 }
 
-MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m,
-                                   const CvodeOptions& opt, const Trajectory& traj,
-                                   const TraceSink& sink, bool traced, int trace_every,
-                                   long& integrator_steps) {
+MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const CvodeOptions& opt,
+                                   const Trajectory& traj, const TraceSink& sink, bool traced,
+                                   int trace_every, long& integrator_steps) {
   const PlantModel truth(spec.plant_of(m));
   const Nu model = Nu::of(spec.model_of(m));
   const Gains l = spec.members[m].gains;

@@ -1,8 +1,8 @@
 // Scenario files: parsing, validation, command-line overrides and the resolved form.
 //
 // Format (YAML; every key is optional and takes the default of the structs in
-// core/fjr/spec.hpp, plant/fjr/cvode_solver.hpp and runtime/fjr/scenario.hpp; an unknown key is
-// an error that names the key and lists the allowed ones):
+// core/fjr/core/spec.hpp, plant/fjr/plant/cvode_solver.hpp and runtime/fjr/runtime/scenario.hpp; an
+// unknown key is an error that names the key and lists the allowed ones):
 //
 //   name: paper_r10          # default: the file name without its extension
 //   T: 7.0                   # s, horizon; a whole number of steps h
@@ -43,8 +43,7 @@
 // Times are converted to integer nanoseconds with llround; a time that is not a whole number of
 // nanoseconds (to 1e-9 relative) is an error, and T must equal steps * h exactly.
 // Every error is an InputError "<file>: key '<key>': expected <what>, got <value>".
-#include "fjr/scenario.hpp"
-#include "fjr/output.hpp"  // hold_word
+#include "fjr/runtime/scenario.hpp"
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -60,13 +59,15 @@
 #include <system_error>
 #include <utility>
 
+#include "fjr/runtime/output.hpp"  // hold_word
+
 namespace fjr {
 
 namespace {
 
 constexpr const char* kHoldWords = "one of zoh, affine";
 const std::vector<std::string> kTransports{"shm+udp", "udp", "shm"};
-const std::vector<std::string> kAlgorithms{"LD_LBFGS", "LD_SLSQP", "LD_MMA",   "LN_BOBYQA",
+const std::vector<std::string> kAlgorithms{"LD_LBFGS", "LD_SLSQP",      "LD_MMA",   "LN_BOBYQA",
                                            "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA"};
 const std::vector<std::string> kGradients{"forward", "central"};
 const std::vector<std::string> kFinish{"continuous", "in-process", "distributed"};
@@ -82,7 +83,9 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   return out;
 }
 
-std::string one_of(const std::vector<std::string>& v) { return "one of " + join(v); }
+std::string one_of(const std::vector<std::string>& v) {
+  return "one of " + join(v);
+}
 
 // Shortest text that reads back as the same double (for messages).
 std::string num(double v) {
@@ -106,7 +109,8 @@ std::string num17(double v) {
 std::string ns_to_s(std::int64_t ns) {
   const bool neg = ns < 0;
   // |INT64_MIN| does not fit; times are bounded far below it by to_ns().
-  const std::uint64_t a = neg ? static_cast<std::uint64_t>(-(ns + 1)) + 1u : static_cast<std::uint64_t>(ns);
+  const std::uint64_t a =
+      neg ? static_cast<std::uint64_t>(-(ns + 1)) + 1u : static_cast<std::uint64_t>(ns);
   std::string s = std::to_string(a / 1'000'000'000u);
   std::uint64_t frac = a % 1'000'000'000u;
   if (frac) {
@@ -159,7 +163,8 @@ class NoEvents : public YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
   void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
   void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
                        YAML::EmitterStyle::value) override {}
   void OnSequenceEnd() override {}
@@ -200,11 +205,12 @@ class MapReader {
       : ctx_(ctx), prefix_(std::move(prefix)) {
     if (!node.IsDefined() || node.IsNull()) return;  // an empty mapping
     if (!node.IsMap())
-      ctx_.fail(prefix_.empty() ? "(top level)" : prefix_, "a mapping of keys (" + join(allowed) + ")",
-                describe(node));
+      ctx_.fail(prefix_.empty() ? "(top level)" : prefix_,
+                "a mapping of keys (" + join(allowed) + ")", describe(node));
     for (auto it = node.begin(); it != node.end(); ++it) {
-      if (!it->first.IsScalar()) ctx_.fail(prefix_.empty() ? "(top level)" : prefix_,
-                                           "scalar key names", describe(it->first));
+      if (!it->first.IsScalar())
+        ctx_.fail(prefix_.empty() ? "(top level)" : prefix_, "scalar key names",
+                  describe(it->first));
       const std::string k = it->first.Scalar();
       if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
         ctx_.fail(key(k), "one of the keys " + join(allowed), "an unknown key");
@@ -353,7 +359,8 @@ ReferenceSpec read_reference(const Ctx& c, const YAML::Node& n) {
         const std::string p = "reference.terms[" + std::to_string(i) + "]";
         MapReader tm(c, t[i], p, {"amplitude", "omega", "phase"});
         SineTerm s;
-        if (tm.has("amplitude")) s.amplitude = read_number(c, tm.get("amplitude"), tm.key("amplitude"));
+        if (tm.has("amplitude"))
+          s.amplitude = read_number(c, tm.get("amplitude"), tm.key("amplitude"));
         if (tm.has("omega")) s.omega = read_number(c, tm.get("omega"), tm.key("omega"));
         if (tm.has("phase")) s.phase = read_number(c, tm.get("phase"), tm.key("phase"));
         r.terms.push_back(s);
@@ -412,10 +419,13 @@ void check_noise(const Ctx& c, const NoiseSpec& n, std::int64_t h_ns, const std:
 template <class T>
 void check_choice(const Ctx& c, const std::string& v, const std::vector<T>& words,
                   const std::string& key) {
-  if (std::find(words.begin(), words.end(), v) == words.end()) c.fail(key, one_of(words), "\"" + v + "\"");
+  if (std::find(words.begin(), words.end(), v) == words.end())
+    c.fail(key, one_of(words), "\"" + v + "\"");
 }
 
-Ctx ctx_of(const Scenario& s) { return Ctx{s.path.empty() ? std::string("scenario") : s.path}; }
+Ctx ctx_of(const Scenario& s) {
+  return Ctx{s.path.empty() ? std::string("scenario") : s.path};
+}
 
 std::string yaml_quote(const std::string& s) {
   std::string out = "\"";
@@ -496,20 +506,22 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
   s.path = where;
   EpisodeSpec& ep = s.episode;
   try {
-    MapReader m(c, root, "",
-                {"name", "T", "h", "hold", "nodes", "max_substep", "x0", "plant", "model",
-                 "reference", "cost", "metrics", "gains", "members", "seed", "disturbances",
-                 "continuous", "dds", "optimizer", "trace_every"});
+    MapReader m(c, root, "", {"name",         "T",          "h",     "hold",      "nodes",
+                              "max_substep",  "x0",         "plant", "model",     "reference",
+                              "cost",         "metrics",    "gains", "members",   "seed",
+                              "disturbances", "continuous", "dds",   "optimizer", "trace_every"});
 
     s.name = m.has("name") ? read_string(c, m.get("name"), "name")
                            : std::filesystem::path(where).stem().string();
 
     // Time grid: T and h in seconds -> integer ns; T = steps * h exactly.
     if (m.has("h")) ep.h_ns = read_time_ns(c, m.get("h"), "h");
-    if (ep.h_ns <= 0) c.fail("h", "a positive step in seconds", m.has("h") ? describe(m.get("h")) : "");
+    if (ep.h_ns <= 0)
+      c.fail("h", "a positive step in seconds", m.has("h") ? describe(m.get("h")) : "");
     std::int64_t T_ns = 7'000'000'000;
     if (m.has("T")) T_ns = read_time_ns(c, m.get("T"), "T");
-    if (T_ns <= 0) c.fail("T", "a positive horizon in seconds", m.has("T") ? describe(m.get("T")) : "");
+    if (T_ns <= 0)
+      c.fail("T", "a positive horizon in seconds", m.has("T") ? describe(m.get("T")) : "");
     if (T_ns % ep.h_ns != 0)
       c.fail("T", "a whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
              m.has("T") ? describe(m.get("T")) : "the default T = " + ns_to_s(T_ns) + " s");
@@ -517,7 +529,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
 
     if (m.has("hold")) ep.hold = parse_hold(read_string(c, m.get("hold"), "hold"), where, "hold");
     if (m.has("nodes")) ep.nodes = static_cast<int>(read_integer(c, m.get("nodes"), "nodes"));
-    if (m.has("max_substep")) ep.max_substep_s = read_number(c, m.get("max_substep"), "max_substep");
+    if (m.has("max_substep"))
+      ep.max_substep_s = read_number(c, m.get("max_substep"), "max_substep");
     if (m.has("x0")) ep.x0 = read_vec4(c, m.get("x0"), "x0");
 
     if (m.has("plant")) ep.plant = read_plant(c, m.get("plant"), "plant", ep.plant);
@@ -569,7 +582,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
       if (dm.has("step_torque")) {
         MapReader st(c, dm.get("step_torque"), "disturbances.step_torque",
                      {"enabled", "channel", "value", "time"});
-        d.step.enabled = st.has("enabled") ? read_bool(c, st.get("enabled"), st.key("enabled")) : true;
+        d.step.enabled =
+            st.has("enabled") ? read_bool(c, st.get("enabled"), st.key("enabled")) : true;
         if (st.has("channel"))
           d.step.channel = static_cast<TorqueChannel>(
               read_choice(c, st.get("channel"), st.key("channel"), {"motor", "link"}));
@@ -592,7 +606,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
                    {"domain", "profile", "transport", "data_sharing", "ready_timeout",
                     "step_timeout", "lanes"});
       DdsConfig& d = s.dds;
-      if (dm.has("domain")) d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
+      if (dm.has("domain"))
+        d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
       if (dm.has("profile")) {
         d.profile = read_string(c, dm.get("profile"), "dds.profile");
         // A relative profile path is relative to the scenario file.
@@ -609,7 +624,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
         d.ready_timeout_s = read_number(c, dm.get("ready_timeout"), "dds.ready_timeout");
       if (dm.has("step_timeout"))
         d.step_timeout_s = read_number(c, dm.get("step_timeout"), "dds.step_timeout");
-      if (dm.has("lanes")) d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
+      if (dm.has("lanes"))
+        d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
     }
 
     if (m.has("optimizer")) {
@@ -634,7 +650,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
         o.hold = parse_hold(read_string(c, om.get("hold"), k("hold")), where, k("hold"));
       if (om.has("h")) {
         const double h = read_number(c, om.get("h"), k("h"));
-        if (!(std::isfinite(h) && h > 0 && h < 1e3)) c.fail(k("h"), "a positive number of seconds", num(h));
+        if (!(std::isfinite(h) && h > 0 && h < 1e3))
+          c.fail(k("h"), "a positive number of seconds", num(h));
         o.h_ns = std::llround(h * 1e9);
       }
       if (om.has("nodes")) o.nodes = static_cast<int>(read_integer(c, om.get("nodes"), k("nodes")));
@@ -654,7 +671,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
 Scenario load_scenario(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(one_line(path + ": cannot read the scenario file: no such file"));
+  if (!fs::exists(path, ec))
+    throw InputError(one_line(path + ": cannot read the scenario file: no such file"));
   if (fs::is_directory(path, ec))
     throw InputError(one_line(path + ": cannot read the scenario file: it is a directory"));
   std::ifstream in(path, std::ios::binary);
@@ -672,7 +690,8 @@ void validate(const Scenario& s) {
   check_plant(c, ep.plant, "plant");
   check_plant(c, ep.model, "model");
   if (ep.h_ns <= 0) c.fail("h", "a positive step in seconds", ns_to_s(ep.h_ns));
-  if (ep.steps < 1) c.fail("T", "a positive whole number of steps h", std::to_string(ep.steps) + " steps");
+  if (ep.steps < 1)
+    c.fail("T", "a positive whole number of steps h", std::to_string(ep.steps) + " steps");
   // An episode of more than 1e8 steps would run for hours: almost certainly a typo.
   if (ep.steps > 100'000'000)
     c.fail("T", "at most 1e8 steps of h", std::to_string(ep.steps) + " steps");
@@ -684,7 +703,8 @@ void validate(const Scenario& s) {
     if (!std::isfinite(v)) c.fail("x0", "4 finite numbers", vec_text(ep.x0, num));
 
   for (double q : ep.Q)
-    if (!(std::isfinite(q) && q >= 0)) c.fail("cost.Q", "4 non-negative numbers", vec_text(ep.Q, num));
+    if (!(std::isfinite(q) && q >= 0))
+      c.fail("cost.Q", "4 non-negative numbers", vec_text(ep.Q, num));
   if (!(std::isfinite(ep.R) && ep.R > 0)) c.fail("cost.R", "a positive number", num(ep.R));
   if (!(std::isfinite(ep.tube_radius) && ep.tube_radius > 0))
     c.fail("metrics.tube_radius", "a positive number", num(ep.tube_radius));
@@ -749,9 +769,11 @@ void validate(const Scenario& s) {
 
   const DdsConfig& dds = s.dds;
   if (dds.domain_id < 0 || dds.domain_id > kMaxDomain)
-    c.fail("dds.domain", "an integer from 0 to " + std::to_string(kMaxDomain), std::to_string(dds.domain_id));
+    c.fail("dds.domain", "an integer from 0 to " + std::to_string(kMaxDomain),
+           std::to_string(dds.domain_id));
   if (dds.lanes < 1 || dds.lanes > kMaxLanes)
-    c.fail("dds.lanes", "an integer from 1 to " + std::to_string(kMaxLanes), std::to_string(dds.lanes));
+    c.fail("dds.lanes", "an integer from 1 to " + std::to_string(kMaxLanes),
+           std::to_string(dds.lanes));
   check_choice(c, dds.transport, kTransports, "dds.transport");
   if (!dds.profile.empty()) {
     std::error_code ec;
@@ -772,8 +794,10 @@ void validate(const Scenario& s) {
   check_choice(c, o.finish, kFinish, "optimizer.finish");
   if (!(std::isfinite(o.fd_step) && o.fd_step > 0))
     c.fail("optimizer.fd_step", "a positive number", num(o.fd_step));
-  if (o.max_evals < 1) c.fail("optimizer.max_evals", "a positive integer", std::to_string(o.max_evals));
-  if (o.restarts < 0) c.fail("optimizer.restarts", "a non-negative integer", std::to_string(o.restarts));
+  if (o.max_evals < 1)
+    c.fail("optimizer.max_evals", "a positive integer", std::to_string(o.max_evals));
+  if (o.restarts < 0)
+    c.fail("optimizer.restarts", "a non-negative integer", std::to_string(o.restarts));
   if (!(std::isfinite(o.ftol_rel) && o.ftol_rel >= 0))
     c.fail("optimizer.ftol_rel", "a non-negative number", num(o.ftol_rel));
   if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
@@ -781,14 +805,15 @@ void validate(const Scenario& s) {
   if (o.nodes < 1 || o.nodes > kMaxNodes)
     c.fail("optimizer.nodes", "an integer from 1 to 8", std::to_string(o.nodes));
   if (o.h_ns <= 0 || (s.episode.steps * s.episode.h_ns) % o.h_ns != 0)
-    c.fail("optimizer.h", "a positive step that divides T", num(static_cast<double>(o.h_ns) * 1e-9));
+    c.fail("optimizer.h", "a positive step that divides T",
+           num(static_cast<double>(o.h_ns) * 1e-9));
   if (o.lower) check_gains(c, *o.lower, "optimizer.lower");
   if (o.upper) check_gains(c, *o.upper, "optimizer.upper");
   if (o.lower && o.upper)
     for (std::size_t i = 0; i < 4; ++i)
       if (!((*o.lower)[i] < (*o.upper)[i]))
-        c.fail("optimizer.lower", "bounds below optimizer.upper = " + vec_text(*o.upper, num) +
-                                      " in every component",
+        c.fail("optimizer.lower",
+               "bounds below optimizer.upper = " + vec_text(*o.upper, num) + " in every component",
                vec_text(*o.lower, num));
 
   if (s.trace_every < 1) c.fail("trace_every", "a positive integer", std::to_string(s.trace_every));
@@ -864,7 +889,8 @@ void apply_overrides(Scenario& s, const Overrides& o) {
     for (std::size_t m = 0; m < ep.members.size(); ++m) ep.members[m].seed = *o.seed + m;
   if (o.nodes) {
     if (*o.nodes < 1 || *o.nodes > kMaxNodes)
-      c.fail("--nodes", "an integer from 1 to " + std::to_string(kMaxNodes), std::to_string(*o.nodes));
+      c.fail("--nodes", "an integer from 1 to " + std::to_string(kMaxNodes),
+             std::to_string(*o.nodes));
     ep.nodes = *o.nodes;
   }
   if (o.domain_id) {
@@ -875,7 +901,8 @@ void apply_overrides(Scenario& s, const Overrides& o) {
   }
   if (o.lanes) {
     if (*o.lanes < 1 || *o.lanes > kMaxLanes)
-      c.fail("--lanes", "an integer from 1 to " + std::to_string(kMaxLanes), std::to_string(*o.lanes));
+      c.fail("--lanes", "an integer from 1 to " + std::to_string(kMaxLanes),
+             std::to_string(*o.lanes));
     t.dds.lanes = *o.lanes;
   }
   validate(t);
@@ -900,8 +927,8 @@ std::string resolved_yaml(const Scenario& s) {
   const ReferenceSpec& r = ep.reference;
   switch (r.kind) {
     case ReferenceKind::sines: {
-      y << "reference:\n  type: sines\n  offset: " << num17(r.offset) << "\n  terms:"
-        << (r.terms.empty() ? " []\n" : "\n");
+      y << "reference:\n  type: sines\n  offset: " << num17(r.offset)
+        << "\n  terms:" << (r.terms.empty() ? " []\n" : "\n");
       for (const SineTerm& t : r.terms)
         y << "    - {amplitude: " << num17(t.amplitude) << ", omega: " << num17(t.omega)
           << ", phase: " << num17(t.phase) << "}\n";
@@ -909,8 +936,7 @@ std::string resolved_yaml(const Scenario& s) {
     }
     case ReferenceKind::rest_to_rest:
       y << "reference: {type: rest_to_rest, from: " << num17(r.from) << ", to: " << num17(r.to)
-        << ", start: " << ns_to_s(r.start_ns) << ", duration: " << ns_to_s(r.duration_ns)
-        << "}\n";
+        << ", start: " << ns_to_s(r.start_ns) << ", duration: " << ns_to_s(r.duration_ns) << "}\n";
       break;
     default:
       y << "reference: {type: paper}\n";

@@ -23,8 +23,8 @@
 #include "pingpong.hpp"
 
 #if FJR_BENCH_HAS_LAUNCHER
-#include "fjr/launcher.hpp"
-#include "fjr/runners.hpp"
+#include "fjr/cosim/launcher.hpp"
+#include "fjr/runtime/runners.hpp"
 #endif
 
 using namespace fjr;
@@ -48,23 +48,32 @@ Args parse(int argc, char** argv) {
       if (i + 1 >= argc) throw std::runtime_error("missing value after " + s);
       return argv[++i];
     };
-    if (s == "--pong") a.pong = true;
-    else if (s == "--domain") a.dds.domain_id = std::stoi(next());
-    else if (s == "--round-trips") a.round_trips = std::stoi(next());
-    else if (s == "--steps") a.steps = std::stoi(next());
-    else if (s == "--transport") a.dds.transport = parse_transport(next());
-    else if (s == "--no-data-sharing") a.dds.data_sharing = false;
-    else if (s == "--reliable") a.dds.loop = LoopReliability::reliable;
-    else if (s == "--no-loop") a.no_loop = true;
-    else throw std::runtime_error("unknown flag " + s);
+    if (s == "--pong")
+      a.pong = true;
+    else if (s == "--domain")
+      a.dds.domain_id = std::stoi(next());
+    else if (s == "--round-trips")
+      a.round_trips = std::stoi(next());
+    else if (s == "--steps")
+      a.steps = std::stoi(next());
+    else if (s == "--transport")
+      a.dds.transport = parse_transport(next());
+    else if (s == "--no-data-sharing")
+      a.dds.data_sharing = false;
+    else if (s == "--reliable")
+      a.dds.loop = LoopReliability::reliable;
+    else if (s == "--no-loop")
+      a.no_loop = true;
+    else
+      throw std::runtime_error("unknown flag " + s);
   }
   return a;
 }
 
 pid_t start_pong(const Args& a, LoopReliability rel) {
-  std::vector<std::string> args = {"/proc/self/exe", "--pong", "--domain",
-                                   std::to_string(a.dds.domain_id), "--transport",
-                                   to_string(a.dds.transport)};
+  std::vector<std::string> args = {"/proc/self/exe", "--pong",
+                                   "--domain",       std::to_string(a.dds.domain_id),
+                                   "--transport",    to_string(a.dds.transport)};
   if (!a.dds.data_sharing) args.push_back("--no-data-sharing");
   if (rel == LoopReliability::reliable) args.push_back("--reliable");
   std::vector<char*> argv;
@@ -111,8 +120,10 @@ int main(int argc, char** argv) {
 
   std::printf("bench_dds_loop: loopback, transport %s, data-sharing %s, domain %d\n",
               to_string(a.dds.transport), a.dds.data_sharing ? "auto" : "off", a.dds.domain_id);
-  std::printf("raw ping-pong: ControlCommand(B) -> PlantState(B, 2 nodes), reply inside the "
-              "reader callback, %d round trips after %d warm-up\n", a.round_trips, 200);
+  std::printf(
+      "raw ping-pong: ControlCommand(B) -> PlantState(B, 2 nodes), reply inside the "
+      "reader callback, %d round trips after %d warm-up\n",
+      a.round_trips, 200);
   std::printf("%-12s %4s %12s %12s %12s\n", "qos", "B", "median_us", "p99_us", "mean_us");
   double raw_median[2][3] = {};
   (void)raw_median;
@@ -144,8 +155,10 @@ int main(int argc, char** argv) {
 
 #if FJR_BENCH_HAS_LAUNCHER
   if (!a.no_loop) {
-    std::printf("\nlock-step loop: paper R=10 scenario, zoh, h = 1 ms, %d steps, 3 node processes "
-                "(the loop uses best effort with its own resends)\n", a.steps);
+    std::printf(
+        "\nlock-step loop: paper R=10 scenario, zoh, h = 1 ms, %d steps, 3 node processes "
+        "(the loop uses best effort with its own resends)\n",
+        a.steps);
     std::printf("%4s %14s %14s %16s %14s\n", "B", "step_us", "raw_rt_us", "step/raw_rt", "vs B=1");
     double step_b1 = 0;
     for (int bi = 0; bi < 3; ++bi) {
@@ -153,7 +166,8 @@ int main(int argc, char** argv) {
       s.name = "bench";
       s.episode.steps = a.steps;
       s.episode.members.assign(static_cast<std::size_t>(Bs[bi]), MemberSpec{});
-      for (int m = 0; m < Bs[bi]; ++m) s.episode.members[m].seed = 1 + static_cast<std::uint64_t>(m);
+      for (int m = 0; m < Bs[bi]; ++m)
+        s.episode.members[m].seed = 1 + static_cast<std::uint64_t>(m);
       s.dds.domain_id = a.dds.domain_id + 1;
       s.dds.transport = to_string(a.dds.transport);
       s.dds.data_sharing = a.dds.data_sharing;

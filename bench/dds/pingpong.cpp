@@ -7,8 +7,8 @@
 #include <numeric>
 #include <thread>
 
+#include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
-#include "fjr/wire_convert.hpp"
 
 namespace fjr::bench {
 
@@ -22,7 +22,8 @@ LatencyStats stats_of(std::vector<double> us) {
   if (us.empty()) return s;
   std::sort(us.begin(), us.end());
   s.median_us = us[us.size() / 2];
-  s.p99_us = us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(us.size())))];
+  s.p99_us =
+      us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(us.size())))];
   s.mean_us = std::accumulate(us.begin(), us.end(), 0.0) / static_cast<double>(us.size());
   return s;
 }
@@ -113,7 +114,8 @@ LatencyStats run_ping(const PingPongConfig& cfg) {
       last_seen = current;
       last_progress = now;
     } else {
-      if (now - last_progress > std::chrono::seconds(10)) throw DdsError("ping: no answer for 10 s");
+      if (now - last_progress > std::chrono::seconds(10))
+        throw DdsError("ping: no answer for 10 s");
       send(current);  // lost (best effort): send the same step again
     }
   }

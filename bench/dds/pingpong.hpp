@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "fjr/dds.hpp"
+#include "fjr/cosim/dds.hpp"
 
 namespace fjr::bench {
 

@@ -14,11 +14,11 @@
 #include <iostream>
 #include <string>
 
-#include "fjr/children.hpp"
-#include "fjr/dds.hpp"
-#include "fjr/distributed_evaluator.hpp"
-#include "fjr/optimize_job.hpp"
-#include "fjr/scenario.hpp"
+#include "fjr/cosim/children.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/distributed_evaluator.hpp"
+#include "fjr/optimizer/optimize_job.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 using namespace fjr;
 
@@ -67,21 +67,30 @@ int main(int argc, char** argv) {
         if (i + 1 >= argc) throw InputError("command line", a, "a value");
         return argv[++i];
       };
-      if (a == "--scenario") scenario = value();
-      else if (a == "--origin") origin = value();
-      else if (a == "--out") out = value();
-      else if (a == "--resume") resume = true;
-      else if (a == "--domain") domain = static_cast<int>(parse_int(a, value(), 0, 232));
-      else if (a == "--lanes") lanes = static_cast<int>(parse_int(a, value(), 1, 64));
+      if (a == "--scenario")
+        scenario = value();
+      else if (a == "--origin")
+        origin = value();
+      else if (a == "--out")
+        out = value();
+      else if (a == "--resume")
+        resume = true;
+      else if (a == "--domain")
+        domain = static_cast<int>(parse_int(a, value(), 0, 232));
+      else if (a == "--lanes")
+        lanes = static_cast<int>(parse_int(a, value(), 1, 64));
       else if (a == "--discovery-timeout") {
         const std::string v = value();
         char* end = nullptr;
         discovery_timeout = std::strtod(v.c_str(), &end);
         if (v.empty() || *end != '\0' || !(discovery_timeout > 0) || discovery_timeout > 3600)
           throw InputError("command line", a, "seconds in (0, 3600]", v);
-      } else if (a == "--no-plot") plots = false;
-      else if (a == "--keep-lanes") keep_lanes = true;
-      else if (a == "--split") split = true;
+      } else if (a == "--no-plot")
+        plots = false;
+      else if (a == "--keep-lanes")
+        keep_lanes = true;
+      else if (a == "--split")
+        split = true;
       else if (a == "--help" || a == "-h") {
         usage(std::cout);
         return 0;
@@ -103,8 +112,8 @@ int main(int argc, char** argv) {
 
     DistributedEvaluatorOptions eo;
     eo.expected_lanes = s.dds.lanes;
-    eo.discovery_timeout_s = discovery_timeout > 0 ? discovery_timeout
-                                                   : std::max(15.0, s.dds.ready_timeout_s + 5.0);
+    eo.discovery_timeout_s =
+        discovery_timeout > 0 ? discovery_timeout : std::max(15.0, s.dds.ready_timeout_s + 5.0);
     eo.ready_timeout_s = s.dds.ready_timeout_s;
     eo.step_timeout_s = s.dds.step_timeout_s;
     eo.log = &std::cerr;

@@ -1,4 +1,6 @@
-// fjr-reference: the reference role of one lane as a DDS node (see cosim/fjr/lane.hpp).
-#include "fjr/lane.hpp"
+// fjr-reference: the reference role of one lane as a DDS node (see cosim/fjr/cosim/lane.hpp).
+#include "fjr/cosim/lane.hpp"
 
-int main(int argc, char** argv) { return fjr::node_main(fjr::NodeRole::reference, argc, argv); }
+int main(int argc, char** argv) {
+  return fjr::node_main(fjr::NodeRole::reference, argc, argv);
+}

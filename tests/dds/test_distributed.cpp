@@ -1,16 +1,16 @@
-#include <string_view>
-#include <net/if.h>
-#include <net/ethernet.h>
-#include <linux/if_packet.h>
 #include <arpa/inet.h>
+#include <linux/if_packet.h>
+#include <net/ethernet.h>
+#include <net/if.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
+
+#include <string_view>
 // Distributed runs (three node processes over loopback DDS) against the in-process loop.
 // Each test case runs on its own domain id (kDomainBase + n) so that ctest can run them in
 // parallel; each is registered as its own ctest test with a TIMEOUT (tests/dds/CMakeLists.txt).
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,13 +26,13 @@
 #include <sstream>
 #include <thread>
 
-#include "fjr/backstepping.hpp"
-#include "fjr/dds.hpp"
-#include "fjr/launcher.hpp"
-#include "fjr/plant.hpp"
-#include "fjr/runners.hpp"
-#include "fjr/scenario.hpp"
 #include "../support/dds_runs.hpp"
+#include "fjr/controller/backstepping.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/launcher.hpp"
+#include "fjr/plant/plant.hpp"
+#include "fjr/runtime/runners.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace {
 
@@ -41,8 +41,6 @@ using namespace fjr;
 constexpr int kDomainBase = 150;
 
 using namespace fjr::testing;
-
-
 
 // --------------------------------------------------------------------------- bit identity
 
@@ -65,10 +63,11 @@ TEST_P(BitIdentical, DistributedEqualsInProcess) {
   s.episode.nodes = c.nodes;
   const RunResult a = in_process(s);
   const RunResult b = distributed(s);
-  std::printf("hold %s h %.0f ms: J in-process %.17g, distributed %.17g (%s), %.3f s wall, %.1f us/step\n",
-              c.hold == Hold::zoh ? "zoh" : "affine", c.h_ns * 1e-6, a.out.members[0].J,
-              b.out.members[0].J, to_string(b.out.members[0].status), b.wall_s,
-              b.stats.loop_wall_s * 1e6 / static_cast<double>(s.episode.steps + 1));
+  std::printf(
+      "hold %s h %.0f ms: J in-process %.17g, distributed %.17g (%s), %.3f s wall, %.1f us/step\n",
+      c.hold == Hold::zoh ? "zoh" : "affine", c.h_ns * 1e-6, a.out.members[0].J, b.out.members[0].J,
+      to_string(b.out.members[0].status), b.wall_s,
+      b.stats.loop_wall_s * 1e6 / static_cast<double>(s.episode.steps + 1));
   expect_identical(a, b);
 }
 
@@ -125,10 +124,11 @@ TEST(Distributed, MotorNoiseBitIdenticalAndBounded) {
   EXPECT_FALSE(same_bits(q.out.members[0].J, b.out.members[0].J));
   const double sd = stationary_std_e1(s, 0.1, 1e-3);
   const double bound = q.out.members[0].max_e_after[0] + 6.0 * sd;
-  std::printf("motor noise 0.1: J %.17g (noise-free %.17g); max|e1| after settle %.3g, bound %.3g "
-              "(noise-free %.3g + 6 x %.3g)\n",
-              b.out.members[0].J, q.out.members[0].J, b.out.members[0].max_e_after[0], bound,
-              q.out.members[0].max_e_after[0], sd);
+  std::printf(
+      "motor noise 0.1: J %.17g (noise-free %.17g); max|e1| after settle %.3g, bound %.3g "
+      "(noise-free %.3g + 6 x %.3g)\n",
+      b.out.members[0].J, q.out.members[0].J, b.out.members[0].max_e_after[0], bound,
+      q.out.members[0].max_e_after[0], sd);
   EXPECT_EQ(b.out.members[0].status, Status::ok);
   EXPECT_LT(b.out.members[0].max_e_after[0], bound);
   // and the noise is visible at all (not more than 6 sd, but not nothing)
@@ -367,10 +367,11 @@ TEST(Distributed, NoTrafficLeavesLoopback) {
   sniffer.join();
   ::close(cap);
   const std::uint64_t tx1 = counter(a, "tx_packets"), rx1 = counter(a, "rx_packets");
-  std::printf("veth %s during the distributed run: %llu sent, %llu received, %d frames captured, "
-              "%d of them UDP or RTPS\n",
-              a.c_str(), static_cast<unsigned long long>(tx1 - tx0),
-              static_cast<unsigned long long>(rx1 - rx0), frames.load(), dds_like.load() - seen_before);
+  std::printf(
+      "veth %s during the distributed run: %llu sent, %llu received, %d frames captured, "
+      "%d of them UDP or RTPS\n",
+      a.c_str(), static_cast<unsigned long long>(tx1 - tx0),
+      static_cast<unsigned long long>(rx1 - rx0), frames.load(), dds_like.load() - seen_before);
   EXPECT_EQ(dds_like.load() - seen_before, 0);
   EXPECT_LE(tx1 - tx0, 4u) << "more than the kernel's own IGMP/ARP chatter left by this interface";
 }

@@ -1,17 +1,16 @@
 // Every wire message survives Fast CDR serialisation bit for bit, at its full bounds, and the
 // conversions fjr struct -> wire -> CDR -> wire -> fjr struct copy every double exactly.
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <limits>
 
-#include <fastcdr/Cdr.h>
-#include <fastcdr/FastBuffer.h>
-
 #include "fjr.h"
+#include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
-#include "fjr/wire_convert.hpp"
 
 namespace {
 
@@ -45,7 +44,9 @@ struct Gen {
   }
 };
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 template <std::size_t N>
 bool same_bits(const std::array<double, N>& a, const std::array<double, N>& b) {
   return std::memcmp(a.data(), b.data(), sizeof(double) * N) == 0;
@@ -115,7 +116,9 @@ void expect_header(const wire::MsgHeader& a, const wire::MsgHeader& b) {
   EXPECT_EQ(a.flags(), b.flags());
 }
 
-PlantParams params(Gen& g) { return PlantParams{g.d(), g.d(), g.d(), g.d(), g.d()}; }
+PlantParams params(Gen& g) {
+  return PlantParams{g.d(), g.d(), g.d(), g.d(), g.d()};
+}
 
 EpisodeSpec full_spec(Gen& g) {
   EpisodeSpec s;
@@ -241,7 +244,8 @@ TEST(IdlRoundtrip, PlantStateFull) {
     EXPECT_EQ(b.members[m].status, s.members[m].status);
     EXPECT_TRUE(same_bits(b.members[m].x, s.members[m].x));
     EXPECT_TRUE(same_bits(b.members[m].y, s.members[m].y));
-    for (int j = 0; j < kMaxNodes; ++j) EXPECT_TRUE(same_bits(b.members[m].nodes[j], s.members[m].nodes[j]));
+    for (int j = 0; j < kMaxNodes; ++j)
+      EXPECT_TRUE(same_bits(b.members[m].nodes[j], s.members[m].nodes[j]));
   }
   // Step 0 has no node states on the wire.
   s.step = 0;

@@ -5,9 +5,8 @@
 // default participant); each is its own ctest test with a TIMEOUT (optimize_tests.cmake), and
 // every wait here has its own deadline. Signals go only to pids this test started (the
 // launcher) or to the launcher's own children (read from its output, checked via /proc).
-#include <gtest/gtest.h>
-
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -35,7 +34,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr int kDomainBase = 180;
-constexpr double kR10Optimum = 5.222066886061166;   // ../shared/reference/paper_values.json
+constexpr double kR10Optimum = 5.222066886061166;  // ../shared/reference/paper_values.json
 constexpr double kR01Optimum = 0.7569812640632146;
 
 std::string scenario(const std::string& name) {
@@ -43,8 +42,8 @@ std::string scenario(const std::string& name) {
 }
 
 fs::path work_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("fjr-test-optimize-" + name + "-" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("fjr-test-optimize-" + name + "-" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -179,7 +178,9 @@ json summary(const fs::path& dir) {
   return json::parse(f);
 }
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 void expect_same_gains(const json& a, const json& b) {
   ASSERT_TRUE(a.contains("best_gains") && b.contains("best_gains"));
@@ -206,16 +207,25 @@ std::string diagnostics(const Proc& p) {
 
 // The in-process optimisation: the baseline every distributed run must equal bit for bit.
 json in_process(const std::string& scn, const fs::path& dir) {
-  Proc p = start({"optimize", scenario(scn), "--in-process", "--no-plot", "--out", (dir / "in-process").string()},
+  Proc p = start({"optimize", scenario(scn), "--in-process", "--no-plot", "--out",
+                  (dir / "in-process").string()},
                  dir, "in-process");
   const int rc = finish(p, 120);
   EXPECT_EQ(rc, 0) << diagnostics(p);
   return summary(dir / "in-process")["optimizer"];
 }
 
-std::vector<std::string> distributed_args(const std::string& scn, int domain, int lanes, const fs::path& out) {
-  return {"optimize", scenario(scn), "--no-plot", "--domain", std::to_string(kDomainBase + domain),
-          "--lanes", std::to_string(lanes), "--out", out.string()};
+std::vector<std::string> distributed_args(const std::string& scn, int domain, int lanes,
+                                          const fs::path& out) {
+  return {"optimize",
+          scenario(scn),
+          "--no-plot",
+          "--domain",
+          std::to_string(kDomainBase + domain),
+          "--lanes",
+          std::to_string(lanes),
+          "--out",
+          out.string()};
 }
 
 TEST(Optimize, R10OneLaneEqualsInProcessAndFindsTheOptimum) {
@@ -233,7 +243,8 @@ TEST(Optimize, R10OneLaneEqualsInProcessAndFindsTheOptimum) {
   EXPECT_EQ(o["episodes"], ip["episodes"]);
   EXPECT_EQ(o["evaluations"], ip["evaluations"]);
   // Every evaluation, bit for bit (17 significant digits in the CSV).
-  EXPECT_EQ(slurp((dir / "dds" / "history.csv").string()), slurp((dir / "in-process" / "history.csv").string()));
+  EXPECT_EQ(slurp((dir / "dds" / "history.csv").string()),
+            slurp((dir / "in-process" / "history.csv").string()));
   std::cout << "in-process " << ip["wall_s"] << " s, distributed (1 lane) " << o["wall_s"] << " s, "
             << o["episodes"] << " episodes, best_J_continuous " << Jc << "\n";
   fs::remove_all(dir);
@@ -257,11 +268,14 @@ TEST(Optimize, KillingOneOfTwoLanesGivesTheSameAnswer) {
   expect_same_gains(o, ip);
   EXPECT_EQ(o["lanes"], 1) << "lane 1 should be dead at the end";
   const std::string err = diagnostics(p);
-  EXPECT_NE(err.find("plant node (lane 1, pid " + std::to_string(*plant) + ") was killed by signal 9"),
-            std::string::npos) << err;
+  EXPECT_NE(
+      err.find("plant node (lane 1, pid " + std::to_string(*plant) + ") was killed by signal 9"),
+      std::string::npos)
+      << err;
   EXPECT_NE(err.find("lane 1 failed"), std::string::npos) << err;
   EXPECT_NE(err.find("re-running an episode on lane 0"), std::string::npos) << err;
-  EXPECT_EQ(slurp((dir / "dds" / "history.csv").string()), slurp((dir / "in-process" / "history.csv").string()));
+  EXPECT_EQ(slurp((dir / "dds" / "history.csv").string()),
+            slurp((dir / "in-process" / "history.csv").string()));
   std::cout << "killed the plant of lane 1 after " << rows_at_kill << " history rows; best J "
             << o["best_J"] << " (in-process " << ip["best_J"] << ")\n";
   fs::remove_all(dir);
@@ -283,7 +297,8 @@ TEST(Optimize, InterruptedAndResumedEndsWithTheSameGains) {
   EXPECT_EQ(s1["status"], "timeout");
   EXPECT_NE(s1["optimizer"].value("reason", std::string()).find("interrupted"), std::string::npos);
   const int rows1 = history_rows(out);
-  EXPECT_LT(s1["optimizer"]["evaluations"].get<int>(), ip["evaluations"].get<int>()) << "interrupted too late";
+  EXPECT_LT(s1["optimizer"]["evaluations"].get<int>(), ip["evaluations"].get<int>())
+      << "interrupted too late";
 
   Proc r = start({"optimize", scenario("paper_r10.yaml"), "--no-plot", "--domain",
                   std::to_string(kDomainBase + 2), "--lanes", "1", "--resume", out.string()},
@@ -296,7 +311,8 @@ TEST(Optimize, InterruptedAndResumedEndsWithTheSameGains) {
   EXPECT_GT(s2["optimizer"]["cached_evaluations"].get<int>(), 0);
   EXPECT_LT(s2["optimizer"]["episodes"].get<int>(), ip["episodes"].get<int>());
   std::cout << "interrupted after " << rows1 << " history rows; resumed with "
-            << s2["optimizer"]["episodes"] << " episodes (uninterrupted: " << ip["episodes"] << ")\n";
+            << s2["optimizer"]["episodes"] << " episodes (uninterrupted: " << ip["episodes"]
+            << ")\n";
   fs::remove_all(dir);
 }
 
@@ -304,7 +320,8 @@ TEST(Optimize, R01TwoLanesEqualsInProcessAndFindsTheOptimum) {
   const fs::path dir = work_dir("r01");
   const json ip = in_process("paper_r0.1.yaml", dir);
   const double Jip = ip["best_J_continuous"].get<double>();
-  EXPECT_LT(std::abs(Jip - kR01Optimum) / kR01Optimum, 1e-5) << "in-process best_J_continuous " << Jip;
+  EXPECT_LT(std::abs(Jip - kR01Optimum) / kR01Optimum, 1e-5)
+      << "in-process best_J_continuous " << Jip;
   Proc p = start(distributed_args("paper_r0.1.yaml", 3, 2, dir / "dds"), dir, "dds");
   ASSERT_EQ(finish(p, 120), 0) << diagnostics(p);
   const json o = summary(dir / "dds")["optimizer"];

@@ -3,9 +3,9 @@
 // through one set of node processes. Each case is its own ctest test (reliability_tests.cmake)
 // with its own DDS domain id (kDomainBase + n, 120..139) and a TIMEOUT; every wait is bounded;
 // only processes this test started are ever killed, by pid.
-#include <gtest/gtest.h>
-
+#include <dirent.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -17,7 +17,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <dirent.h>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -29,19 +28,19 @@
 #include <sstream>
 #include <thread>
 
-#include "fjr/backstepping.hpp"
-#include "fjr/children.hpp"
-#include "fjr/dds.hpp"
-#include "fjr/lane.hpp"
-#include "fjr/launcher.hpp"
-#include "fjr/plant.hpp"
-#include "fjr/plant_role.hpp"
-#include "fjr/runners.hpp"
-#include "fjr/scenario.hpp"
 #include "../support/dds_runs.hpp"
-#include "fjr/shm_cleanup.hpp"
-#include "fjr/version.hpp"
-#include "fjr/wire_convert.hpp"
+#include "fjr/controller/backstepping.hpp"
+#include "fjr/core/version.hpp"
+#include "fjr/cosim/children.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/shm_cleanup.hpp"
+#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/plant/plant.hpp"
+#include "fjr/plant/plant_role.hpp"
+#include "fjr/runtime/runners.hpp"
+#include "fjr/runtime/scenario.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace {
@@ -55,9 +54,9 @@ using namespace fjr::testing;
 
 using Clock = std::chrono::steady_clock;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // /proc figures of a process.
 long vm_rss_kb(pid_t p) {
@@ -78,14 +77,19 @@ int count_dir(const std::string& d) {
   }
   return n;
 }
-int threads_of(pid_t p) { return count_dir("/proc/" + std::to_string(p) + "/task"); }
-int fds_of(pid_t p) { return count_dir("/proc/" + std::to_string(p) + "/fd"); }
+int threads_of(pid_t p) {
+  return count_dir("/proc/" + std::to_string(p) + "/task");
+}
+int fds_of(pid_t p) {
+  return count_dir("/proc/" + std::to_string(p) + "/fd");
+}
 
 std::vector<std::string> fastdds_files(const std::string& dir = "/dev/shm") {
   std::vector<std::string> out;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
-    if (is_fastdds_shm_name(e.path().filename().string())) out.push_back(e.path().filename().string());
+    if (is_fastdds_shm_name(e.path().filename().string()))
+      out.push_back(e.path().filename().string());
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -182,14 +186,16 @@ TEST_P(PacketLoss, R10BitIdenticalToInProcess) {
   const RunResult a = in_process(s.episode);
   const RunResult b = distributed(s);
   const double per_step_us =
-      b.stats.steps_done > 0 ? b.stats.loop_wall_s * 1e6 / static_cast<double>(b.stats.steps_done) : 0;
-  std::printf("LOSS %d %%: %s, J %.17g (in-process %.17g); steps %lld, loop %.3f s, step time %.1f us; "
-              "ready %.3f s; controller resends %llu, stale %llu, duplicates %llu; wall %.2f s\n",
-              c.percent, to_string(b.out.members[0].status), b.out.members[0].J, a.out.members[0].J,
-              static_cast<long long>(b.stats.steps_done), b.stats.loop_wall_s, per_step_us,
-              b.stats.ready_s, static_cast<unsigned long long>(b.stats.controller_resends),
-              static_cast<unsigned long long>(b.stats.controller_stale),
-              static_cast<unsigned long long>(b.stats.controller_duplicates), b.wall_s);
+      b.stats.steps_done > 0 ? b.stats.loop_wall_s * 1e6 / static_cast<double>(b.stats.steps_done)
+                             : 0;
+  std::printf(
+      "LOSS %d %%: %s, J %.17g (in-process %.17g); steps %lld, loop %.3f s, step time %.1f us; "
+      "ready %.3f s; controller resends %llu, stale %llu, duplicates %llu; wall %.2f s\n",
+      c.percent, to_string(b.out.members[0].status), b.out.members[0].J, a.out.members[0].J,
+      static_cast<long long>(b.stats.steps_done), b.stats.loop_wall_s, per_step_us, b.stats.ready_s,
+      static_cast<unsigned long long>(b.stats.controller_resends),
+      static_cast<unsigned long long>(b.stats.controller_stale),
+      static_cast<unsigned long long>(b.stats.controller_duplicates), b.wall_s);
   ASSERT_EQ(b.out.members[0].status, Status::ok) << b.out.members[0].reason;
   expect_identical(a, b);
   if (c.percent > 0) {
@@ -282,8 +288,11 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
   EpisodeKey key{};
   std::map<std::uint8_t, wire::CounterSet> status;  // latest node counters by role
   Reader<wire::PlantStatePubSubType> watch(
-      foreign, topics::state, part, TopicClass::step, [&](const wire::PlantState& st, const eprosima::fastdds::dds::SampleInfo&) {
-        if (st.header().source_role() != wire::ROLE_PLANT || st.header().run_nonce() != lane.nonce()) return;
+      foreign, topics::state, part, TopicClass::step,
+      [&](const wire::PlantState& st, const eprosima::fastdds::dds::SampleInfo&) {
+        if (st.header().source_role() != wire::ROLE_PLANT ||
+            st.header().run_nonce() != lane.nonce())
+          return;
         std::lock_guard<std::mutex> g(mu);
         key = key_of(st.header());
         cur = std::max(cur, st.header().step());
@@ -307,7 +316,8 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
     std::lock_guard<std::mutex> g(mu);
     return status.count(wire::ROLE_PLANT) && status.count(wire::ROLE_CONTROLLER);
   };
-  while (!have_status() && since(t0) < 10.0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!have_status() && since(t0) < 10.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(have_status()) << "no lane status from the nodes";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   wire::CounterSet plant0, ctl0;
@@ -369,16 +379,36 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
         ++sent[std::string("state ") + what];
       };
       switch (i++ % 10) {
-        case 0: command("other nonce", other_nonce, k, nan); break;
-        case 1: command("other episode", other_episode, k, inf); break;
-        case 2: command("other lane", other_lane, k, 1e300); break;
-        case 3: command("stale", kk, stale, nan); break;
-        case 4: command("future", kk, future, -inf); break;
-        case 5: command("bad version", kk, k, 0.0, 99); break;
-        case 6: state("other nonce", other_nonce, k, nan); break;
-        case 7: state("other episode", other_episode, k + 1, inf); break;
-        case 8: state("stale", kk, stale, nan); break;
-        case 9: state("future", kk, future, -inf); break;
+        case 0:
+          command("other nonce", other_nonce, k, nan);
+          break;
+        case 1:
+          command("other episode", other_episode, k, inf);
+          break;
+        case 2:
+          command("other lane", other_lane, k, 1e300);
+          break;
+        case 3:
+          command("stale", kk, stale, nan);
+          break;
+        case 4:
+          command("future", kk, future, -inf);
+          break;
+        case 5:
+          command("bad version", kk, k, 0.0, 99);
+          break;
+        case 6:
+          state("other nonce", other_nonce, k, nan);
+          break;
+        case 7:
+          state("other episode", other_episode, k + 1, inf);
+          break;
+        case 8:
+          state("stale", kk, stale, nan);
+          break;
+        case 9:
+          state("future", kk, future, -inf);
+          break;
       }
     }
   });
@@ -405,9 +435,10 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
   }
   std::printf("HOSTILE plant counters during the episode: %s\n", text(dp).c_str());
   std::printf("HOSTILE controller counters during the episode: %s\n", text(dc).c_str());
-  std::printf("HOSTILE controller episode counters (ClientRunStats): %s\n", text(st.controller_counters).c_str());
-  std::printf("HOSTILE J %.17g (in-process %.17g), %s\n", got.out.members[0].J, ref.out.members[0].J,
-              to_string(got.out.members[0].status));
+  std::printf("HOSTILE controller episode counters (ClientRunStats): %s\n",
+              text(st.controller_counters).c_str());
+  std::printf("HOSTILE J %.17g (in-process %.17g), %s\n", got.out.members[0].J,
+              ref.out.members[0].J, to_string(got.out.members[0].status));
 
   ASSERT_GT(total, 100u) << "the flood did not run during the episode";
   ASSERT_EQ(got.out.members[0].status, Status::ok) << got.out.members[0].reason;
@@ -415,7 +446,8 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
   // Counted, never applied (best effort over loopback: allow some to be missed or to arrive
   // after the episode, where they are still rejected).
   auto n = [&](const char* w) { return sent[w]; };
-  EXPECT_GE(dp.foreign(), (n("command other nonce") + n("command other episode") + n("command other lane")) / 2);
+  EXPECT_GE(dp.foreign(),
+            (n("command other nonce") + n("command other episode") + n("command other lane")) / 2);
   EXPECT_GE(dp.stale(), (n("command stale") + n("command future")) / 2);
   EXPECT_GE(dp.bad_version(), n("command bad version") / 2);
   EXPECT_GE(dc.foreign(), (n("state other nonce") + n("state other episode")) / 2);
@@ -446,10 +478,12 @@ TEST(Diverged, UnstableMemberEndsDivergedWithoutJ) {
     EXPECT_TRUE(std::isnan(r->out.members[1].J)) << r->out.members[1].J;
     EXPECT_GE(r->out.members[1].diverged_step, 0);
   }
-  std::printf("DIVERGED member 1: in-process step %lld (%s), distributed step %lld (%s); member 0 J %.17g\n",
-              static_cast<long long>(a.out.members[1].diverged_step), a.out.members[1].reason.c_str(),
-              static_cast<long long>(b.out.members[1].diverged_step), b.out.members[1].reason.c_str(),
-              b.out.members[0].J);
+  std::printf(
+      "DIVERGED member 1: in-process step %lld (%s), distributed step %lld (%s); member 0 J "
+      "%.17g\n",
+      static_cast<long long>(a.out.members[1].diverged_step), a.out.members[1].reason.c_str(),
+      static_cast<long long>(b.out.members[1].diverged_step), b.out.members[1].reason.c_str(),
+      b.out.members[0].J);
   expect_member_identical(a, b, 0, 0);
   expect_member_identical(a, b, 1, 1, false);
 }
@@ -482,8 +516,8 @@ int run_in_private_shm(const std::string& inner, double timeout_s) {
   if (pid == 0) {
     setenv("FJR_IN_PRIVATE_SHM", "1", 1);
     execlp("unshare", "unshare", "--mount", "--propagation", "private", "--", "/bin/sh", "-c",
-           "mount -t tmpfs -o size=256m tmpfs /dev/shm && exec \"$0\" --gtest_filter=\"$1\"", self.c_str(),
-           inner.c_str(), static_cast<char*>(nullptr));
+           "mount -t tmpfs -o size=256m tmpfs /dev/shm && exec \"$0\" --gtest_filter=\"$1\"",
+           self.c_str(), inner.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   const auto t0 = Clock::now();
@@ -500,7 +534,9 @@ int run_in_private_shm(const std::string& inner, double timeout_s) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
 
-bool in_private_shm() { return std::getenv("FJR_IN_PRIVATE_SHM") != nullptr; }
+bool in_private_shm() {
+  return std::getenv("FJR_IN_PRIVATE_SHM") != nullptr;
+}
 
 TEST(Shm, KilledPlantLeftoversAreRemovedByTheNextRun) {
   const int rc = run_in_private_shm("ShmInner.KilledPlantLeftoversAreRemovedByTheNextRun", 100.0);
@@ -509,7 +545,8 @@ TEST(Shm, KilledPlantLeftoversAreRemovedByTheNextRun) {
 }
 
 TEST(ShmInner, KilledPlantLeftoversAreRemovedByTheNextRun) {
-  if (!in_private_shm()) GTEST_SKIP() << "runs only inside Shm.KilledPlantLeftoversAreRemovedByTheNextRun";
+  if (!in_private_shm())
+    GTEST_SKIP() << "runs only inside Shm.KilledPlantLeftoversAreRemovedByTheNextRun";
   ASSERT_TRUE(fastdds_files().empty()) << "not a private /dev/shm: " << join(fastdds_files());
   Scenario s = paper(kDomainBase + 7);
   s.dds.transport = "shm+udp";
@@ -533,8 +570,8 @@ TEST(ShmInner, KilledPlantLeftoversAreRemovedByTheNextRun) {
 
   // The killed plant's segments, locks and port files are left behind, held by nobody.
   const std::vector<std::string> left = stale_shm_files(0.0);
-  std::printf("SHM after kill -9 of the plant: %zu files, %zu stale: %s\n", fastdds_files().size(), left.size(),
-              join(left).c_str());
+  std::printf("SHM after kill -9 of the plant: %zu files, %zu stale: %s\n", fastdds_files().size(),
+              left.size(), join(left).c_str());
   ASSERT_FALSE(left.empty()) << "kill -9 left nothing in /dev/shm?";
   std::map<std::string, ino_t> left_ino;
   for (const auto& n : left) {
@@ -556,8 +593,8 @@ TEST(ShmInner, KilledPlantLeftoversAreRemovedByTheNextRun) {
       ADD_FAILURE() << "leftover " << n << " is still there";
     }
   }
-  std::printf("SHM after the next run: %zu of %zu leftovers remain; files now: %s\n", still, left_ino.size(),
-              join(fastdds_files()).c_str());
+  std::printf("SHM after the next run: %zu of %zu leftovers remain; files now: %s\n", still,
+              left_ino.size(), join(fastdds_files()).c_str());
   // And a clean exit leaves nothing that a live process does not hold.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_TRUE(stale_shm_files(0.0).empty()) << join(stale_shm_files(0.0));
@@ -565,7 +602,8 @@ TEST(ShmInner, KilledPlantLeftoversAreRemovedByTheNextRun) {
 
 // A file that a live process has open, or only mapped, is never removed, however old.
 TEST(Shm, HeldFilesAreKeptUnheldOldFilesRemoved) {
-  const std::string dir = (fs::temp_directory_path() / ("fjr_shm_test_" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (fs::temp_directory_path() / ("fjr_shm_test_" + std::to_string(getpid()))).string();
   fs::create_directories(dir);
   struct Rm {
     std::string d;
@@ -586,7 +624,8 @@ TEST(Shm, HeldFilesAreKeptUnheldOldFilesRemoved) {
   const auto removed = remove_stale_shm(0.0, dir);
   ::close(fd);
   std::set<std::string> r(removed.begin(), removed.end());
-  EXPECT_EQ(r, (std::set<std::string>{"fastrtps_dead", "sem.fastrtps_dead", "fast_datasharing_dead"}));
+  EXPECT_EQ(r,
+            (std::set<std::string>{"fastrtps_dead", "sem.fastrtps_dead", "fast_datasharing_dead"}));
   EXPECT_TRUE(fs::exists(held));
   EXPECT_TRUE(fs::exists(dir + "/unrelated_file"));
 }
@@ -636,13 +675,13 @@ TEST_P(KillNode, ReportedByNameFastAndNothingLeft) {
   const double fail_s = static_cast<double>(done - killed_at) * 1e-9;
   ASSERT_EQ(out.members.size(), 1u);
   std::printf("KILL %s after %d ms: failed %.3f s later: %s: %s\n", c.node, delay_ms, fail_s,
-              to_string(out.members[0].status),
-              out.members[0].reason.c_str());
+              to_string(out.members[0].status), out.members[0].reason.c_str());
   EXPECT_EQ(out.members[0].status, Status::peer_lost);
   EXPECT_NE(out.members[0].reason.find(c.node), std::string::npos) << out.members[0].reason;
   EXPECT_TRUE(std::isnan(out.members[0].J));
   EXPECT_LT(fail_s, 6.0);
-  for (const auto& [n, p] : pid_of) EXPECT_FALSE(process_exists(p)) << n << " pid " << p << " still exists";
+  for (const auto& [n, p] : pid_of)
+    EXPECT_FALSE(process_exists(p)) << n << " pid " << p << " still exists";
   EXPECT_TRUE(children_of(getpid()).empty());
 
   // Restarted nodes serve the next episode, with the right answer.
@@ -699,7 +738,8 @@ TEST(Soak, FiveHundredEpisodesThroughOneSetOfNodes) {
     got.trace = trace;
     ASSERT_EQ(got.out.members.size(), 1u);
     const RunResult& want = use_a ? ia : ib;
-    if (got.out.members[0].status != Status::ok || !same_bits(got.out.members[0].J, want.out.members[0].J)) {
+    if (got.out.members[0].status != Status::ok ||
+        !same_bits(got.out.members[0].J, want.out.members[0].J)) {
       if (bad++ < 5) {
         ADD_FAILURE() << "episode " << e << ": " << to_string(got.out.members[0].status) << " "
                       << got.out.members[0].reason << " J " << got.out.members[0].J << " vs "
@@ -711,7 +751,8 @@ TEST(Soak, FiveHundredEpisodesThroughOneSetOfNodes) {
     if (e == kWarm) figures(at_warm);
     if (e == kEpisodes) figures(at_end);
     if (e % 100 == 0)
-      std::printf("SOAK episode %d after %.1f s: plant rss %ld kB\n", e, since(t0), vm_rss_kb(lane.pid("plant")));
+      std::printf("SOAK episode %d after %.1f s: plant rss %ld kB\n", e, since(t0),
+                  vm_rss_kb(lane.pid("plant")));
     ASSERT_LT(since(t0), 270.0) << "soak too slow: episode " << e;
   }
   EXPECT_EQ(bad, 0);
@@ -720,10 +761,13 @@ TEST(Soak, FiveHundredEpisodesThroughOneSetOfNodes) {
   for (const auto& n : nodes) {
     const ProcFig& w = at_warm[n];
     const ProcFig& f = at_end[n];
-    std::printf("SOAK %-10s episode %d: rss %ld kB, %d threads, %d fds; episode %d: rss %ld kB (%+.2f %%), %d "
-                "threads, %d fds\n",
-                n.c_str(), kWarm, w.rss_kb, w.threads, w.fds, kEpisodes, f.rss_kb,
-                100.0 * static_cast<double>(f.rss_kb - w.rss_kb) / static_cast<double>(w.rss_kb), f.threads, f.fds);
+    std::printf(
+        "SOAK %-10s episode %d: rss %ld kB, %d threads, %d fds; episode %d: rss %ld kB (%+.2f %%), "
+        "%d "
+        "threads, %d fds\n",
+        n.c_str(), kWarm, w.rss_kb, w.threads, w.fds, kEpisodes, f.rss_kb,
+        100.0 * static_cast<double>(f.rss_kb - w.rss_kb) / static_cast<double>(w.rss_kb), f.threads,
+        f.fds);
     ASSERT_GT(w.rss_kb, 0);
     EXPECT_LT(static_cast<double>(f.rss_kb), 1.03 * static_cast<double>(w.rss_kb)) << n;
     EXPECT_EQ(f.threads, w.threads) << n;

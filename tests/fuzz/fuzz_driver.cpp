@@ -53,7 +53,8 @@ extern "C" void on_fatal_signal(int sig) {
     }
     ::close(fd);
   }
-  static const char msg[] = "fuzz_scenario_driver: the failing input was written to the crash file\n";
+  static const char msg[] =
+      "fuzz_scenario_driver: the failing input was written to the crash file\n";
   [[maybe_unused]] const ssize_t ignored = ::write(2, msg, sizeof msg - 1);
   std::signal(sig, SIG_DFL);
   std::raise(sig);
@@ -136,33 +137,162 @@ std::vector<std::string> hand_written() {
 }
 
 const std::vector<std::string> kNumbers{
-    "0",     "-0",          "1",         "-1",         "2",      "64",     "65",
-    "1e308", "-1e308",      "1e400",     "-1e400",     "1e-320", "5e-324", ".nan",
-    ".NaN",  ".inf",        "-.inf",     "+.inf",      "nan",    "inf",    "NaN",
-    "0x10",  "0o17",        "1_000",     "+.5",        "-.5",    "1.",     ".",
-    "e5",    "1e",          "7.0005",    "0.0000000001", "1e-12", "9.2e9", "9.3e9",
-    "9223372036854775807",  "9223372036854775808",   "-9223372036854775809",
-    "18446744073709551615", "18446744073709551616",  "2147483648", "-2147483649",
-    "\"1\"", "'1'",         "[1]",       "{}",         "~",      "",       "true",
-    "- 1",   "&x 1",        "*x",        "!!str 1",    "!!int 1.5", "1 # comment",
+    "0",
+    "-0",
+    "1",
+    "-1",
+    "2",
+    "64",
+    "65",
+    "1e308",
+    "-1e308",
+    "1e400",
+    "-1e400",
+    "1e-320",
+    "5e-324",
+    ".nan",
+    ".NaN",
+    ".inf",
+    "-.inf",
+    "+.inf",
+    "nan",
+    "inf",
+    "NaN",
+    "0x10",
+    "0o17",
+    "1_000",
+    "+.5",
+    "-.5",
+    "1.",
+    ".",
+    "e5",
+    "1e",
+    "7.0005",
+    "0.0000000001",
+    "1e-12",
+    "9.2e9",
+    "9.3e9",
+    "9223372036854775807",
+    "9223372036854775808",
+    "-9223372036854775809",
+    "18446744073709551615",
+    "18446744073709551616",
+    "2147483648",
+    "-2147483649",
+    "\"1\"",
+    "'1'",
+    "[1]",
+    "{}",
+    "~",
+    "",
+    "true",
+    "- 1",
+    "&x 1",
+    "*x",
+    "!!str 1",
+    "!!int 1.5",
+    "1 # comment",
 };
 
-const std::vector<std::string> kKeys{
-    "name", "T", "h", "hold", "nodes", "max_substep", "x0", "plant", "model", "reference",
-    "cost", "metrics", "gains", "members", "seed", "disturbances", "continuous", "dds",
-    "optimizer", "trace_every", "k", "Mgl", "Jm", "I", "gravity_sign", "type", "terms",
-    "offset", "from", "to", "start", "duration", "Q", "R", "tube_radius", "settle_time",
-    "motor_noise", "link_noise", "sensor_noise", "step_torque", "sigma", "enabled", "channel",
-    "value", "time", "rtol", "atol", "max_steps", "domain", "profile", "transport",
-    "data_sharing", "ready_timeout", "step_timeout", "lanes", "algorithm", "gradient",
-    "fd_step", "max_evals", "ftol_rel", "xtol_rel", "restarts", "lower", "upper", "finish",
-    "unknown_key", "<<", "?"};
+const std::vector<std::string> kKeys{"name",
+                                     "T",
+                                     "h",
+                                     "hold",
+                                     "nodes",
+                                     "max_substep",
+                                     "x0",
+                                     "plant",
+                                     "model",
+                                     "reference",
+                                     "cost",
+                                     "metrics",
+                                     "gains",
+                                     "members",
+                                     "seed",
+                                     "disturbances",
+                                     "continuous",
+                                     "dds",
+                                     "optimizer",
+                                     "trace_every",
+                                     "k",
+                                     "Mgl",
+                                     "Jm",
+                                     "I",
+                                     "gravity_sign",
+                                     "type",
+                                     "terms",
+                                     "offset",
+                                     "from",
+                                     "to",
+                                     "start",
+                                     "duration",
+                                     "Q",
+                                     "R",
+                                     "tube_radius",
+                                     "settle_time",
+                                     "motor_noise",
+                                     "link_noise",
+                                     "sensor_noise",
+                                     "step_torque",
+                                     "sigma",
+                                     "enabled",
+                                     "channel",
+                                     "value",
+                                     "time",
+                                     "rtol",
+                                     "atol",
+                                     "max_steps",
+                                     "domain",
+                                     "profile",
+                                     "transport",
+                                     "data_sharing",
+                                     "ready_timeout",
+                                     "step_timeout",
+                                     "lanes",
+                                     "algorithm",
+                                     "gradient",
+                                     "fd_step",
+                                     "max_evals",
+                                     "ftol_rel",
+                                     "xtol_rel",
+                                     "restarts",
+                                     "lower",
+                                     "upper",
+                                     "finish",
+                                     "unknown_key",
+                                     "<<",
+                                     "?"};
 
-const std::vector<std::string> kNodes{
-    "[1, 2, 3, 4]", "[.nan, 0, 0, 0]", "[1, 2, 3]", "[]", "{}", "{k: -1}", "{type: sines}",
-    "{type: rest_to_rest, duration: 0}", "[{}, {}]", "affine", "zoh", "foh", "LN_BOBYQA",
-    "GN_DIRECT", "link", "motor", "udp", "shm", "tcp", "in-process", "forward", "|\n  text\n",
-    ">\n  folded\n", "\"\\t\\n\"", "!!binary aGVsbG8=", "null", "~", "yes", "no", "on"};
+const std::vector<std::string> kNodes{"[1, 2, 3, 4]",
+                                      "[.nan, 0, 0, 0]",
+                                      "[1, 2, 3]",
+                                      "[]",
+                                      "{}",
+                                      "{k: -1}",
+                                      "{type: sines}",
+                                      "{type: rest_to_rest, duration: 0}",
+                                      "[{}, {}]",
+                                      "affine",
+                                      "zoh",
+                                      "foh",
+                                      "LN_BOBYQA",
+                                      "GN_DIRECT",
+                                      "link",
+                                      "motor",
+                                      "udp",
+                                      "shm",
+                                      "tcp",
+                                      "in-process",
+                                      "forward",
+                                      "|\n  text\n",
+                                      ">\n  folded\n",
+                                      "\"\\t\\n\"",
+                                      "!!binary aGVsbG8=",
+                                      "null",
+                                      "~",
+                                      "yes",
+                                      "no",
+                                      "on"};
 
 const char kSpecial[] = ":-[]{},#&*!|>'\"%@`\n\t ?~.0123456789e+";
 
@@ -181,7 +311,9 @@ class Mutator {
  private:
   std::uint64_t below(std::uint64_t n) { return n == 0 ? 0 : rng_() % n; }
   template <class T>
-  const T& pick(const std::vector<T>& v) { return v[below(v.size())]; }
+  const T& pick(const std::vector<T>& v) {
+    return v[below(v.size())];
+  }
 
   static std::vector<std::string> lines_of(const std::string& s) {
     std::vector<std::string> out;
@@ -208,9 +340,9 @@ class Mutator {
     std::size_t i = 0;
     while (i < s.size()) {
       const char c = s[i];
-      const bool start = (c >= '0' && c <= '9') ||
-                         ((c == '-' || c == '.' || c == '+') && i + 1 < s.size() &&
-                          s[i + 1] >= '0' && s[i + 1] <= '9');
+      const bool start =
+          (c >= '0' && c <= '9') || ((c == '-' || c == '.' || c == '+') && i + 1 < s.size() &&
+                                     s[i + 1] >= '0' && s[i + 1] <= '9');
       if (!start) {
         ++i;
         continue;
@@ -243,8 +375,8 @@ class Mutator {
         return s;
       case 1:  // overwrite or insert a special or random byte
       {
-        const char c = below(4) == 0 ? static_cast<char>(below(256))
-                                     : kSpecial[below(sizeof kSpecial - 1)];
+        const char c =
+            below(4) == 0 ? static_cast<char>(below(256)) : kSpecial[below(sizeof kSpecial - 1)];
         const std::size_t at = below(s.size() + 1);
         if (below(2) && at < s.size())
           s[at] = c;
@@ -333,10 +465,14 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--seeds") seeds_dir = value();
-    else if (a == "--iterations") iterations = std::stoll(value());
-    else if (a == "--seconds") seconds = std::stod(value());
-    else if (a == "--rng-seed") rng_seed = std::stoull(value());
+    if (a == "--seeds")
+      seeds_dir = value();
+    else if (a == "--iterations")
+      iterations = std::stoll(value());
+    else if (a == "--seconds")
+      seconds = std::stod(value());
+    else if (a == "--rng-seed")
+      rng_seed = std::stoull(value());
     else if (a == "--crash-file") {
       const std::string p = value();
       std::snprintf(g_crash_path, sizeof g_crash_path, "%s", p.c_str());
@@ -388,8 +524,8 @@ int main(int argc, char** argv) {
     run_one(mut.mutate(pool));
     ++runs;
   }
-  std::cout << "fuzz_scenario_driver: " << runs << " inputs (" << n_seed_files
-            << " seed files, " << pool.size() - n_seed_files << " hand-written) in " << elapsed()
-            << " s, rng seed " << rng_seed << ": no crash\n";
+  std::cout << "fuzz_scenario_driver: " << runs << " inputs (" << n_seed_files << " seed files, "
+            << pool.size() - n_seed_files << " hand-written) in " << elapsed() << " s, rng seed "
+            << rng_seed << ": no crash\n";
   return 0;
 }

@@ -15,7 +15,7 @@
 #include <exception>
 #include <string>
 
-#include "fjr/scenario.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace {
 

@@ -6,16 +6,16 @@
 
 #include <cerrno>
 #include <chrono>
-#include <fstream>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "fjr/launcher.hpp"
-#include "fjr/runners.hpp"
-#include "fjr/scenario.hpp"
+#include "fjr/cosim/launcher.hpp"
+#include "fjr/runtime/runners.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace fjr::testing {
 
@@ -28,7 +28,9 @@ inline Scenario paper(int domain) {
   return s;
 }
 
-inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+inline bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 inline bool same_bits(const Vec4& a, const Vec4& b) {
   return std::memcmp(a.data(), b.data(), sizeof a) == 0;
 }
@@ -49,10 +51,13 @@ inline std::vector<std::uint32_t> all_members(const EpisodeSpec& e) {
 inline RunResult in_process(const EpisodeSpec& e) {
   RunResult r;
   r.out = run_in_process(
-      e, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); }, all_members(e), 1);
+      e, [&](std::uint32_t m, const TraceRow& row) { r.trace[m].push_back(row); }, all_members(e),
+      1);
   return r;
 }
-inline RunResult in_process(const Scenario& s) { return in_process(s.episode); }
+inline RunResult in_process(const Scenario& s) {
+  return in_process(s.episode);
+}
 
 inline RunResult distributed(const Scenario& s, LaunchOptions opt = {}) {
   RunResult r;
@@ -66,8 +71,8 @@ inline RunResult distributed(const Scenario& s, LaunchOptions opt = {}) {
 }
 
 // Status, J, every metric and the trace of member ma of a and mb of b, bit for bit.
-inline void expect_member_identical(const RunResult& a, const RunResult& b, std::uint32_t ma, std::uint32_t mb,
-                             bool with_trace = true) {
+inline void expect_member_identical(const RunResult& a, const RunResult& b, std::uint32_t ma,
+                                    std::uint32_t mb, bool with_trace = true) {
   ASSERT_LT(ma, a.out.members.size());
   ASSERT_LT(mb, b.out.members.size());
   const auto& x = a.out.members[ma];
@@ -103,11 +108,14 @@ inline void expect_identical(const RunResult& a, const RunResult& b) {
   for (std::uint32_t m = 0; m < a.out.members.size(); ++m) expect_member_identical(a, b, m, m);
 }
 
-inline bool process_exists(pid_t p) { return kill(p, 0) == 0 || errno != ESRCH; }
+inline bool process_exists(pid_t p) {
+  return kill(p, 0) == 0 || errno != ESRCH;
+}
 
 inline std::vector<pid_t> children_of(pid_t parent) {
   std::vector<pid_t> out;
-  std::ifstream f("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) + "/children");
+  std::ifstream f("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) +
+                  "/children");
   pid_t p;
   while (f >> p) out.push_back(p);
   return out;

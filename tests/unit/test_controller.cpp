@@ -1,14 +1,17 @@
 // Closed-form facts of the backstepping law (7), the error dynamics (8) and Sec. 3.3.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <random>
-
-#include "../support/paper_values.hpp"
-#include "fjr/backstepping.hpp"  // Eigen/Dense before the unsupported modules
+// clang-format off: the unsupported modules need Eigen/Dense first
 #include <unsupported/Eigen/AutoDiff>
 #include <unsupported/Eigen/MatrixFunctions>
-#include "fjr/reference.hpp"
-#include "fjr/runners.hpp"
+// clang-format on
+
+#include "../support/paper_values.hpp"
+#include "fjr/controller/backstepping.hpp"  // Eigen/Dense before the unsupported modules
+#include "fjr/reference/reference.hpp"
+#include "fjr/runtime/runners.hpp"
 
 using namespace fjr;
 
@@ -66,9 +69,8 @@ TEST(ErrorDynamics, DerivativeAlongPlantIsLinearSystemEq8) {
 TEST(ErrorDynamics, SimulatedTrajectoryFollowsMatrixExponential) {
   EpisodeSpec spec;  // its defaults are the paper's R = 10 case
   std::vector<TraceRow> rows;
-  run_continuous(spec, CvodeOptions{1e-11, 1e-13}, [&](std::uint32_t, const TraceRow& r) {
-    rows.push_back(r);
-  });
+  run_continuous(spec, CvodeOptions{1e-11, 1e-13},
+                 [&](std::uint32_t, const TraceRow& r) { rows.push_back(r); });
   ASSERT_EQ(rows.size(), 7001u);
   const Eigen::Matrix4d A = error_matrix(kNu.nu3, kR10);
   const Eigen::Vector4d e0(rows[0].e[0], rows[0].e[1], rows[0].e[2], rows[0].e[3]);
@@ -125,9 +127,9 @@ TEST(Linearisation, PartialDerivativesMatchFiniteDifferences) {
       EXPECT_NEAR(lin.K[i], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "K" << i;
     }
     const double dt = 1e-6;
-    const double fdt = (law(kNu, kR10, s.x, traj.eval(s.t + dt)).u -
-                        law(kNu, kR10, s.x, traj.eval(s.t - dt)).u) /
-                       (2 * dt);
+    const double fdt =
+        (law(kNu, kR10, s.x, traj.eval(s.t + dt)).u - law(kNu, kR10, s.x, traj.eval(s.t - dt)).u) /
+        (2 * dt);
     EXPECT_NEAR(lin.g, fdt, 1e-6 * std::max(1.0, std::abs(fdt)));
   }
 }

@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "fjr/random.hpp"
-#include "fjr/spec.hpp"
-#include "fjr/time_grid.hpp"
+#include "fjr/core/random.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/core/time_grid.hpp"
 
 namespace fjr {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cstring>
 
-#include "fjr/runners.hpp"
+#include "fjr/runtime/runners.hpp"
 
 using namespace fjr;
 
@@ -35,7 +35,9 @@ std::vector<MemberSpec> nine_members() {
   }
   return m;
 }
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 }  // namespace
 
 TEST(Ensemble, NineMembersGiveTheSameBitsAsNineSingleRuns) {
@@ -43,9 +45,9 @@ TEST(Ensemble, NineMembersGiveTheSameBitsAsNineSingleRuns) {
     EpisodeSpec ens = noisy_spec(hold);
     ens.members = nine_members();
     std::vector<std::vector<TraceRow>> rows_ens(9);
-    const auto out = run_in_process(
-        ens, [&](std::uint32_t m, const TraceRow& r) { rows_ens[m].push_back(r); },
-        {0, 1, 2, 3, 4, 5, 6, 7, 8});
+    const auto out =
+        run_in_process(ens, [&](std::uint32_t m, const TraceRow& r) { rows_ens[m].push_back(r); },
+                       {0, 1, 2, 3, 4, 5, 6, 7, 8});
     for (std::size_t m = 0; m < 9; ++m) {
       EpisodeSpec one = ens;
       one.members = {ens.members[m]};

@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "../support/paper_values.hpp"
-#include "fjr/backstepping.hpp"
-#include "fjr/gain_optimizer.hpp"
+#include "fjr/controller/backstepping.hpp"
+#include "fjr/optimizer/gain_optimizer.hpp"
 
 using namespace fjr;
 
@@ -33,7 +33,9 @@ class CheckingEvaluator final : public EpisodeEvaluator {
   int episodes = 0, members = 0, non_hurwitz = 0;
 };
 
-double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+double rel(double a, double b) {
+  return std::abs(a - b) / std::abs(b);
+}
 }  // namespace
 
 TEST(Optimizer, LbfgsFindsTheTrueR10OptimumFromThePapersGains) {
@@ -109,8 +111,9 @@ TEST(Optimizer, FiniteDifferenceGradientIsConsistent) {
     if (!continuous) {
       GainOptimizer opt(t, ev);
       std::vector<double> z(4);
-      for (std::size_t i = 0; i < 4; ++i) z[i] = s.episode.members[0].gains[i] /
-                                                 std::max(1.0, std::abs(s.episode.members[0].gains[i]));
+      for (std::size_t i = 0; i < 4; ++i)
+        z[i] =
+            s.episode.members[0].gains[i] / std::max(1.0, std::abs(s.episode.members[0].gains[i]));
       opt.objective(z, g);
     } else {
       for (std::size_t i = 0; i < 4; ++i) {
@@ -129,7 +132,8 @@ TEST(Optimizer, FiniteDifferenceGradientIsConsistent) {
   double norm = 0;
   for (double v : gc) norm = std::max(norm, std::abs(v));
   for (std::size_t i = 0; i < 4; ++i) {
-    std::printf("dJ/dz%zu: fd 1e-6 %.8g, fd 1e-5 %.8g, continuous %.8g\n", i + 1, g6[i], g5[i], gc[i]);
+    std::printf("dJ/dz%zu: fd 1e-6 %.8g, fd 1e-5 %.8g, continuous %.8g\n", i + 1, g6[i], g5[i],
+                gc[i]);
     // central differences: the truncation error O(delta^2) is about 1.3e-5 |grad| at 1e-5
     EXPECT_NEAR(g6[i], g5[i], 3e-5 * norm) << i;
     EXPECT_NEAR(g6[i], gc[i], 2e-3 * norm) << i;

@@ -1,21 +1,20 @@
 // The result contract writers: summary.json keys, J null for a diverged member, the trace CSV
 // with 17 significant digits that parse back to the same doubles, exit codes, the table.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "fjr/output.hpp"
+#include "fjr/runtime/output.hpp"
 
 namespace fs = std::filesystem;
 using namespace fjr;
@@ -103,13 +102,16 @@ std::vector<std::string> split(const std::string& line, char sep) {
 
 TEST(Output, SummaryJsonHasTheContractKeys) {
   SummaryInfo info = two_members();
-  info.optimizer = nlohmann::json{{"algorithm", "LD_LBFGS"}, {"evaluations", 12},
-                                  {"episodes", 3}, {"best_gains", {1, 2, 3, 4}}, {"best_J", 5.2}};
+  info.optimizer = nlohmann::json{{"algorithm", "LD_LBFGS"},
+                                  {"evaluations", 12},
+                                  {"episodes", 3},
+                                  {"best_gains", {1, 2, 3, 4}},
+                                  {"best_J", 5.2}};
   const fs::path p = scratch() / "summary.json";
   write_summary_json(p.string(), info);
   const auto j = nlohmann::json::parse(slurp(p));
-  for (const char* k : {"mode", "h_s", "steps", "hold", "status", "wall_s", "version", "members",
-                        "optimizer"})
+  for (const char* k :
+       {"mode", "h_s", "steps", "hold", "status", "wall_s", "version", "members", "optimizer"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["mode"], "in-process");
   EXPECT_EQ(j["h_s"].get<double>(), 0.001);
@@ -121,8 +123,8 @@ TEST(Output, SummaryJsonHasTheContractKeys) {
   EXPECT_EQ(j["optimizer"]["best_J"].get<double>(), 5.2);
   ASSERT_EQ(j["members"].size(), 2u);
   const auto& m = j["members"][0];
-  for (const char* k : {"gains", "seed", "status", "J", "J_e", "int_du2", "u0", "tube_s",
-                        "max_e_after"})
+  for (const char* k :
+       {"gains", "seed", "status", "J", "J_e", "int_du2", "u0", "tube_s", "max_e_after"})
     EXPECT_TRUE(m.contains(k)) << k;
   for (const char* k : {"e1", "e2", "e3", "e4"}) {
     EXPECT_TRUE(m["tube_s"].contains(k)) << k;
@@ -135,7 +137,8 @@ TEST(Output, SummaryJsonHasTheContractKeys) {
   EXPECT_EQ(m["J_e"].get<double>(), 1.3862203067513297);
   EXPECT_EQ(m["u0"].get<double>(), 1.2408373652480702);
   EXPECT_EQ(m["tube_s"]["e2"].get<double>(), 1.7501149701678544);
-  EXPECT_EQ(m["gains"].get<std::vector<double>>(), (std::vector<double>{3.28, -703.66, 1416.4, 25.2}));
+  EXPECT_EQ(m["gains"].get<std::vector<double>>(),
+            (std::vector<double>{3.28, -703.66, 1416.4, 25.2}));
   EXPECT_EQ(m["seed"].get<std::uint64_t>(), 1u);
 }
 
@@ -200,7 +203,8 @@ TEST(Output, TraceCsvHasSeventeenDigitsThatParseBack) {
     TraceRow r;
     r.step = k;
     r.t = static_cast<double>(k * 1'000'000) * 1e-9 + 0.1;  // e.g. 0.1 is 0.10000000000000001
-    r.x = {1.0 / 3.0 + k, std::numbers::pi * (k + 1), -std::numbers::e / (k + 1), 0.1 * (k + 1) + 1e-3};
+    r.x = {1.0 / 3.0 + k, std::numbers::pi * (k + 1), -std::numbers::e / (k + 1),
+           0.1 * (k + 1) + 1e-3};
     r.xd = std::sqrt(2.0) + k;
     r.e = {1e-300 / 3.0, -5e300 / 7.0, 2.0 / 3.0, std::numbers::ln2 * (k + 1)};
     r.u = 1.2408373652480702 + k * 0.7;

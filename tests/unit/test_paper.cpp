@@ -5,8 +5,8 @@
 #include <cstdio>
 
 #include "../support/paper_values.hpp"
-#include "fjr/runners.hpp"
-#include "fjr/scenario.hpp"
+#include "fjr/runtime/runners.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 using namespace fjr;
 
@@ -14,7 +14,9 @@ namespace {
 Scenario paper(const std::string& file) {
   return load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/" + file);
 }
-double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+double rel(double a, double b) {
+  return std::abs(a - b) / std::abs(b);
+}
 
 void expect_matches_reference(const Scenario& s, const std::string& key) {
   const auto& ref = fjr::testing::paper_values()["at_paper_gains"][key];
@@ -32,8 +34,12 @@ void expect_matches_reference(const Scenario& s, const std::string& key) {
 }
 }  // namespace
 
-TEST(Paper, ContinuousReproducesR10) { expect_matches_reference(paper("paper_r10.yaml"), "R10"); }
-TEST(Paper, ContinuousReproducesR01) { expect_matches_reference(paper("paper_r0.1.yaml"), "R0.1"); }
+TEST(Paper, ContinuousReproducesR10) {
+  expect_matches_reference(paper("paper_r10.yaml"), "R10");
+}
+TEST(Paper, ContinuousReproducesR01) {
+  expect_matches_reference(paper("paper_r0.1.yaml"), "R0.1");
+}
 
 // The equation of motion printed before the state equation (nu2 = -Mgl/I) gives another
 // int (u-u_ss)^2; e(t) and u(0) do not depend on the sign.
@@ -86,7 +92,7 @@ TEST(Sampled, ZeroOrderHoldConvergesAsStepShrinks) {
   EXPECT_LT(std::abs(d1), std::abs(d2));
   EXPECT_LT(std::abs(d01), std::abs(d1));
   EXPECT_LT(std::abs(d005), std::abs(d01));
-  EXPECT_NEAR(d01 / d005, 2.0, 0.5);  // first order in h
+  EXPECT_NEAR(d01 / d005, 2.0, 0.5);   // first order in h
   EXPECT_LT(std::abs(d1) / Jc, 5e-4);  // about 3e-4 relative at 1 ms (ARCHITECTURE.md)
   // at 5 ms the zero-order hold loses stability at the paper's gains
   EXPECT_TRUE(std::isnan(sampled_J(s, 5'000'000, Hold::zoh, 2)));

@@ -3,8 +3,8 @@
 
 #include <cstring>
 
-#include "fjr/cvode_solver.hpp"
-#include "fjr/plant_role.hpp"
+#include "fjr/plant/cvode_solver.hpp"
+#include "fjr/plant/plant_role.hpp"
 
 using namespace fjr;
 
@@ -47,7 +47,7 @@ TEST(Plant, FixedStepIntegrationAgreesWithCvode) {
   const Vec4 x0{0.1, 0.0, -0.2, 1.0};
   MemberCommand c;
   c.u = 0.3;
-  c.g = -0.5;                    // affine in time inside each step
+  c.g = -0.5;                      // affine in time inside each step
   c.K = {-0.01, 0.0, 0.002, 0.0};  // and in the state
   const std::int64_t h_ns = 1'000'000;
   const int n = 2000;
@@ -101,7 +101,8 @@ TEST(Plant, FixedStepAgreesWithCvodeUnderConstantInput) {
       0.0, y, CvodeOptions{1e-12, 1e-14});
   ASSERT_TRUE(s.advance(3.0, 3.0));
   for (int i = 0; i < 4; ++i)
-    EXPECT_NEAR(xf[i], s.y()[i], 1e-7 * std::max(1.0, std::abs(s.y()[i])));  // RK4 phase error ~2e-8
+    EXPECT_NEAR(xf[i], s.y()[i],
+                1e-7 * std::max(1.0, std::abs(s.y()[i])));  // RK4 phase error ~2e-8
 }
 
 TEST(Plant, HeldInputIsAffineInStateAndTime) {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "fjr/reference.hpp"
+#include "fjr/reference/reference.hpp"
 
 namespace fjr {
 namespace {
@@ -20,8 +20,8 @@ double central_difference(const Trajectory& traj, int i, double t, double d) {
 }
 
 // |x_d^(i+1)(t) - FD[x_d^(i)](t)| <= tol_rel * (1 + scale_{i+1}) at every t, every i = 0..4.
-void expect_derivatives_match_fd(const Trajectory& traj, const std::vector<double>& times,
-                                 double d, double tol_rel, const RefPoint& scale) {
+void expect_derivatives_match_fd(const Trajectory& traj, const std::vector<double>& times, double d,
+                                 double tol_rel, const RefPoint& scale) {
   for (double t : times) {
     const RefPoint exact = traj.eval(t);
     for (int i = 0; i + 1 < kRefDerivs; ++i) {
@@ -33,7 +33,9 @@ void expect_derivatives_match_fd(const Trajectory& traj, const std::vector<doubl
 }
 
 // x_d = 1 + sin(2t + pi/2) cos(3t), the paper's formula written directly.
-double paper_formula(double t) { return 1.0 + std::sin(2 * t + kPi / 2) * std::cos(3 * t); }
+double paper_formula(double t) {
+  return 1.0 + std::sin(2 * t + kPi / 2) * std::cos(3 * t);
+}
 
 TEST(ReferencePaper, ValuesAtTimeZeroAreExact) {
   // x_d = 1 + (cos t + cos 5t)/2: x_d(0) = 2, x_d'(0) = 0, x_d''(0) = -(1 + 25)/2 = -13,
@@ -107,7 +109,8 @@ TEST(ReferenceRestToRest, DerivativesVanishAtBothEnds) {
   const double eps = 1e-9 * kDur;
   for (double t : {kT0, kT0 + eps, kT0 + kDur - eps, kT0 + kDur}) {
     const RefPoint x = traj.eval(t);
-    for (int n = 1; n < kRefDerivs; ++n) EXPECT_NEAR(x[n], 0.0, 1e-4) << "n = " << n << " t = " << t;
+    for (int n = 1; n < kRefDerivs; ++n)
+      EXPECT_NEAR(x[n], 0.0, 1e-4) << "n = " << n << " t = " << t;
   }
 }
 
@@ -117,7 +120,8 @@ constexpr RefPoint kMaxAbsS{1.0, 2.71, 11.27, 108.3, 945.8, 10395.0};
 // |x_d^(n)| <= |to - from| max|s^(n)| / T^n.
 RefPoint rest_to_rest_scale() {
   RefPoint scale{};
-  for (int n = 0; n < kRefDerivs; ++n) scale[n] = std::fabs(kTo - kFrom) * kMaxAbsS[n] / std::pow(kDur, n);
+  for (int n = 0; n < kRefDerivs; ++n)
+    scale[n] = std::fabs(kTo - kFrom) * kMaxAbsS[n] / std::pow(kDur, n);
   return scale;
 }
 

@@ -1,15 +1,15 @@
 // Scenario files: the paper's files load with their values, the resolved form round-trips,
 // command-line overrides apply, and bad input gives one InputError naming the file and the key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
-#include <unistd.h>
 
-#include "fjr/scenario.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace fs = std::filesystem;
 using namespace fjr;
@@ -203,7 +203,8 @@ TEST(Scenario, TimesAreWholeNanoseconds) {
 
 TEST(Scenario, ResolvedYamlRoundTripsEverything) {
   const std::string profile = write_file("profile_rt.xml", "<profiles/>\n");
-  const std::string text = R"(
+  const std::string text =
+      R"(
 name: "every: thing \"quoted\""
 T: 3.3
 h: 0.0011
@@ -226,7 +227,9 @@ disturbances:
   sensor_noise: [0.001, 0, 0.002, 0]
   step_torque: {channel: link, value: -0.5, time: 1.1}
 continuous: {rtol: 1.0e-9, atol: 1.0e-11, max_steps: 5000}
-dds: {domain: 7, profile: ")" + profile + R"(", transport: udp, data_sharing: false, ready_timeout: 2.5, step_timeout: 0.75, lanes: 3}
+dds: {domain: 7, profile: ")" +
+      profile +
+      R"(", transport: udp, data_sharing: false, ready_timeout: 2.5, step_timeout: 0.75, lanes: 3}
 optimizer: {algorithm: LN_BOBYQA, gradient: forward, fd_step: 1e-7, max_evals: 10, ftol_rel: 0, xtol_rel: 1e-8, restarts: 0, lower: [0, -2000, 0, 0], upper: [10, 0, 3000, 300], finish: in-process}
 trace_every: 10
 )";
@@ -378,12 +381,14 @@ TEST(Scenario, SyntaxErrorNamesLineAndColumn) {
 
 struct BadFile {
   const char* name;
-  std::string yaml;      // file contents; the file is <name>.yaml in the scratch directory
-  std::string key;       // expected "key '<key>'" in the message ("" = no key, see also)
+  std::string yaml;       // file contents; the file is <name>.yaml in the scratch directory
+  std::string key;        // expected "key '<key>'" in the message ("" = no key, see also)
   std::string also = {};  // another expected substring
 };
 
-std::ostream& operator<<(std::ostream& os, const BadFile& b) { return os << b.name; }
+std::ostream& operator<<(std::ostream& os, const BadFile& b) {
+  return os << b.name;
+}
 
 std::string members(int n) {
   std::string s = "members:\n";
@@ -437,8 +442,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"gravity_sign_half", "plant: {gravity_sign: 0.5}\n", "plant.gravity_sign"},
         BadFile{"member_plant_negative_I", "members: [{}, {plant: {I: -0.03}}]\n",
                 "members[1].plant.I"},
-        BadFile{"h_zero", "h: 0\n", "h", "positive"},
-        BadFile{"h_negative", "h: -0.001\n", "h"},
+        BadFile{"h_zero", "h: 0\n", "h", "positive"}, BadFile{"h_negative", "h: -0.001\n", "h"},
         BadFile{"h_below_a_nanosecond", "h: 1.5e-10\n", "h", "nanoseconds"},
         BadFile{"T_not_a_multiple_of_h", "T: 7.0005\nh: 0.001\n", "T", "whole number of steps"},
         BadFile{"T_zero", "T: 0\n", "T"},
@@ -474,14 +478,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"step_torque_time_not_whole_steps",
                 "disturbances: {step_torque: {value: 1, time: 0.0005}}\n",
                 "disturbances.step_torque.time"},
-        BadFile{"step_torque_negative_time",
-                "disturbances: {step_torque: {value: 1, time: -1}}\n",
+        BadFile{"step_torque_negative_time", "disturbances: {step_torque: {value: 1, time: -1}}\n",
                 "disturbances.step_torque.time"},
         BadFile{"unknown_reference_type", "reference: {type: square}\n", "reference.type"},
         BadFile{"rest_to_rest_zero_duration", "reference: {type: rest_to_rest, duration: 0}\n",
                 "reference.duration"},
-        BadFile{"sines_without_terms", "reference: {type: sines, offset: 1}\n",
-                "reference.terms", "at least 1"},
+        BadFile{"sines_without_terms", "reference: {type: sines, offset: 1}\n", "reference.terms",
+                "at least 1"},
         BadFile{"rtol_zero", "continuous: {rtol: 0}\n", "continuous.rtol"},
         BadFile{"atol_negative", "continuous: {atol: -1e-12}\n", "continuous.atol"},
         BadFile{"domain_too_large", "dds: {domain: 233}\n", "dds.domain", "0 to 232"},
@@ -514,7 +517,9 @@ struct BadOverride {
   std::string key;
 };
 
-std::ostream& operator<<(std::ostream& os, const BadOverride& b) { return os << b.name; }
+std::ostream& operator<<(std::ostream& os, const BadOverride& b) {
+  return os << b.name;
+}
 
 class BadOverrides : public ::testing::TestWithParam<BadOverride> {};
 
@@ -532,19 +537,26 @@ const double kNan = std::nan("");
 INSTANTIATE_TEST_SUITE_P(
     Scenario, BadOverrides,
     ::testing::Values(
-        BadOverride{"gains_nan", "paper_r10.yaml", [](Overrides& o) { o.gains = Gains{1, kNan, 1, 1}; }, "--gains"},
+        BadOverride{"gains_nan", "paper_r10.yaml",
+                    [](Overrides& o) {
+                      o.gains = Gains{1, kNan, 1, 1};
+                    },
+                    "--gains"},
         BadOverride{"R_zero", "paper_r10.yaml", [](Overrides& o) { o.R = 0.0; }, "--R"},
         BadOverride{"R_negative", "paper_r10.yaml", [](Overrides& o) { o.R = -1.0; }, "--R"},
         BadOverride{"h_zero", "paper_r10.yaml", [](Overrides& o) { o.h = 0.0; }, "--h"},
         BadOverride{"h_negative", "paper_r10.yaml", [](Overrides& o) { o.h = -0.001; }, "--h"},
         BadOverride{"h_not_dividing_T", "paper_r10.yaml", [](Overrides& o) { o.h = 0.003; }, "--h"},
-        BadOverride{"h_sub_nanosecond", "paper_r10.yaml", [](Overrides& o) { o.h = 1.5e-10; }, "--h"},
+        BadOverride{"h_sub_nanosecond", "paper_r10.yaml", [](Overrides& o) { o.h = 1.5e-10; },
+                    "--h"},
         BadOverride{"h_not_dividing_noise_hold", "paper_r10_noise.yaml",
                     [](Overrides& o) { o.h = 0.002; }, "--h"},
         BadOverride{"nodes_zero", "paper_r10.yaml", [](Overrides& o) { o.nodes = 0; }, "--nodes"},
         BadOverride{"nodes_nine", "paper_r10.yaml", [](Overrides& o) { o.nodes = 9; }, "--nodes"},
-        BadOverride{"domain_negative", "paper_r10.yaml", [](Overrides& o) { o.domain_id = -1; }, "--domain"},
-        BadOverride{"domain_233", "paper_r10.yaml", [](Overrides& o) { o.domain_id = 233; }, "--domain"},
+        BadOverride{"domain_negative", "paper_r10.yaml", [](Overrides& o) { o.domain_id = -1; },
+                    "--domain"},
+        BadOverride{"domain_233", "paper_r10.yaml", [](Overrides& o) { o.domain_id = 233; },
+                    "--domain"},
         BadOverride{"lanes_zero", "paper_r10.yaml", [](Overrides& o) { o.lanes = 0; }, "--lanes"},
         BadOverride{"lanes_65", "ensemble9.yaml", [](Overrides& o) { o.lanes = 65; }, "--lanes"}),
     [](const ::testing::TestParamInfo<BadOverride>& i) { return std::string(i.param.name); });
@@ -553,7 +565,9 @@ struct BadGainsText {
   const char* name;
   const char* text;
 };
-std::ostream& operator<<(std::ostream& os, const BadGainsText& b) { return os << b.name; }
+std::ostream& operator<<(std::ostream& os, const BadGainsText& b) {
+  return os << b.name;
+}
 class BadGainsFlag : public ::testing::TestWithParam<BadGainsText> {};
 
 TEST_P(BadGainsFlag, ThrowsInputErrorNamingTheFlag) {
@@ -561,13 +575,9 @@ TEST_P(BadGainsFlag, ThrowsInputErrorNamingTheFlag) {
   EXPECT_EQ(m.rfind("command line: key '--gains'", 0), 0u) << m;
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenario, BadGainsFlag,
-                         ::testing::Values(BadGainsText{"three", "1,2,3"},
-                                           BadGainsText{"five", "1,2,3,4,5"},
-                                           BadGainsText{"word", "1,2,x,4"},
-                                           BadGainsText{"empty_item", "1,,3,4"},
-                                           BadGainsText{"nan", "1,nan,3,4"},
-                                           BadGainsText{"empty", ""}),
-                         [](const ::testing::TestParamInfo<BadGainsText>& i) {
-                           return std::string(i.param.name);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Scenario, BadGainsFlag,
+    ::testing::Values(BadGainsText{"three", "1,2,3"}, BadGainsText{"five", "1,2,3,4,5"},
+                      BadGainsText{"word", "1,2,x,4"}, BadGainsText{"empty_item", "1,,3,4"},
+                      BadGainsText{"nan", "1,nan,3,4"}, BadGainsText{"empty", ""}),
+    [](const ::testing::TestParamInfo<BadGainsText>& i) { return std::string(i.param.name); });

@@ -1,6 +1,6 @@
 #pragma once
 // The cost J = int_0^T e^T Q e + R (u - u_ss)^2 dt (eq. 9) and the episode metrics.
-#include "fjr/spec.hpp"
+#include "fjr/core/spec.hpp"
 
 namespace fjr {
 

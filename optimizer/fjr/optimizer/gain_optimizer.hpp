@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr/evaluator.hpp"
-#include "fjr/scenario.hpp"
+#include "fjr/optimizer/evaluator.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 
@@ -48,8 +48,8 @@ struct OptimizeOutcome {
   std::string algorithm;
   std::string objective;  // which J was minimised, in words
   Gains start{}, best_gains{};
-  double start_J = 0.0, best_J = 0.0;       // the optimised (sampled) J
-  double best_J_continuous = 0.0;           // the paper's J at best_gains (continuous mode)
+  double start_J = 0.0, best_J = 0.0;  // the optimised (sampled) J
+  double best_J_continuous = 0.0;      // the paper's J at best_gains (continuous mode)
   double start_J_continuous = 0.0;
   int evaluations = 0, episodes = 0, cached = 0, restarts = 0;
   double wall_s = 0.0;
@@ -74,7 +74,8 @@ class GainOptimizer {
     double J;
     Status status;
   };
-  std::vector<Eval> evaluate(const std::vector<Gains>& members, const std::vector<std::string>& kinds);
+  std::vector<Eval> evaluate(const std::vector<Gains>& members,
+                             const std::vector<std::string>& kinds);
   Gains gains_of(const std::vector<double>& z) const;
   double barrier(const Gains& g) const;
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "fjr/spec.hpp"
+#include "fjr/core/spec.hpp"
 
 namespace fjr {
 
@@ -12,9 +12,9 @@ namespace fjr {
 // the step [t_{k-1}, t_k] that led there (unused at k = 0).
 struct MemberState {
   Status status = Status::ok;
-  Vec4 x{};                                  // true state x(t_k)
-  Vec4 y{};                                  // measured state (x plus sensor noise)
-  std::array<Vec4, kMaxNodes> nodes{};       // x at t_{k-1} + c_j h, j < nodes
+  Vec4 x{};                             // true state x(t_k)
+  Vec4 y{};                             // measured state (x plus sensor noise)
+  std::array<Vec4, kMaxNodes> nodes{};  // x at t_{k-1} + c_j h, j < nodes
 };
 
 struct PlantStateData {

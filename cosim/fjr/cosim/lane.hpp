@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "fjr/controller_role.hpp"
 #include "fjr.h"
-#include "fjr/dds.hpp"
-#include "fjr/runners.hpp"
-#include "fjr/spec.hpp"
+#include "fjr/controller/controller_role.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/runtime/runners.hpp"
 
 namespace fjr {
 
@@ -48,10 +48,10 @@ int node_main(NodeRole role, int argc, char** argv);
 
 struct ClientRunOptions {
   double ready_timeout_s = 10.0;
-  double step_timeout_s = 3.0;   // no progress for this long: the episode fails
-  double status_loss_s = 2.5;    // a node silent on the status topic this long is lost
+  double step_timeout_s = 3.0;  // no progress for this long: the episode fails
+  double status_loss_s = 2.5;   // a node silent on the status topic this long is lost
   std::vector<std::uint32_t> trace_members;
-  int trace_every = 1;           // 0: no trace
+  int trace_every = 1;  // 0: no trace
   // Called every few ms while waiting; a non-empty string aborts the episode with it as the
   // reason (and `abort_status` as the status), e.g. a dead child process.
   std::function<std::string(Status& abort_status)> check;
@@ -59,8 +59,8 @@ struct ClientRunOptions {
 };
 
 struct ClientRunStats {
-  double ready_s = 0;            // spec to all ready
-  double loop_wall_s = 0;        // controller: first state to result
+  double ready_s = 0;      // spec to all ready
+  double loop_wall_s = 0;  // controller: first state to result
   std::int64_t steps_done = 0;
   std::uint64_t trace_rows = 0;
   wire::CounterSet controller_counters;

@@ -5,12 +5,12 @@
 #include <functional>
 #include <vector>
 
-#include "fjr/backstepping.hpp"
-#include "fjr/plant_role.hpp"  // held_input
-#include "fjr/cost.hpp"
-#include "fjr/spec.hpp"
-#include "fjr/step_data.hpp"
-#include "fjr/time_grid.hpp"
+#include "fjr/controller/backstepping.hpp"
+#include "fjr/controller/cost.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/core/step_data.hpp"
+#include "fjr/core/time_grid.hpp"
+#include "fjr/plant/plant_role.hpp"  // held_input
 
 namespace fjr {
 
@@ -49,7 +49,7 @@ class ControllerRole {
   std::vector<Status> status_;
   std::vector<std::string> reason_;
   std::vector<std::int64_t> diverged_step_;
-  CommandData cmd_;       // the command of the previous step, then of this one
+  CommandData cmd_;  // the command of the previous step, then of this one
   ReferenceData prev_ref_;
   bool done_ = false;
   TraceSink sink_;

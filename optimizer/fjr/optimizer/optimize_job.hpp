@@ -6,9 +6,9 @@
 #include <ostream>
 #include <string>
 
-#include "fjr/evaluator.hpp"
-#include "fjr/gain_optimizer.hpp"
-#include "fjr/scenario.hpp"
+#include "fjr/optimizer/evaluator.hpp"
+#include "fjr/optimizer/gain_optimizer.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr/dds.hpp"
-#include "fjr/scenario.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 
@@ -22,7 +22,7 @@ struct Child {
   std::int64_t lane = -1;  // -1: not a lane node
   pid_t pid = -1;
   bool exited = false;
-  int status = 0;          // waitpid status once exited
+  int status = 0;  // waitpid status once exited
 };
 
 // "plant node (lane 0, pid 123) was killed by signal 9 (SIGKILL)" / "... exited with code 3".
@@ -54,7 +54,8 @@ class SignalScope {
   SignalScope& operator=(const SignalScope&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {}, old_hup_ {};
+  struct sigaction old_int_ {
+  }, old_term_{}, old_hup_{};
 };
 
 // The DDS options of a scenario's `dds:` section, checked: a bad transport, a missing profile

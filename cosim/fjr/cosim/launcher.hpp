@@ -13,15 +13,15 @@
 #include <string>
 #include <vector>
 
-#include "fjr/controller_role.hpp"
-#include "fjr/runners.hpp"
-#include "fjr/scenario.hpp"
+#include "fjr/controller/controller_role.hpp"
+#include "fjr/runtime/runners.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 
 struct LaunchOptions {
   std::uint32_t lane = 0;
-  std::string node_dir;       // where fjr-plant & co. are; empty: search (see find_node)
+  std::string node_dir;  // where fjr-plant & co. are; empty: search (see find_node)
   bool verbose_nodes = false;
   // Called (on the launcher's thread) after each node process is started.
   std::function<void(const std::string& node, int pid)> on_spawn;
@@ -29,7 +29,7 @@ struct LaunchOptions {
 
 struct LaunchStats {
   double ready_s = 0;
-  double loop_wall_s = 0;     // controller: PlantState(0) to the result
+  double loop_wall_s = 0;  // controller: PlantState(0) to the result
   std::int64_t steps_done = 0;
   std::uint64_t trace_rows = 0;
   std::uint64_t controller_resends = 0, controller_stale = 0, controller_duplicates = 0;

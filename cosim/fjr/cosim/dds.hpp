@@ -4,12 +4,6 @@
 // ../shared/design/FAST_DDS_NOTES.md for the measured facts behind each choice.
 #include <atomic>
 #include <cstdint>
-#include <functional>
-#include <memory>
-#include <mutex>
-#include <stdexcept>
-#include <string>
-
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -22,6 +16,11 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
 
 namespace fjr {
 
@@ -130,7 +129,8 @@ class Writer {
   Writer(Participant& p, const char* topic, const std::string& partition,
          const dds::DataWriterQos& qos) {
     dds::Topic* t = p.topic(topic, new PST());
-    w_ = p.publisher(partition)->create_datawriter(t, qos, &listener_, dds::StatusMask::publication_matched());
+    w_ = p.publisher(partition)->create_datawriter(t, qos, &listener_,
+                                                   dds::StatusMask::publication_matched());
     if (!w_) throw DdsError(std::string("cannot create the writer of ") + topic);
   }
   bool write(T& sample) { return w_->write(&sample); }
@@ -158,16 +158,16 @@ class Reader {
   using Callback = std::function<void(const T&, const dds::SampleInfo&)>;
   using LivelinessCallback = std::function<void(int alive, int not_alive_change)>;
 
-  Reader(Participant& p, const char* topic, const std::string& partition, TopicClass c,
-         Callback cb, LivelinessCallback live = {})
+  Reader(Participant& p, const char* topic, const std::string& partition, TopicClass c, Callback cb,
+         LivelinessCallback live = {})
       : Reader(p, topic, partition, reader_qos(c, p.options()), std::move(cb), std::move(live)) {}
   Reader(Participant& p, const char* topic, const std::string& partition,
          const dds::DataReaderQos& qos, Callback cb, LivelinessCallback live = {}) {
     listener_.cb = std::move(cb);
     listener_.live = std::move(live);
     dds::Topic* t = p.topic(topic, new PST());
-    auto mask = dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
-                << dds::StatusMask::liveliness_changed();
+    auto mask = dds::StatusMask::data_available()
+                << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
     r_ = p.subscriber(partition)->create_datareader(t, qos, &listener_, mask);
     if (!r_) throw DdsError(std::string("cannot create the reader of ") + topic);
   }
@@ -190,7 +190,8 @@ class Reader {
         if (info.valid_data && cb) cb(sample, info);
       }
     }
-    void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    void on_subscription_matched(dds::DataReader*,
+                                 const dds::SubscriptionMatchedStatus& s) override {
       matched.store(s.current_count);
     }
     void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr/cvode_solver.hpp"
-#include "fjr/spec.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/plant/cvode_solver.hpp"
 
 namespace fjr {
 
@@ -23,7 +23,7 @@ class InputError : public std::runtime_error {
 // Settings of the distributed mode (lanes of processes over Fast DDS).
 struct DdsConfig {
   int domain_id = 42;
-  std::string profile;           // Fast DDS XML profile file; empty = built-in loopback-only
+  std::string profile;                // Fast DDS XML profile file; empty = built-in loopback-only
   std::string transport = "shm+udp";  // shm+udp | udp | shm
   // Fast DDS 2.9 data-sharing lost a reliable sample now and then on this machine (the lane
   // stalled until its timeout in about 1 of 8 episodes); off, no stall in 48. Opt in per scenario.
@@ -39,15 +39,15 @@ struct DdsConfig {
 
 // Settings of `fjr optimize`.
 struct OptimizerConfig {
-  std::string algorithm = "LD_LBFGS";   // NLopt name
-  std::string gradient = "central";     // forward | central (finite differences)
-  double fd_step = 1e-6;                // relative step
+  std::string algorithm = "LD_LBFGS";  // NLopt name
+  std::string gradient = "central";    // forward | central (finite differences)
+  double fd_step = 1e-6;               // relative step
   int max_evals = 2000;
   double ftol_rel = 1e-12;
   double xtol_rel = 1e-10;
   int restarts = 8;
-  std::optional<Gains> lower, upper;    // bounds on the gains
-  std::string finish = "continuous";    // what J the final answer is judged on
+  std::optional<Gains> lower, upper;  // bounds on the gains
+  std::string finish = "continuous";  // what J the final answer is judged on
   // The episodes the optimiser runs: the sampled loop with this hold, step and node count (the
   // affine hold at 10 ms is within 1e-4 of the continuous J with ten times fewer round trips).
   Hold hold = Hold::affine;
@@ -56,7 +56,7 @@ struct OptimizerConfig {
 };
 
 struct Scenario {
-  std::string path;     // the file it came from (for messages)
+  std::string path;  // the file it came from (for messages)
   std::string name;
   EpisodeSpec episode;  // members, plant, model, reference, cost, disturbances, h, T, hold
   CvodeOptions continuous;
@@ -72,14 +72,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where);
 
 // Command-line overrides of scenario entries.
 struct Overrides {
-  std::optional<Gains> gains;       // --gains a,b,c,d (all members)
-  std::optional<double> R;          // --R
-  std::optional<double> h;          // --h [s]
-  std::optional<Hold> hold;         // --hold zoh|affine
+  std::optional<Gains> gains;         // --gains a,b,c,d (all members)
+  std::optional<double> R;            // --R
+  std::optional<double> h;            // --h [s]
+  std::optional<Hold> hold;           // --hold zoh|affine
   std::optional<std::uint64_t> seed;  // --seed (member m gets seed + m)
-  std::optional<int> nodes;         // --nodes
-  std::optional<int> domain_id;     // --domain
-  std::optional<int> lanes;         // --lanes
+  std::optional<int> nodes;           // --nodes
+  std::optional<int> domain_id;       // --domain
+  std::optional<int> lanes;           // --lanes
 };
 // Applies and re-validates; a bad value throws InputError naming the flag as the key.
 void apply_overrides(Scenario& s, const Overrides& o);

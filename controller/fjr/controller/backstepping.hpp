@@ -4,8 +4,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "fjr/plant.hpp"
-#include "fjr/spec.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/plant/plant.hpp"
 
 namespace fjr {
 
@@ -13,7 +13,7 @@ template <class T>
 struct LawTerms {
   T e1, e2, e3, e4;  // error coordinates (2)-(5)
   T phi1, phi2, phi3;
-  T u;               // control law (7)
+  T u;  // control law (7)
 };
 
 // Eq. (7) with the recursion of Sec. 3.1 (d[i] = x_d^(i), i = 0..4):
@@ -64,8 +64,8 @@ LawTerms<T> backstepping_law(const Nu& nu, const Gains& l, const T* x, const D* 
 struct LawLinearisation {
   double u = 0.0;
   Vec4 e{};
-  Vec4 K{};       // du/dx
-  double g = 0.0; // du/dt = sum_i du/d(x_d^(i)) x_d^(i+1), involves x_d^(5)
+  Vec4 K{};        // du/dx
+  double g = 0.0;  // du/dt = sum_i du/d(x_d^(i)) x_d^(i+1), involves x_d^(5)
 };
 
 // Value of the law (7) and the error coordinates, in doubles.

@@ -7,7 +7,7 @@
 // with nu1 = -k/I, nu2 = s Mgl/I, nu3 = k/I, nu4 = k/Jm, nu5 = 1/Jm.
 #include <cmath>
 
-#include "fjr/spec.hpp"
+#include "fjr/core/spec.hpp"
 
 namespace fjr {
 

@@ -2,28 +2,27 @@
 // Writers of the result contract (ARCHITECTURE.md, "Result contract"): DIR/summary.json, the
 // trace CSV, the exit codes and a human-readable table of members.
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "fjr/controller_role.hpp"
-#include "fjr/spec.hpp"
-#include "fjr/version.hpp"
+#include "fjr/controller/controller_role.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/core/version.hpp"
 
 namespace fjr {
 
 struct SummaryInfo {
-  std::string mode;            // distributed | in-process | continuous
+  std::string mode;  // distributed | in-process | continuous
   double h_s = 0.0;
   std::int64_t steps = 0;
   Hold hold = Hold::zoh;
   Status status = Status::ok;  // overall
   double wall_s = 0.0;
   std::string version = kVersion;
-  std::string scenario;        // scenario name
+  std::string scenario;  // scenario name
   std::vector<MemberSpec> specs;
   std::vector<MemberResult> results;  // same order as specs
   std::optional<nlohmann::json> optimizer;

@@ -5,10 +5,10 @@
 #include <memory>
 #include <vector>
 
-#include "fjr/plant.hpp"
-#include "fjr/spec.hpp"
-#include "fjr/step_data.hpp"
-#include "fjr/time_grid.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/core/step_data.hpp"
+#include "fjr/core/time_grid.hpp"
+#include "fjr/plant/plant.hpp"
 
 namespace fjr {
 

@@ -14,16 +14,16 @@ inline constexpr int kMaxNodes = 8;     // Gauss-Legendre nodes per communicatio
 inline constexpr int kRefDerivs = 6;    // x_d, x_d', ..., x_d^(5)
 
 using Vec4 = std::array<double, 4>;
-using Gains = std::array<double, 4>;       // lambda_1..lambda_4
+using Gains = std::array<double, 4>;              // lambda_1..lambda_4
 using RefPoint = std::array<double, kRefDerivs>;  // x_d^(0..5) at one instant
 
 // Immutable physical parameters of eq. (1). gravity_sign s enters nu2 = s*Mgl/I; the paper's
 // printed state equation (and its figures) use s = +1 (link angle measured from upright).
 struct PlantParams {
-  double k = 31.0;     // joint stiffness [N m/rad]
-  double Mgl = 0.8;    // [N m]
-  double Jm = 0.004;   // motor inertia [kg m^2]
-  double I = 0.031;    // link inertia [kg m^2]
+  double k = 31.0;    // joint stiffness [N m/rad]
+  double Mgl = 0.8;   // [N m]
+  double Jm = 0.004;  // motor inertia [kg m^2]
+  double I = 0.031;   // link inertia [kg m^2]
   double gravity_sign = 1.0;
   bool operator==(const PlantParams&) const = default;
 };
@@ -50,8 +50,8 @@ struct StepTorqueSpec {
 };
 
 struct Disturbances {
-  NoiseSpec motor;            // added to u in the x4 equation
-  NoiseSpec link;             // torque on the link, in the x2 equation
+  NoiseSpec motor;                // added to u in the x4 equation
+  NoiseSpec link;                 // torque on the link, in the x2 equation
   Vec4 sensor_sigma{0, 0, 0, 0};  // additive noise on the measured state, per step
   StepTorqueSpec step;
   bool operator==(const Disturbances&) const = default;
@@ -68,9 +68,9 @@ enum class ReferenceKind : std::uint8_t { paper = 0, sines = 1, rest_to_rest = 2
 
 struct ReferenceSpec {
   ReferenceKind kind = ReferenceKind::paper;
-  double offset = 0.0;           // sines
-  std::vector<SineTerm> terms;   // sines
-  double from = 0.0, to = 1.0;   // rest_to_rest [rad]
+  double offset = 0.0;          // sines
+  std::vector<SineTerm> terms;  // sines
+  double from = 0.0, to = 1.0;  // rest_to_rest [rad]
   std::int64_t start_ns = 0, duration_ns = 1'000'000'000;
   bool operator==(const ReferenceSpec&) const = default;
 };

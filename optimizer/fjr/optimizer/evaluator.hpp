@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr/runners.hpp"
-#include "fjr/spec.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/runtime/runners.hpp"
 
 namespace fjr {
 

@@ -2,9 +2,9 @@
 // Desired link trajectories x_d(t) with their first five derivatives, exactly.
 #include <memory>
 
-#include "fjr/spec.hpp"
-#include "fjr/step_data.hpp"
-#include "fjr/time_grid.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/core/step_data.hpp"
+#include "fjr/core/time_grid.hpp"
 
 namespace fjr {
 

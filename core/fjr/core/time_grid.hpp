@@ -4,7 +4,7 @@
 #include <array>
 #include <cstdint>
 
-#include "fjr/spec.hpp"
+#include "fjr/core/spec.hpp"
 
 namespace fjr {
 

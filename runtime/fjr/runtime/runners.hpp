@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "fjr/controller_role.hpp"
-#include "fjr/cvode_solver.hpp"
-#include "fjr/spec.hpp"
+#include "fjr/controller/controller_role.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/plant/cvode_solver.hpp"
 
 namespace fjr {
 

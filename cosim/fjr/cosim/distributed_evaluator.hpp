@@ -29,9 +29,9 @@
 #include <string>
 #include <vector>
 
-#include "fjr/dds.hpp"
-#include "fjr/evaluator.hpp"
-#include "fjr/lane.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/lane.hpp"
+#include "fjr/optimizer/evaluator.hpp"
 
 namespace fjr {
 
@@ -51,7 +51,7 @@ struct DistributedEvaluatorOptions {
   // Lane ids whose client endpoints are created before the participant announces itself
   // (the launcher knows them; any other live lane is still found). Only a speed-up of matching.
   std::vector<std::uint32_t> prepare_lanes;
-  std::ostream* log = nullptr;        // lane discovery, failures and re-runs
+  std::ostream* log = nullptr;  // lane discovery, failures and re-runs
 };
 
 class DistributedEvaluator final : public EpisodeEvaluator {

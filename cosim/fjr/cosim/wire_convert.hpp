@@ -1,5 +1,5 @@
 #pragma once
-// Conversions between the plain fjr structs (core/fjr/spec.hpp, step_data.hpp,
+// Conversions between the plain fjr structs (core/fjr/core/spec.hpp, step_data.hpp,
 // controller_role.hpp) and the generated wire types (idl/fjr.idl). Every double is copied as
 // is (no arithmetic), so a value crosses the wire bit for bit. from_wire checks what a peer
 // could get wrong (sizes beyond the bounds, enums out of range) and throws WireError; it does
@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "fjr.h"
-#include "fjr/controller_role.hpp"
-#include "fjr/spec.hpp"
-#include "fjr/step_data.hpp"
+#include "fjr/controller/controller_role.hpp"
+#include "fjr/core/spec.hpp"
+#include "fjr/core/step_data.hpp"
 
 namespace fjr {
 
@@ -38,7 +38,9 @@ std::int64_t monotonic_ns();
 wire::MsgHeader make_header(std::uint8_t role, const EpisodeKey& key, std::int64_t step);
 // true if version, lane, nonce and episode match.
 bool same_episode(const wire::MsgHeader& h, const EpisodeKey& key);
-inline EpisodeKey key_of(const wire::MsgHeader& h) { return {h.lane(), h.run_nonce(), h.episode()}; }
+inline EpisodeKey key_of(const wire::MsgHeader& h) {
+  return {h.lane(), h.run_nonce(), h.episode()};
+}
 
 // Enums.
 // Enums travel as octets (see fjr.idl); unknown values throw WireError.
