@@ -1,4 +1,4 @@
-add_executable(fjr fjr_main.cpp)
+add_executable(fjr fjr_main.cpp paper_command.cpp)
 target_link_libraries(fjr PRIVATE fjr_runtime fjr_optimizer)
 target_compile_definitions(fjr PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 if(FJR_WITH_DDS AND TARGET fjr_cosim AND EXISTS ${FJR_SOURCE_ROOT}/cosim/fjr/cosim/launcher.hpp)
@@ -7,4 +7,5 @@ if(FJR_WITH_DDS AND TARGET fjr_cosim AND EXISTS ${FJR_SOURCE_ROOT}/cosim/fjr/cos
 endif()
 fjr_target_warnings(fjr)
 install(TARGETS fjr RUNTIME DESTINATION bin)
-install(FILES ${FJR_SOURCE_ROOT}/scripts/plot_run.py DESTINATION share/fjr OPTIONAL)
+install(FILES ${FJR_SOURCE_ROOT}/scripts/plot_run.py ${FJR_SOURCE_ROOT}/scripts/paper_report.py
+        DESTINATION share/fjr OPTIONAL)

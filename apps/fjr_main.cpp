@@ -15,6 +15,7 @@
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
+#include "paper_command.hpp"
 #ifdef FJR_WITH_DDS
 #include "fjr/cosim/launcher.hpp"
 #include "fjr/cosim/optimize_launcher.hpp"
@@ -208,6 +209,9 @@ int main(int argc, char** argv) {
   optc->add_option("--resume", oa.resume, "continue the interrupted run in this directory");
   optc->add_flag("--no-plot", oa.no_plot, "do not write PNG plots");
 
+  PaperArgs pa;
+  auto* paper = add_paper_command(app, pa);
+
   std::string vpath;
   auto* val = app.add_subcommand("validate", "check a scenario and print it resolved");
   val->add_option("scenario", vpath, "scenario YAML file")->required();
@@ -222,6 +226,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(ra);
     if (*optc) return cmd_optimize(oa);
+    if (*paper) return cmd_paper(pa);
     if (*val) {
       std::cout << resolved_yaml(load_scenario(vpath));
       return 0;

@@ -8,3 +8,9 @@ add_test(NAME CliGoodRun
          COMMAND ${FJR_BASH} ${FJR_CLI_SCRIPT} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} good)
 set_tests_properties(CliBadInput PROPERTIES TIMEOUT 600 LABELS cli)
 set_tests_properties(CliGoodRun PROPERTIES TIMEOUT 300 LABELS cli)
+# `fjr paper`: the whole paper as one report (continuous, in-process, over DDS on domain 229,
+# and the optimum from the paper's gains).
+find_program(FJR_PYTHON3 python3 REQUIRED)
+add_test(NAME CliPaperReport COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_report.py
+                                     $<TARGET_FILE:fjr> 229)
+set_tests_properties(CliPaperReport PROPERTIES TIMEOUT 300 LABELS cli)
