@@ -2,6 +2,7 @@
 // --in-process / --continuous), `fjr validate` prints a resolved scenario.
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <map>
 #include <memory>
 
+#include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
 #include "fjr/runtime/output.hpp"
@@ -85,6 +87,8 @@ int cmd_run(const RunArgs& a) {
 
   std::string mode;
   EpisodeOutcome out;
+  // SIGINT/SIGTERM end the run with a summary (status timeout, exit 3), in every mode.
+  install_stop_handlers();
   if (a.continuous) {
     mode = "continuous";
     out = run_continuous(s.episode, s.continuous, sink, traced, s.trace_every);
@@ -112,12 +116,46 @@ int cmd_run(const RunArgs& a) {
   info.scenario = s.name;
   info.specs = s.episode.members;
   info.results = out.members;
+  // A sampled run is an approximation of the paper's continuous-time loop: say by how much.
+  std::vector<double> J_cont;
+  if (!a.continuous) {
+    const EpisodeOutcome c = run_continuous(s.episode, s.continuous);
+    nlohmann::json jc = nlohmann::json::array(), rd = nlohmann::json::array();
+    for (std::size_t m = 0; m < B; ++m) {
+      const double jcm = c.members[m].status == Status::ok ? c.members[m].J : NAN;
+      const double js = out.members[m].status == Status::ok ? out.members[m].J : NAN;
+      J_cont.push_back(jcm);
+      jc.push_back(std::isfinite(jcm) ? nlohmann::json(jcm) : nlohmann::json(nullptr));
+      rd.push_back(std::isfinite(jcm) && std::isfinite(js) && jcm != 0
+                       ? nlohmann::json((js - jcm) / std::abs(jcm))
+                       : nlohmann::json(nullptr));
+    }
+    info.continuous_reference = nlohmann::json{
+        {"about", "the same scenario with the law inside CVODE (fjr run --continuous)"},
+        {"J", jc},
+        {"J_rel_diff", rd}};
+  }
   write_summary_json((fs::path(a.out) / "summary.json").string(), info);
   write_text_file((fs::path(a.out) / "scenario.resolved.yaml").string(), resolved_yaml(s));
-  std::cout << "fjr run " << s.name << " (" << mode << ", h = " << s.episode.h() * 1e3 << " ms, "
-            << hold_word(s.episode.hold) << ", B = " << B << "): " << to_string(info.status)
-            << " in " << out.wall_s << " s\n";
+
+  std::cout << "fjr run " << s.name << " (" << mode << ", ";
+  if (a.continuous)
+    std::cout << "CVODE BDF rtol " << s.continuous.rtol << ", output every " << s.episode.h() * 1e3
+              << " ms";
+  else
+    std::cout << "h = " << s.episode.h() * 1e3 << " ms, " << hold_word(s.episode.hold);
+  std::cout << ", B = " << B << "): " << to_string(info.status) << " in " << out.wall_s << " s\n";
   print_summary_table(std::cout, info.specs, info.results);
+  for (std::size_t m = 0; m < J_cont.size() && m < 8; ++m) {
+    const double js = out.members[m].J;
+    if (out.members[m].status != Status::ok || !std::isfinite(J_cont[m])) continue;
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "member %zu: continuous J = %.10g; this %s run is %+.2e relative to it\n", m,
+                  J_cont[m], mode.c_str(), (js - J_cont[m]) / std::abs(J_cont[m]));
+    std::cout << line;
+  }
+  if (J_cont.size() > 8) std::cout << "(continuous J of every member: summary.json)\n";
   const bool plotted = !a.no_plot && write_plots(a.out);
   std::cout << "wrote " << a.out << "/summary.json, scenario.resolved.yaml, trace.csv"
             << (plotted ? ", states.png, errors.png, input.png" : "") << "\n";
@@ -220,6 +258,15 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
+    if (app.get_subcommands().empty()) {  // no or an unknown subcommand: say which exist
+      std::string names;
+      for (const CLI::App* sub : app.get_subcommands({}))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      std::cerr << "fjr: command line: expected a subcommand (" << names << ")"
+                << (argc > 1 ? std::string(", got '") + argv[1] + "'" : std::string())
+                << "; see fjr --help\n";
+      return 2;
+    }
     std::cerr << "fjr: command line: " << e.what() << "\n";
     return 2;
   }

@@ -313,33 +313,4 @@ dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o) {
   return q;
 }
 
-namespace {
-std::atomic<int> g_stop_signal{0};
-std::atomic<bool> g_stop{false};
-extern "C" void fjr_on_stop_signal(int sig) {
-  g_stop_signal.store(sig);
-  g_stop.store(true);
-}
-}  // namespace
-
-void install_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = fjr_on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGHUP, &sa, nullptr);
-}
-
-bool stop_requested() {
-  return g_stop.load();
-}
-void request_stop() {
-  g_stop.store(true);
-}
-int stop_signal() {
-  return g_stop_signal.load();
-}
-
 }  // namespace fjr

@@ -6,6 +6,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace fjr {
@@ -62,6 +64,13 @@ bool CvodeSolver::advance(double t_out, double t_stop) {
   const int flag = CVode(m.mem, t_out, m.y, &t_reached, CV_NORMAL);
   t_ = t_reached;
   for (int i = 0; i < m.n; ++i) y_[static_cast<std::size_t>(i)] = NV_Ith_S(m.y, i);
+  if (flag < 0) {
+    char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
+    char at[96];
+    std::snprintf(at, sizeof at, " (%d) at t = %.9g s", flag, t_reached);
+    failure_ = std::string("CVODE failed: ") + (name ? name : "?") + at;
+    std::free(name);
+  }
   return flag >= 0;
 }
 

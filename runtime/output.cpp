@@ -99,6 +99,7 @@ Json summary_json(const SummaryInfo& info) {
   }
   j["members"] = std::move(members);
   if (info.optimizer) j["optimizer"] = Json(*info.optimizer);
+  if (info.continuous_reference) j["continuous_reference"] = Json(*info.continuous_reference);
   return j;
 }
 
@@ -163,8 +164,11 @@ TraceCsvWriter::~TraceCsvWriter() {
 
 void TraceCsvWriter::write(const TraceRow& r) {
   if (!f_) throw std::runtime_error(path_ + ": the trace is closed");
-  std::fprintf(f_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.t,
-               r.x[0], r.x[1], r.x[2], r.x[3], r.xd, r.e[0], r.e[1], r.e[2], r.e[3], r.u, r.uss);
+  if (std::fprintf(f_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                   r.t, r.x[0], r.x[1], r.x[2], r.x[3], r.xd, r.e[0], r.e[1], r.e[2], r.e[3], r.u,
+                   r.uss) < 0 &&
+      err_ == 0)
+    err_ = errno;  // the first failure (a full disk: ENOSPC)
   ++rows_;
 }
 
@@ -176,8 +180,11 @@ void TraceCsvWriter::close() {
   if (!f_) return;
   const bool bad = std::ferror(f_) != 0;
   const bool closed_ok = std::fclose(f_) == 0;
+  if (!closed_ok && err_ == 0) err_ = errno;
   f_ = nullptr;
-  if (bad || !closed_ok) throw std::runtime_error(path_ + ": writing the trace failed");
+  if (bad || !closed_ok)
+    throw std::runtime_error(path_ + ": writing the trace failed: " +
+                             (err_ != 0 ? std::strerror(err_) : "unknown error"));
 }
 
 // ---------------------------------------------------------------------------------------------

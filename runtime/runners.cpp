@@ -5,6 +5,7 @@
 #include <limits>
 #include <set>
 
+#include "fjr/core/stop.hpp"
 #include "fjr/plant/plant_role.hpp"
 #include "fjr/reference/reference.hpp"
 
@@ -37,6 +38,13 @@ EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
   // The lock-step loop: PlantState(k) + ReferenceSample(k) -> ControlCommand(k) -> PlantState(k+1)
   const PlantStateData* state = &plant.initial();
   for (std::int64_t k = 0;; ++k) {
+    if (stop_requested()) {  // SIGINT/SIGTERM (when the caller installed the stop handlers)
+      EpisodeOutcome out = failed_outcome(spec.members.size(), Status::timeout,
+                                          "interrupted by signal " + std::to_string(stop_signal()) +
+                                              " at step " + std::to_string(k));
+      out.wall_s = seconds_since(t0);
+      return out;
+    }
     const CommandData& cmd = controller.on_state(*state, reference.sample(k));
     if (controller.done()) break;
     state = &plant.advance(cmd);
@@ -49,7 +57,7 @@ EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
 
 namespace {
 
-// Times [s] at which the torque disturbances jump: noise interval boundaries and the step time.
+// Times [ns] at which the torque disturbances jump: noise interval boundaries and the step time.
 std::vector<std::int64_t> disturbance_breaks_ns(const EpisodeSpec& spec) {
   std::set<std::int64_t> b;
   const std::int64_t T = spec.steps * spec.h_ns;
@@ -105,6 +113,13 @@ MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const
   const auto breaks = disturbance_breaks_ns(spec);
   std::size_t bi = 0;
   for (std::int64_t k = 1; k <= spec.steps; ++k) {
+    if (stop_requested()) {
+      fail.status = Status::timeout;
+      fail.reason = "interrupted by signal " + std::to_string(stop_signal()) + " at step " +
+                    std::to_string(k);
+      fail.J = fail.J_e = fail.int_du2 = std::numeric_limits<double>::quiet_NaN();
+      return fail;
+    }
     const std::int64_t tk_ns = k * spec.h_ns;
     while (breaks[bi] < tk_ns) ++bi;  // the next jump at or after t_k
     const bool ok = solver.advance(grid.t(k), static_cast<double>(breaks[bi]) * 1e-9);
@@ -115,7 +130,8 @@ MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const
             std::abs(y[static_cast<std::size_t>(i)]) > kDivergenceBound;
     if (bad) {
       fail.status = Status::diverged;
-      fail.reason = ok ? "state diverged" : "CVODE failed";
+      fail.reason =
+          ok ? "state diverged at t = " + std::to_string(grid.t(k)) + " s" : solver.failure();
       fail.diverged_step = k;
       fail.J = fail.J_e = fail.int_du2 = std::numeric_limits<double>::quiet_NaN();
       integrator_steps += solver.steps();

@@ -14,3 +14,7 @@ find_program(FJR_PYTHON3 python3 REQUIRED)
 add_test(NAME CliPaperReport COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_report.py
                                      $<TARGET_FILE:fjr> 229)
 set_tests_properties(CliPaperReport PROPERTIES TIMEOUT 300 LABELS cli)
+# What a new user hits: subcommand listing, continuous J beside a sampled one, SIGINT in process.
+add_test(NAME CliUserEdges COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_user_edges.py
+                                   $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT})
+set_tests_properties(CliUserEdges PROPERTIES TIMEOUT 300 LABELS cli)

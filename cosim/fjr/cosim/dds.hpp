@@ -22,6 +22,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "fjr/core/stop.hpp"  // the stop flag every node loop polls
+
 namespace fjr {
 
 namespace dds = eprosima::fastdds::dds;
@@ -205,12 +207,5 @@ class Reader {
   L listener_;
   dds::DataReader* r_ = nullptr;
 };
-
-// SIGINT/SIGTERM: install_stop_handlers() makes both set a flag that every loop polls; the
-// loops then delete their participants (no /dev/shm leftovers). Idempotent.
-void install_stop_handlers();
-bool stop_requested();
-void request_stop();
-int stop_signal();  // the signal that asked to stop, 0 if none
 
 }  // namespace fjr

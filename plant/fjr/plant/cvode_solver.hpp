@@ -2,6 +2,7 @@
 // A thin owner of a SUNDIALS CVODE (BDF, dense Newton) solver for a small ODE y' = f(t, y).
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace fjr {
@@ -23,6 +24,9 @@ class CvodeSolver {
   bool advance(double t_out, double t_stop);
   // Restarts at the current (t, y) after a discontinuity of the right-hand side.
   void restart();
+  // After a failed advance(): CVODE's flag name and code and the time reached, e.g.
+  // "CVODE failed: CV_TOO_MUCH_WORK (-1) at t = 0.25 s"; empty while nothing failed.
+  const std::string& failure() const { return failure_; }
   const std::vector<double>& y() const { return y_; }
   double t() const { return t_; }
   long steps() const;
@@ -32,6 +36,7 @@ class CvodeSolver {
   std::unique_ptr<Impl> impl_;
   std::vector<double> y_;
   double t_;
+  std::string failure_;
 };
 
 }  // namespace fjr

@@ -26,6 +26,8 @@ struct SummaryInfo {
   std::vector<MemberSpec> specs;
   std::vector<MemberResult> results;  // same order as specs
   std::optional<nlohmann::json> optimizer;
+  // Sampled runs: the same scenario in continuous mode, as "continuous_reference".
+  std::optional<nlohmann::json> continuous_reference;
 };
 
 const char* hold_word(Hold h);  // "zoh" | "affine"
@@ -63,6 +65,7 @@ class TraceCsvWriter {
   std::string path_;
   std::FILE* f_ = nullptr;
   std::int64_t rows_ = 0;
+  int err_ = 0;  // errno of the first failed write
 };
 
 // An aligned table: member, status, J, J_e, int_du2, u0, tube e1..e4 (one row per member).
