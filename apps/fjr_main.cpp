@@ -164,7 +164,8 @@ int cmd_run(const RunArgs& a) {
 
 struct OptArgs {
   std::string scenario, out = "out-optimize", resume, algorithm, gains;
-  bool in_process = false, no_plot = false;
+  bool in_process = false, no_plot = false, split = false;
+  int max_members = 0;
   std::optional<int> lanes, max_evals, domain;
   std::optional<double> R;
 };
@@ -203,7 +204,10 @@ int cmd_optimize(const OptArgs& a) {
     return run_optimize_job(s, ev, job, std::cerr);
   }
 #ifdef FJR_WITH_DDS
-  return run_optimize_distributed(s, job, std::cerr);
+  OptimizeLaunchOptions lo;
+  lo.split = a.split;
+  lo.max_members = a.max_members;
+  return run_optimize_distributed(s, job, std::cerr, lo);
 #else
   throw InputError("command line", "mode", "--in-process (this fjr was built without Fast DDS)");
 #endif
@@ -246,6 +250,10 @@ int main(int argc, char** argv) {
   optc->add_option("--domain", oa.domain, "DDS domain id");
   optc->add_option("--resume", oa.resume, "continue the interrupted run in this directory");
   optc->add_flag("--no-plot", oa.no_plot, "do not write PNG plots");
+  optc->add_flag("--split", oa.split, "spread one ensemble's members over several idle lanes");
+  optc->add_option("--max-members", oa.max_members,
+                   "at most N members per episode (1: B = 1, for benchmarks)")
+      ->check(CLI::Range(0, 64));
 
   PaperArgs pa;
   auto* paper = add_paper_command(app, pa);

@@ -9,8 +9,8 @@ at h = 10 ms) in these configurations and prints a table:
   DDS 2 lanes, ensemble gradients   whole episodes, round robin over the lanes (the default;
                                     the optimiser asks for one episode at a time, so one idles)
   DDS 2 lanes, split                each 9-member episode spread over both lanes, 5 + 4
-                                    (FJR_SPLIT=1)
-  DDS 1 / 2 lanes, B = 1            every member its own episode (FJR_MAX_MEMBERS=1): the same
+                                    (--split)
+  DDS 1 / 2 lanes, B = 1            every member its own episode (--max-members 1): the same
                                     optimisation, nine times the episodes
   ... LN_NELDERMEAD                 a derivative-free search, B = 1 by nature
 
@@ -79,13 +79,13 @@ def main():
         ("in-process", "ensemble (B=9)", ["--in-process"], {}),
         ("DDS 1 lane", "ensemble (B=9)", ["--lanes", "1"], {}),
         ("DDS 2 lanes", "ensemble (B=9)", ["--lanes", "2"], {}),
-        ("DDS 2 lanes", "ensemble, split 5+4", ["--lanes", "2"], {"FJR_SPLIT": "1"}),
+        ("DDS 2 lanes", "ensemble, split 5+4", ["--lanes", "2", "--split"], {}),
     ]
     if not a.quick:
         rows += [
             ("in-process", "LN_NELDERMEAD (B=1)", ["--in-process", "--algorithm", "LN_NELDERMEAD"], {}),
-            ("DDS 1 lane", "B=1 (FD members 1/episode)", ["--lanes", "1"], {"FJR_MAX_MEMBERS": "1"}),
-            ("DDS 2 lanes", "B=1 (FD members 1/episode)", ["--lanes", "2"], {"FJR_MAX_MEMBERS": "1"}),
+            ("DDS 1 lane", "B=1 (FD members 1/episode)", ["--lanes", "1", "--max-members", "1"], {}),
+            ("DDS 2 lanes", "B=1 (FD members 1/episode)", ["--lanes", "2", "--max-members", "1"], {}),
             ("DDS 1 lane", "LN_NELDERMEAD (B=1)", ["--lanes", "1", "--algorithm", "LN_NELDERMEAD"], {}),
         ]
     base = a.keep or tempfile.mkdtemp(prefix="fjr-bench-optimize-")

@@ -1,16 +1,29 @@
 # DDS runtime of fjr: participant/QoS set-up, wire conversions, lock-step lane protocol,
 # node programs and the launcher. Everything here links Fast DDS; the role libraries do not.
+# The DDS-free pieces of the lane protocol (unit-tested on their own).
+add_library(fjr_lane_logic STATIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/reference_window.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/trace_chunker.cpp)
+target_include_directories(fjr_lane_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fjr_lane_logic PUBLIC fjr_core fjr_controller)
+fjr_target_warnings(fjr_lane_logic)
+
 add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/dds.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/wire_convert.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/lane.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/node_cli.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/plant_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/reference_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/controller_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/lane_client.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/children.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distributed_evaluator.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/optimize_launcher.cpp)
 target_include_directories(fjr_cosim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fjr_cosim PUBLIC fjr_idl fjr_runtime fjr_optimizer fastrtps fastcdr)
+target_link_libraries(fjr_cosim PUBLIC fjr_lane_logic fjr_idl fjr_runtime fjr_optimizer fastrtps fastcdr)
 # The node programs sit next to `fjr` (apps/), so the launcher finds them beside
 # /proc/self/exe; FJR_NODE_BUILD_DIR is the fallback for tests and benches elsewhere.
 set(FJR_NODE_DIR ${CMAKE_BINARY_DIR}/apps)

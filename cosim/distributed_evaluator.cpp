@@ -123,7 +123,7 @@ struct DistributedEvaluator::Impl {
         const Seen& e = it->second.at(r);
         if (e.state == wire::LANE_STOPPING)
           why = "stopping";
-        else if (static_cast<double>(now - e.last_ns) * 1e-9 > opt.status_loss_s)
+        else if (static_cast<double>(now - e.last_ns) * 1e-9 > opt.timeouts.status_loss_s)
           why = "(pid " + std::to_string(e.pid) + ") silent on the status topic for " +
                 std::to_string(static_cast<double>(now - e.last_ns) * 1e-9).substr(0, 4) + " s";
         else if (e.last_ns <= since)
@@ -176,8 +176,8 @@ struct DistributedEvaluator::Impl {
 
   // The last resort: a dead lane whose three nodes all announced themselves after the failure.
   Lane* revivable_lane() {
-    const auto until =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(opt.status_loss_s);
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::duration<double>(opt.timeouts.status_loss_s);
     while (std::chrono::steady_clock::now() < until && !stop_requested()) {
       {
         std::lock_guard<std::mutex> g(lanes_mu);
@@ -204,9 +204,7 @@ struct DistributedEvaluator::Impl {
 
   ClientRunOptions run_options(std::uint32_t lane) const {
     ClientRunOptions co;
-    co.ready_timeout_s = opt.ready_timeout_s;
-    co.step_timeout_s = opt.step_timeout_s;
-    co.status_loss_s = opt.status_loss_s;
+    co.timeouts = opt.timeouts;
     co.trace_every = 0;
     co.check = [this, lane](Status& st) -> std::string {
       if (stop_requested()) {
@@ -507,7 +505,7 @@ void DistributedEvaluator::shutdown_lanes(double wait_s) {
         if (it == m.seen.end()) continue;
         for (const auto& [r, e] : it->second)
           if (e.state != wire::LANE_STOPPING &&
-              static_cast<double>(now - e.last_ns) * 1e-9 < m.opt.status_loss_s)
+              static_cast<double>(now - e.last_ns) * 1e-9 < m.opt.timeouts.status_loss_s)
             all = false;
       }
     }

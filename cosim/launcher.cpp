@@ -82,8 +82,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       LaneClient client(p, opt.lane);
       p.enable();
       ClientRunOptions co;
-      co.ready_timeout_s = s.dds.ready_timeout_s;
-      co.step_timeout_s = s.dds.step_timeout_s;
+      co.timeouts = timeouts_of(s.dds);
       co.trace_members = trace_members;
       co.trace_every = trace_every;
       co.progress = &progress;

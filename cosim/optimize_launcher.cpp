@@ -12,6 +12,7 @@
 
 #include "fjr/cosim/children.hpp"
 #include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/timeouts.hpp"
 
 namespace fjr {
 
@@ -46,7 +47,8 @@ class ScenarioFile {
 
 }  // namespace
 
-int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ostream& progress) {
+int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ostream& progress,
+                             const OptimizeLaunchOptions& lo) {
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
   const int nlanes = s.dds.lanes;
@@ -95,6 +97,11 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
     }
     if (job.resume) oargs.push_back("--resume");
     if (!job.plots) oargs.push_back("--no-plot");
+    if (lo.split) oargs.push_back("--split");
+    if (lo.max_members > 0) {
+      oargs.push_back("--max-members");
+      oargs.push_back(std::to_string(lo.max_members));
+    }
     Child oc;
     oc.node = "optimizer";
     oc.pid = spawn_child(opt_exe, oargs, 0);
@@ -109,7 +116,7 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
     int abnormal = 0;
     bool forwarded = false, all_lanes_dead = false, term_sent = false, kill_sent = false;
     auto forwarded_at = t0, lanes_dead_at = t0;
-    const double all_dead_grace = s.dds.ready_timeout_s + s.dds.step_timeout_s + 5.0;
+    const double all_dead_grace = timeouts_of(s.dds).all_lanes_dead_grace_s();
     for (;;) {
       poll_children(opt_c);
       poll_children(lanes_c);

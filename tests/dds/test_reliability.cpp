@@ -131,8 +131,8 @@ class ManualLane {
   }
   EpisodeOutcome run(const EpisodeSpec& e, Trace* trace, ClientRunStats* st = nullptr) {
     ClientRunOptions o;
-    o.ready_timeout_s = 10.0;
-    o.step_timeout_s = 3.0;
+    o.timeouts.ready_s = 10.0;
+    o.timeouts.step_s = 3.0;
     o.trace_members = all_members(e);
     o.trace_every = trace ? 1 : 0;
     o.check = [this](Status& s) -> std::string {

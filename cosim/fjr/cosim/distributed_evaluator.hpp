@@ -3,7 +3,7 @@
 //
 // * Lanes are discovered from their LaneStatus announcements (topic fjr/lane_status): a lane is
 //   live when its plant, reference and controller all announce themselves (not stopping) and
-//   were heard within status_loss_s. discover() waits up to discovery_timeout_s for the
+//   were heard within timeouts.status_loss_s. discover() waits up to discovery_timeout_s for the
 //   expected number of lanes, then goes on with what is live (at least one). Lanes that appear
 //   later are picked up at the next batch.
 // * One LaneClient per lane, all on one participant that the evaluator owns. The independent
@@ -31,6 +31,7 @@
 
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/timeouts.hpp"
 #include "fjr/optimizer/evaluator.hpp"
 
 namespace fjr {
@@ -38,10 +39,10 @@ namespace fjr {
 struct DistributedEvaluatorOptions {
   int expected_lanes = 1;
   double discovery_timeout_s = 30.0;  // wait this long for expected_lanes live lanes
-  double status_loss_s = 2.5;         // a node silent on the status topic this long is lost
-  double ready_timeout_s = 10.0;      // per episode: spec to every node ready
-  double step_timeout_s = 3.0;        // per episode: no progress for this long fails it
-  int max_attempts = 3;               // runs of one episode at most (first run + re-runs)
+  // Per episode: ready barrier, step timeout; a node silent on the status topic for
+  // timeouts.status_loss_s is lost.
+  Timeouts timeouts;
+  int max_attempts = 3;  // runs of one episode at most (first run + re-runs)
   // With more usable lanes than episodes in a batch, spread an ensemble's members over lanes.
   // Off by default: on a 2-core host the lanes are CPU-bound and splitting was slower
   // (bench/bench_optimize.py); it pays where the lanes run on other cores or hosts.

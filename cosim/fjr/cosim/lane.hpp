@@ -14,6 +14,10 @@
 // is late, the plant answers a repeated command with its cached PlantState(k+1) and sends
 // PlantState(k) again when no command comes. Every message carries lane, run nonce, episode
 // and step; anything else is ignored and counted. Each lane has its own partition.
+//
+// Code: node.hpp (the protocol every node shares), plant_node.cpp, reference_node.cpp,
+// controller_node.cpp (one adapter per role), lane_client.hpp (the client), and the DDS-free
+// pieces resend_backoff.hpp, reference_window.hpp, trace_chunker.hpp.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -21,11 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr.h"
-#include "fjr/controller/controller_role.hpp"
-#include "fjr/core/spec.hpp"
 #include "fjr/cosim/dds.hpp"
-#include "fjr/runtime/runners.hpp"
+#include "fjr/cosim/lane_client.hpp"
 
 namespace fjr {
 
@@ -42,45 +43,16 @@ struct NodeOptions {
 // Control(shutdown) for the lane, SIGINT or SIGTERM. Return the process exit code.
 int run_node(NodeRole role, const NodeOptions& opt);
 
-// Parses the common node flags (--lane, --domain, --profile, --transport, --no-data-sharing,
-// --reliable-loop, --verbose) and runs the node; bad flags: message and exit code 2.
+// The node programs' command line (node_cli.cpp):
+//   --lane N                 the lane (default 0)
+//   --domain D               DDS domain id (default 42)
+//   --profile FILE[#NAME]    Fast DDS XML profile instead of the built-in loopback one
+//   --transport T            shm+udp | udp | shm (built-in profile)
+//   --data-sharing | --no-data-sharing
+//   --reliable-loop          per-step topics reliable instead of best effort with resends
+//   --drop-data-percent P    fault injection: the lossy UDP test transport dropping P % of DATA
+//   --verbose                log episodes and matching on stderr
+// then runs the node; bad flags: one line on stderr and exit code 2.
 int node_main(NodeRole role, int argc, char** argv);
-
-struct ClientRunOptions {
-  double ready_timeout_s = 10.0;
-  double step_timeout_s = 3.0;  // no progress for this long: the episode fails
-  double status_loss_s = 2.5;   // a node silent on the status topic this long is lost
-  std::vector<std::uint32_t> trace_members;
-  int trace_every = 1;  // 0: no trace
-  // Called every few ms while waiting; a non-empty string aborts the episode with it as the
-  // reason (and `abort_status` as the status), e.g. a dead child process.
-  std::function<std::string(Status& abort_status)> check;
-  std::ostream* progress = nullptr;
-};
-
-struct ClientRunStats {
-  double ready_s = 0;      // spec to all ready
-  double loop_wall_s = 0;  // controller: first state to result
-  std::int64_t steps_done = 0;
-  std::uint64_t trace_rows = 0;
-  wire::CounterSet controller_counters;
-};
-
-// The client side of one lane: owns its endpoints on a participant; runs episodes one after
-// the other. The run nonce is random per LaneClient.
-class LaneClient {
- public:
-  LaneClient(Participant& p, std::uint32_t lane);
-  ~LaneClient();
-  EpisodeOutcome run(const EpisodeSpec& spec, const TraceSink& sink, const ClientRunOptions& o,
-                     ClientRunStats* stats = nullptr);
-  // Asks the lane's nodes to exit.
-  void shutdown_lane();
-  std::uint64_t nonce() const;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-};
 
 }  // namespace fjr

@@ -11,6 +11,13 @@
 
 namespace fjr {
 
-int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ostream& progress);
+// How fjr-optimizer spreads the work over the lanes (its --split and --max-members flags).
+struct OptimizeLaunchOptions {
+  bool split = false;   // spread one ensemble's members over several idle lanes
+  int max_members = 0;  // at most this many members per episode (0: no limit; 1: B = 1)
+};
+
+int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ostream& progress,
+                             const OptimizeLaunchOptions& lo = {});
 
 }  // namespace fjr

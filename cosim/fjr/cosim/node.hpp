@@ -1,0 +1,91 @@
+#pragma once
+// The node side of the lane protocol (see lane.hpp for the message sequence): what every role
+// node does the same way. A Node owns the participant, answers EpisodeSpec (accept or refuse,
+// then Ack(ready) once its endpoints are matched: the ready barrier), obeys Control (start,
+// stop, abort, shutdown), announces itself on the status topic every 250 ms and runs the role's
+// tick while an episode steps. The role adapters (plant_node.cpp, reference_node.cpp,
+// controller_node.cpp) add their per-step endpoints and the role's logic.
+//
+// Threads: the reader callbacks (Fast DDS receive threads) and the node's loop share the
+// state below under mu_; the adapters' callbacks lock it too.
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "fjr.h"
+#include "fjr/core/spec.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/timeouts.hpp"
+#include "fjr/cosim/wire_convert.hpp"
+#include "fjrPubSubTypes.h"
+
+namespace fjr {
+
+std::uint8_t wire_role(NodeRole r);
+const char* role_name(std::uint8_t wire_role);  // "plant", ..., "client", "unknown role"
+std::string host_name();
+std::string secs(double s);  // 3 significant digits
+
+class Node {
+ public:
+  Node(NodeRole role, const NodeOptions& opt);
+  virtual ~Node() = default;
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  // Serves episodes until Control(shutdown) or a stop signal; returns the exit code.
+  int run();
+
+ protected:
+  virtual bool connected() const = 0;  // the role's endpoints are matched: ready may be sent
+  virtual std::string match_text() const = 0;
+  virtual void on_new_episode(const wire::EpisodeSpec& w) = 0;  // may throw: refused
+  virtual void on_start(std::int64_t now) = 0;
+  virtual void tick(std::int64_t now) = 0;  // every ms while the episode steps
+  virtual void on_abort() {}
+
+  void log(const std::string& m) const;
+  // Common checks of a per-episode sample; counts and returns false when it is not ours.
+  bool accept_header(const wire::MsgHeader& h);
+  void send_ack(std::uint8_t kind, const EpisodeKey& key, std::int64_t step, std::int64_t code,
+                const std::string& detail);
+  void end_episode() { finished_ = true; }
+  std::string lane_text() const { return "lane " + std::to_string(opt_.lane); }
+
+  NodeOptions opt_;
+  NodeRole role_;
+  std::uint8_t wrole_;
+  Timeouts timeouts_;  // step_s from the episode's spec
+  Participant p_;
+  std::string part_;
+  std::mutex mu_;
+  wire::CounterSet cnt_;
+  EpisodeKey key_{};
+  bool have_episode_ = false, ready_sent_ = false, started_ = false, finished_ = false;
+  bool shutdown_ = false;
+  std::int64_t last_diag_ = 0;
+  EpisodeSpec spec_;
+  std::vector<std::uint32_t> trace_members_;
+  int trace_every_ = 0;
+  Writer<wire::AckPubSubType> ack_w_;
+  Writer<wire::LaneStatusPubSubType> status_w_;
+
+ private:
+  void try_ready();
+  void on_spec(const wire::EpisodeSpec& w);
+  void on_control(const wire::Control& c);
+  void publish_status(std::uint8_t forced);
+
+  std::unique_ptr<Reader<wire::EpisodeSpecPubSubType>> spec_r_;
+  std::unique_ptr<Reader<wire::ControlPubSubType>> ctl_r_;
+};
+
+// The role adapters.
+std::unique_ptr<Node> make_plant_node(const NodeOptions& o);
+std::unique_ptr<Node> make_reference_node(const NodeOptions& o);
+std::unique_ptr<Node> make_controller_node(const NodeOptions& o);
+
+}  // namespace fjr

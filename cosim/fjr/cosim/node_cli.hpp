@@ -1,0 +1,20 @@
+#pragma once
+// The one command-line parser of the node programs (fjr-plant, fjr-reference, fjr-controller,
+// fjr-optimizer), on CLI11 as `fjr` itself: the shared DDS flags and the error rule (a bad
+// flag is one line on stderr naming it, exit code 2; --help prints the usage, exit code 0).
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "fjr/cosim/dds.hpp"
+
+namespace fjr {
+
+// --domain D, --profile FILE[#NAME], --transport shm+udp|udp|shm,
+// --data-sharing/--no-data-sharing, --reliable-loop, --drop-data-percent P, bound to `dds`.
+void add_dds_flags(CLI::App& app, DdsOptions& dds);
+
+// Parses argv into `app`. Returns -1 when the program goes on, else its exit code: 0 after
+// --help (usage on stdout), 2 after "PROG: command line: WHAT" on stderr.
+int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog);
+
+}  // namespace fjr

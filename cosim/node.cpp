@@ -1,0 +1,281 @@
+#include "fjr/cosim/node.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "fjr/core/version.hpp"
+#include "fjr/cosim/shm_cleanup.hpp"
+
+namespace fjr {
+
+const char* to_string(NodeRole r) {
+  switch (r) {
+    case NodeRole::plant:
+      return "plant";
+    case NodeRole::reference:
+      return "reference";
+    case NodeRole::controller:
+      return "controller";
+  }
+  return "?";
+}
+
+std::uint8_t wire_role(NodeRole r) {
+  switch (r) {
+    case NodeRole::plant:
+      return wire::ROLE_PLANT;
+    case NodeRole::reference:
+      return wire::ROLE_REFERENCE;
+    case NodeRole::controller:
+      return wire::ROLE_CONTROLLER;
+  }
+  return wire::ROLE_NONE;
+}
+
+const char* role_name(std::uint8_t r) {
+  switch (r) {
+    case wire::ROLE_PLANT:
+      return "plant";
+    case wire::ROLE_REFERENCE:
+      return "reference";
+    case wire::ROLE_CONTROLLER:
+      return "controller";
+    case wire::ROLE_CLIENT:
+      return "client";
+  }
+  return "unknown role";
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "?";
+  return buf;
+}
+
+std::string secs(double s) {
+  std::ostringstream o;
+  o.precision(3);
+  o << s;
+  return o.str();
+}
+
+namespace {
+constexpr std::int64_t kStatusPeriodNs = 250'000'000;
+constexpr int kTickMs = 5;
+constexpr int kBusyTickMs = 1;  // while an episode runs: resends at millisecond resolution
+}  // namespace
+
+Node::Node(NodeRole role, const NodeOptions& opt)
+    : opt_(opt),
+      role_(role),
+      wrole_(wire_role(role)),
+      p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane), true),
+      part_(lane_partition(opt.lane)),
+      ack_w_(p_, topics::ack, part_, TopicClass::control),
+      status_w_(p_, topics::status, kStatusPartition, TopicClass::status) {}
+
+int Node::run() {
+  // Entities that deliver episodes are created last, once the derived node is complete.
+  spec_r_ = std::make_unique<Reader<wire::EpisodeSpecPubSubType>>(
+      p_, topics::spec, part_, TopicClass::control,
+      [this](const wire::EpisodeSpec& s, const dds::SampleInfo&) { on_spec(s); });
+  ctl_r_ = std::make_unique<Reader<wire::ControlPubSubType>>(
+      p_, topics::control, part_, TopicClass::control,
+      [this](const wire::Control& c, const dds::SampleInfo&) { on_control(c); });
+  p_.enable();  // every endpoint exists: announce them all at once
+  std::int64_t next_status = 0;
+  bool busy = false;
+  while (!stop_requested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(busy ? kBusyTickMs : kTickMs));
+    const std::int64_t now = monotonic_ns();
+    {
+      std::lock_guard<std::mutex> g(mu_);
+      if (shutdown_) break;
+      try_ready();
+      if (have_episode_ && started_ && !finished_) tick(now);
+      busy = have_episode_ && started_ && !finished_;
+      if (opt_.verbose && have_episode_ && !ready_sent_ && now - last_diag_ > 1'000'000'000) {
+        log("waiting for matches: " + match_text());
+        last_diag_ = now;
+      }
+    }
+    if (now >= next_status) {
+      publish_status(wire::LANE_IDLE);
+      next_status = now + kStatusPeriodNs;
+    }
+  }
+  publish_status(wire::LANE_STOPPING);
+  if (opt_.verbose) log("stopping");
+  p_.close();  // deletes every entity before the members their listeners use
+  return 0;
+}
+
+void Node::log(const std::string& m) const {
+  std::cerr << "fjr-" << to_string(role_) << "[lane " << opt_.lane << "]: " << m << "\n";
+}
+
+bool Node::accept_header(const wire::MsgHeader& h) {
+  ++cnt_.received();
+  if (h.version() != kWireProtocolVersion) {
+    ++cnt_.bad_version();
+    return false;
+  }
+  if (!have_episode_ || !same_episode(h, key_)) {
+    ++cnt_.foreign();
+    return false;
+  }
+  return true;
+}
+
+void Node::send_ack(std::uint8_t kind, const EpisodeKey& key, std::int64_t step, std::int64_t code,
+                    const std::string& detail) {
+  wire::Ack a;
+  a.header(make_header(wrole_, key, step));
+  a.kind(kind);
+  a.code(code);
+  a.detail(detail.substr(0, 255));
+  a.counters(cnt_);
+  ack_w_.write(a);
+}
+
+void Node::try_ready() {
+  if (have_episode_ && !ready_sent_ && connected()) {
+    send_ack(wire::ACK_READY, key_, -1, 0, "");
+    ready_sent_ = true;
+  }
+}
+
+void Node::on_spec(const wire::EpisodeSpec& w) {
+  std::lock_guard<std::mutex> g(mu_);
+  ++cnt_.received();
+  const auto& h = w.header();
+  if (h.version() != kWireProtocolVersion) {
+    ++cnt_.bad_version();
+    return;
+  }
+  if (h.lane() != opt_.lane) {
+    ++cnt_.foreign();
+    return;
+  }
+  const EpisodeKey k = key_of(h);
+  if (have_episode_ && k == key_) {  // the client sends the spec until everyone is ready
+    ++cnt_.duplicate();
+    if (ready_sent_) send_ack(wire::ACK_READY, key_, -1, 0, "");
+    return;
+  }
+  EpisodeSpec s;
+  try {
+    s = from_wire(w);
+    for (auto m : w.trace().members())
+      if (m >= s.members.size())
+        throw WireError("trace member " + std::to_string(m) + " out of range");
+  } catch (const std::exception& e) {
+    ++cnt_.malformed();
+    send_ack(wire::ACK_REFUSED, k, -1, 0, std::string(to_string(role_)) + ": " + e.what());
+    return;
+  }
+  if (have_episode_ && started_ && !finished_) on_abort();
+  key_ = k;
+  spec_ = s;
+  timeouts_.step_s = w.step_timeout_s() > 0 ? w.step_timeout_s() : Timeouts{}.step_s;
+  trace_members_.assign(w.trace().members().begin(), w.trace().members().end());
+  trace_every_ = static_cast<int>(w.trace().every());
+  have_episode_ = true;
+  ready_sent_ = started_ = finished_ = false;
+  try {
+    on_new_episode(w);
+  } catch (const std::exception& e) {
+    have_episode_ = false;
+    ++cnt_.malformed();
+    send_ack(wire::ACK_REFUSED, k, -1, 0, std::string(to_string(role_)) + ": " + e.what());
+    return;
+  }
+  ++cnt_.accepted();
+  if (opt_.verbose) log("episode " + std::to_string(k.episode) + " accepted");
+  try_ready();
+}
+
+void Node::on_control(const wire::Control& c) {
+  std::lock_guard<std::mutex> g(mu_);
+  ++cnt_.received();
+  const auto& h = c.header();
+  if (h.version() != kWireProtocolVersion) {
+    ++cnt_.bad_version();
+    return;
+  }
+  if (h.lane() != opt_.lane) {
+    ++cnt_.foreign();
+    return;
+  }
+  if (c.kind() == wire::CONTROL_SHUTDOWN) {
+    shutdown_ = true;
+    return;
+  }
+  if (!have_episode_ || !same_episode(h, key_)) {
+    ++cnt_.foreign();
+    return;
+  }
+  switch (c.kind()) {
+    case wire::CONTROL_START:
+      if (!ready_sent_) {
+        ++cnt_.stale();  // the client sends start again
+      } else if (started_) {
+        ++cnt_.duplicate();
+      } else {
+        started_ = true;
+        on_start(monotonic_ns());
+      }
+      break;
+    case wire::CONTROL_STOP:
+    case wire::CONTROL_ABORT:
+      if (started_ && !finished_) on_abort();
+      have_episode_ = false;
+      break;
+    default:
+      ++cnt_.malformed();
+  }
+}
+
+void Node::publish_status(std::uint8_t forced) {
+  wire::LaneStatus s;
+  {
+    std::lock_guard<std::mutex> g(mu_);
+    s.header(make_header(wrole_, EpisodeKey{opt_.lane, key_.nonce, key_.episode}, -1));
+    s.state(forced == wire::LANE_STOPPING   ? wire::LANE_STOPPING
+            : (have_episode_ && !finished_) ? wire::LANE_BUSY
+                                            : wire::LANE_IDLE);
+    s.counters(cnt_);
+  }
+  s.capabilities(wire::CAP_ZOH | wire::CAP_AFFINE | wire::CAP_LOCK_STEP | wire::CAP_TRACE |
+                 wire::CAP_SENSOR_NOISE | wire::CAP_TORQUE_NOISE);
+  s.member_capacity(wire::MAX_MEMBERS);
+  s.node_capacity(wire::MAX_NODES);
+  s.pid(static_cast<std::int32_t>(getpid()));
+  s.host(host_name().substr(0, 63));
+  s.version(std::string(kVersion).substr(0, 31));
+  status_w_.write(s);
+}
+
+int run_node(NodeRole role, const NodeOptions& opt) {
+  install_stop_handlers();
+  clean_stale_shm();  // /dev/shm leftovers of killed processes
+  std::unique_ptr<Node> n;
+  switch (role) {
+    case NodeRole::plant:
+      n = make_plant_node(opt);
+      break;
+    case NodeRole::reference:
+      n = make_reference_node(opt);
+      break;
+    case NodeRole::controller:
+      n = make_controller_node(opt);
+      break;
+  }
+  return n->run();
+}
+
+}  // namespace fjr

@@ -1,0 +1,57 @@
+#include "fjr/cosim/node_cli.hpp"
+
+#include <iostream>
+
+#include "fjr/cosim/lane.hpp"
+
+namespace fjr {
+
+void add_dds_flags(CLI::App& app, DdsOptions& dds) {
+  app.add_option("--domain", dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--profile", dds.profile,
+                 "Fast DDS XML profile FILE[#NAME] instead of the built-in loopback profile");
+  app.add_option_function<std::string>(
+         "--transport", [&dds](const std::string& v) { dds.transport = parse_transport(v); },
+         "shm+udp | udp | shm (built-in profile)")
+      ->check(CLI::IsMember({"shm+udp", "udp", "shm"}));
+  app.add_flag("--data-sharing,!--no-data-sharing", dds.data_sharing,
+               "Fast DDS data-sharing on the local endpoints");
+  app.add_flag_callback(
+      "--reliable-loop", [&dds] { dds.loop = LoopReliability::reliable; },
+      "per-step topics reliable instead of best effort with resends");
+  app.add_option("--drop-data-percent", dds.drop_data_percent,
+                 "fault injection: lossy UDP test transport dropping P % of DATA")
+      ->check(CLI::Range(0.0, 100.0));
+}
+
+int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << prog << ": command line: " << e.what() << "\n";
+    return 2;
+  }
+  return -1;
+}
+
+int node_main(NodeRole role, int argc, char** argv) {
+  const std::string prog = std::string("fjr-") + to_string(role);
+  NodeOptions o;
+  CLI::App app{prog + ": the " + to_string(role) + " of one lane as a DDS node", prog};
+  app.add_option("--lane", o.lane, "lane id")->check(CLI::Range(0, 1'000'000));
+  add_dds_flags(app, o.dds);
+  app.add_flag("--verbose", o.verbose, "log episodes and matching on stderr");
+  if (const int code = parse_command_line(app, argc, argv, prog); code >= 0) return code;
+  try {
+    return run_node(role, o);
+  } catch (const DdsError& e) {
+    std::cerr << prog << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << prog << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace fjr
