@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <sstream>
 
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
@@ -21,6 +22,7 @@
 #ifdef FJR_WITH_DDS
 #include "fjr/cosim/launcher.hpp"
 #include "fjr/cosim/optimize_launcher.hpp"
+#include "fjr/cosim/security.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -257,6 +259,21 @@ int main(int argc, char** argv) {
 
   PaperArgs pa;
   auto* paper = add_paper_command(app, pa);
+#ifdef FJR_WITH_DDS
+  SecurityInitOptions sec;
+  std::string sec_roles;
+  auto* secc = app.add_subcommand("security", "DDS-Security files for secured lanes");
+  secc->require_subcommand(1);
+  auto* sec_init = secc->add_subcommand(
+      "init", "create the CAs, every role's certificate, key and permissions, the governance");
+  sec_init->add_option("DIR", sec.dir, "directory to create or complete")->required();
+  sec_init->add_option("--roles", sec_roles,
+                       "comma-separated roles (default: plant,reference,controller,optimizer,"
+                       "launcher)");
+  sec_init->add_option("--lanes", sec.lanes, "grant lanes 0..N-1 only (default: any lane)");
+  sec_init->add_option("--days", sec.days, "validity of certificates and grants (default 365)");
+  sec_init->add_flag("--force", sec.force, "replace existing keys and everything signed with them");
+#endif
 
   std::string vpath;
   auto* val = app.add_subcommand("validate", "check a scenario and print it resolved");
@@ -282,6 +299,17 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(ra);
     if (*optc) return cmd_optimize(oa);
     if (*paper) return cmd_paper(pa);
+#ifdef FJR_WITH_DDS
+    if (*sec_init) {
+      if (!sec_roles.empty()) {
+        sec.roles.clear();
+        std::stringstream rs(sec_roles);
+        for (std::string r; std::getline(rs, r, ',');) sec.roles.push_back(r);
+      }
+      security_init(sec, std::cout);
+      return 0;
+    }
+#endif
     if (*val) {
       std::cout << resolved_yaml(load_scenario(vpath));
       return 0;

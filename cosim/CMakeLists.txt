@@ -21,9 +21,12 @@ add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/children.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distributed_evaluator.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/optimize_launcher.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/optimize_launcher.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/security.cpp)
 target_include_directories(fjr_cosim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fjr_cosim PUBLIC fjr_lane_logic fjr_idl fjr_runtime fjr_optimizer fastrtps fastcdr)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(fjr_cosim PUBLIC fjr_lane_logic fjr_idl fjr_runtime fjr_optimizer fastrtps
+                      fastcdr OpenSSL::Crypto)
 # The node programs sit next to `fjr` (apps/), so the launcher finds them beside
 # /proc/self/exe; FJR_NODE_BUILD_DIR is the fallback for tests and benches elsewhere.
 set(FJR_NODE_DIR ${CMAKE_BINARY_DIR}/apps)

@@ -145,6 +145,7 @@ DdsOptions dds_options_of(const Scenario& s) {
                      std::to_string(s.dds.drop_data_percent));
   dds.drop_data_percent = s.dds.drop_data_percent;
   dds.profile = s.dds.profile;
+  dds.security = s.dds.security;
   if (!dds.profile.empty()) {
     const std::string file = dds.profile.substr(0, dds.profile.rfind('#'));
     std::error_code ec;
@@ -163,6 +164,10 @@ std::vector<std::string> node_flags(const DdsOptions& dds, bool verbose) {
   if (!dds.profile.empty()) {
     args.push_back("--profile");
     args.push_back(fs::absolute(dds.profile).string());
+  }
+  if (!dds.security.empty()) {
+    args.push_back("--security");
+    args.push_back(fs::absolute(dds.security).string());
   }
   args.push_back(dds.data_sharing ? "--data-sharing" : "--no-data-sharing");
   if (dds.drop_data_percent > 0) {

@@ -12,6 +12,8 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
 
+#include "fjr/cosim/security.hpp"
+
 namespace fjr {
 
 using eprosima::fastrtps::Duration_t;
@@ -116,6 +118,11 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
       throw DdsError("profile '" + file + "': no participant profile named '" + prof + "'");
     }
     if (q.name().to_string().empty()) q.name(name);
+  }
+  if (!opt.security.empty()) {
+    const std::string role = opt.security_role.empty() ? security_role_of(name) : opt.security_role;
+    for (auto& [k, v] : security_properties(opt.security, role))
+      q.properties().properties().emplace_back(k, v);
   }
   static std::mutex factory_mu;  // the factory's autoenable flag is process-wide
   std::lock_guard<std::mutex> fg(factory_mu);

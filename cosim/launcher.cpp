@@ -16,6 +16,7 @@
 #include "fjr/cosim/children.hpp"
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/security.hpp"
 #include "fjr/cosim/shm_cleanup.hpp"
 
 #ifndef FJR_NODE_BUILD_DIR
@@ -50,6 +51,10 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                                LaunchStats* stats) {
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
+  // Bad security files stop the run before any node starts (each node checks its own too).
+  if (!dds.security.empty())
+    for (const char* role : {"plant", "reference", "controller", "launcher"})
+      check_security_files(dds.security, role);
   clean_stale_shm();  // leftovers of killed processes never break this run
 
   const std::vector<std::string> names = {"plant", "reference", "controller"};

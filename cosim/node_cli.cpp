@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "fjr/cosim/lane.hpp"
+#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 
@@ -19,6 +20,9 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
   app.add_flag_callback(
       "--reliable-loop", [&dds] { dds.loop = LoopReliability::reliable; },
       "per-step topics reliable instead of best effort with resends");
+  app.add_option("--security", dds.security,
+                 "DDS-Security DIR of `fjr security init`: authenticated, access-controlled, "
+                 "encrypted (this node uses DIR/<role>/)");
   app.add_option("--drop-data-percent", dds.drop_data_percent,
                  "fault injection: lossy UDP test transport dropping P % of DATA")
       ->check(CLI::Range(0.0, 100.0));
@@ -46,6 +50,9 @@ int node_main(NodeRole role, int argc, char** argv) {
   try {
     return run_node(role, o);
   } catch (const DdsError& e) {
+    std::cerr << prog << ": " << e.what() << "\n";
+    return 2;
+  } catch (const InputError& e) {  // a bad security file among them
     std::cerr << prog << ": " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

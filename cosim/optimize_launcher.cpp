@@ -12,6 +12,7 @@
 
 #include "fjr/cosim/children.hpp"
 #include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/security.hpp"
 #include "fjr/cosim/timeouts.hpp"
 
 namespace fjr {
@@ -51,6 +52,9 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
                              const OptimizeLaunchOptions& lo) {
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
+  if (!dds.security.empty())
+    for (const char* role : {"plant", "reference", "controller", "optimizer"})
+      check_security_files(dds.security, role);
   const int nlanes = s.dds.lanes;
   if (nlanes < 1 || nlanes > 64)
     throw InputError(s.path.empty() ? "scenario" : s.path, "dds.lanes", "an integer in [1, 64]",

@@ -35,6 +35,7 @@
 //   dds: {domain: 42, profile: "", transport: shm+udp, data_sharing: false, ready_timeout: 10,
 //         step_timeout: 3, lanes: 1}
 //        # profile: a Fast DDS XML file; a relative path is taken relative to the scenario file
+//        # security: DIR of `fjr security init` (DDS-Security on), relative like profile
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
 //               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
 //               finish: continuous}
@@ -604,7 +605,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
     if (m.has("dds")) {
       MapReader dm(c, m.get("dds"), "dds",
                    {"domain", "profile", "transport", "data_sharing", "ready_timeout",
-                    "step_timeout", "lanes"});
+                    "step_timeout", "lanes", "security"});
       DdsConfig& d = s.dds;
       if (dm.has("domain"))
         d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
@@ -616,6 +617,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
         if (!d.profile.empty() && fs::path(d.profile).is_relative() &&
             fs::is_regular_file(fs::path(where), ec))
           d.profile = (fs::path(where).parent_path() / d.profile).lexically_normal().string();
+      }
+      if (dm.has("security")) {
+        d.security = read_string(c, dm.get("security"), "dds.security");
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        if (!d.security.empty() && fs::path(d.security).is_relative() &&
+            fs::is_regular_file(fs::path(where), ec))
+          d.security = (fs::path(where).parent_path() / d.security).string();
+        if (!d.security.empty()) d.security = fs::absolute(d.security).lexically_normal().string();
       }
       if (dm.has("transport")) d.transport = read_string(c, dm.get("transport"), "dds.transport");
       if (dm.has("data_sharing"))
@@ -783,6 +793,9 @@ void validate(const Scenario& s) {
       c.fail("dds.profile", "an existing Fast DDS XML profile file (or \"\")",
              "\"" + dds.profile + "\", which does not exist");
   }
+  if (!dds.security.empty() && !std::filesystem::is_directory(dds.security))
+    c.fail("dds.security", "a directory made by `fjr security init DIR` (or \"\")",
+           "\"" + dds.security + "\", which is not a directory");
   if (!(std::isfinite(dds.ready_timeout_s) && dds.ready_timeout_s > 0))
     c.fail("dds.ready_timeout", "a positive number of seconds", num(dds.ready_timeout_s));
   if (!(std::isfinite(dds.step_timeout_s) && dds.step_timeout_s > 0))
@@ -973,6 +986,7 @@ std::string resolved_yaml(const Scenario& s) {
     << "\n  data_sharing: " << (dds.data_sharing ? "true" : "false")
     << "\n  ready_timeout: " << num17(dds.ready_timeout_s)
     << "\n  step_timeout: " << num17(dds.step_timeout_s) << "\n  lanes: " << dds.lanes << "\n";
+  if (!dds.security.empty()) y << "  security: " << yaml_quote(dds.security) << "\n";
   const OptimizerConfig& o = s.optimizer;
   y << "optimizer:\n  algorithm: " << yaml_quote(o.algorithm)
     << "\n  gradient: " << yaml_quote(o.gradient) << "\n  fd_step: " << num17(o.fd_step)

@@ -4,12 +4,13 @@
 // lanes; it can also be started by hand against lanes started elsewhere.
 //
 //   fjr-optimizer --scenario FILE --out DIR [--origin PATH] [--resume] [--domain D] [--lanes N]
-//                 [--discovery-timeout S] [--no-plot] [--keep-lanes] [--split]
+//                 [--discovery-timeout S] [--security DIR] [--no-plot] [--keep-lanes] [--split]
 //                 [--max-members N]
 //
 // `fjr optimize` passes the resolved scenario in a temporary file and the user's file as --origin.
 //
 // Exit codes: 0 ok, 2 bad input, 3 a failed run (no live lane, interrupted), 4 diverged.
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -26,7 +27,7 @@ using namespace fjr;
 
 int main(int argc, char** argv) {
   install_stop_handlers();
-  std::string scenario, out, origin;
+  std::string scenario, out, origin, security;
   bool resume = false, no_plot = false, keep_lanes = false, split = false;
   std::optional<int> domain, lanes;
   std::optional<double> discovery_timeout;
@@ -44,6 +45,8 @@ int main(int argc, char** argv) {
   app.add_option("--discovery-timeout", discovery_timeout,
                  "wait at most S s for the lanes, then go on with the live ones")
       ->check(CLI::Range(1e-3, 3600.0));
+  app.add_option("--security", security,
+                 "DDS-Security DIR of `fjr security init` (default: the scenario's dds.security)");
   app.add_flag("--no-plot", no_plot, "do not write PNG plots");
   app.add_flag("--keep-lanes", keep_lanes, "do not ask the lanes to shut down at the end");
   app.add_flag("--split", split,
@@ -60,6 +63,7 @@ int main(int argc, char** argv) {
     o.domain_id = domain;
     o.lanes = lanes;
     if (domain || lanes) apply_overrides(s, o);
+    if (!security.empty()) s.dds.security = std::filesystem::absolute(security).string();
     const DdsOptions dds = dds_options_of(s);
 
     DistributedEvaluatorOptions eo;

@@ -58,6 +58,12 @@ struct DdsOptions {
   // drops this percentage of the DATA messages it sends (user and discovery data; heartbeats,
   // ack-nacks and gaps go through). Only with the built-in profile.
   double drop_data_percent = 0;
+  // DDS-Security directory (`fjr security init DIR`); empty: unsecured. Given: the builtin
+  // PKI-DH, Access-Permissions and AES-GCM-GMAC plugins with the files of security_role
+  // (empty: the role the participant's name says, fjr-plant-lane0 -> plant; see security.hpp),
+  // checked before the participant is created (SecurityError naming the bad file).
+  std::string security;
+  std::string security_role;
 };
 
 // The participant QoS of the built-in loopback-only profile (participant lease 3 s).

@@ -31,6 +31,9 @@ struct DdsConfig {
   double ready_timeout_s = 10.0;  // barrier before steps
   double step_timeout_s = 3.0;    // no progress for this long ends the episode (peer_lost)
   int lanes = 1;
+  // DDS-Security directory made by `fjr security init` (absolute; a relative path in the file
+  // is taken relative to the scenario file); empty: unsecured.
+  std::string security;
   // Fault injection: > 0 runs every node over Fast DDS's lossy test transport (UDP only,
   // loopback), dropping this percentage of DATA messages (DdsOptions::drop_data_percent).
   // Not read from YAML; set by tests and benches.
