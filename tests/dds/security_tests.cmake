@@ -1,0 +1,25 @@
+# DDS-Security (tests/dds/test_security.cpp): each case its own ctest test, DDS domain 200 + n,
+# with a TIMEOUT. Secured runs go through the real node programs; the bad-file cases spawn
+# fjr-plant and fjr; the optimisation spawns `fjr optimize`.
+find_package(OpenSSL REQUIRED)
+add_executable(test_security test_security.cpp)
+target_link_libraries(test_security PRIVATE fjr_cosim GTest::gtest GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(test_security PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                           FJR_BINARY="$<TARGET_FILE:fjr>" FJR_PLANT="$<TARGET_FILE:fjr-plant>")
+add_dependencies(test_security fjr fjr-optimizer fjr-plant fjr-reference fjr-controller)
+fjr_target_warnings(test_security)
+
+set(FJR_SECURITY_CASES
+  "Security.InitKeysAreOwnerOnlyKeptOnRerunReplacedWithForce\;60"
+  "Security.PermissionsGrantEachRoleExactlyItsTopics\;60"
+  "Security.SecuredDistributedRunIsBitIdenticalToInProcess\;150"
+  "Security.ParticipantWithoutCertificateDiscoversNothingAndResultIsUnchanged\;180"
+  "Security.ForgerWithoutCertificateCannotChangeJ\;150"
+  "Security.ReferenceCertificateCannotCreateAControlCommandWriter\;60"
+  "Security.TamperedPermissionsFileExits2NamingIt\;90"
+  "Security.ExpiredCertificateExits2NamingIt\;90"
+  "Security.CertificateFromAnotherCaExits2NamingIt\;90"
+  "Security.MissingKeyExits2NamingIt\;90"
+  "Security.OptimizationOverASecuredLaneReachesTheInProcessOptimum\;600")
+fjr_add_gtest_cases(test_security dds "dds;integration;security" "" FJR_SECURITY_CASES)
