@@ -4,12 +4,17 @@
 // ratios to the raw round trip. Loopback only (the project's participant), domain --domain.
 //
 //   bench_dds_loop [--domain 90] [--round-trips 5000] [--transport shm+udp|udp|shm]
-//                  [--no-data-sharing] [--steps 5000] [--no-loop]
+//                  [--no-data-sharing] [--steps 5000] [--no-loop] [--no-raw]
+//                  [--security DIR [--repeats 3]]
+//   --security DIR: also the lock-step loop with DDS-Security on (DIR from `fjr security
+//   init`), B = 1 and 9, against the same loop unsecured, episodes interleaved, medians of
+//   --repeats episodes each, and the ratio secured / unsecured.
 //   bench_dds_loop --pong --domain D [--reliable] ...   (the child side, started by the above)
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -37,6 +42,9 @@ struct Args {
   DdsOptions dds;
   int round_trips = 5000;
   int steps = 5000;
+  bool no_raw = false;
+  std::string security;
+  int repeats = 3;
 };
 
 Args parse(int argc, char** argv) {
@@ -64,6 +72,12 @@ Args parse(int argc, char** argv) {
       a.dds.loop = LoopReliability::reliable;
     else if (s == "--no-loop")
       a.no_loop = true;
+    else if (s == "--no-raw")
+      a.no_raw = true;
+    else if (s == "--security")
+      a.security = next();
+    else if (s == "--repeats")
+      a.repeats = std::max(1, std::stoi(next()));
     else
       throw std::runtime_error("unknown flag " + s);
   }
@@ -128,7 +142,7 @@ int main(int argc, char** argv) {
   double raw_median[2][3] = {};
   (void)raw_median;
   const int Bs[3] = {1, 9, 64};
-  for (int ri = 0; ri < 2; ++ri) {
+  for (int ri = 0; ri < (a.no_raw ? 0 : 2); ++ri) {
     const LoopReliability rel = ri == 0 ? LoopReliability::best_effort : LoopReliability::reliable;
     pid_t pong = start_pong(a, rel);
     try {
@@ -154,6 +168,28 @@ int main(int argc, char** argv) {
   }
 
 #if FJR_BENCH_HAS_LAUNCHER
+  // One lock-step episode of B members; its time per step in microseconds (< 0: failed).
+  auto loop_step_us = [&](int B, const std::string& security) {
+    Scenario s;
+    s.name = "bench";
+    s.episode.steps = a.steps;
+    s.episode.members.assign(static_cast<std::size_t>(B), MemberSpec{});
+    for (int m = 0; m < B; ++m) s.episode.members[m].seed = 1 + static_cast<std::uint64_t>(m);
+    s.dds.domain_id = a.dds.domain_id + 1;
+    s.dds.transport = to_string(a.dds.transport);
+    s.dds.data_sharing = a.dds.data_sharing;
+    s.dds.security = security;
+    s.dds.ready_timeout_s = 30;
+    std::ostringstream progress;
+    LaunchStats ls;
+    EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, LaunchOptions{}, &ls);
+    if (out.members.empty() || out.members[0].status != Status::ok) {
+      std::fprintf(stderr, "bench_dds_loop: distributed run failed: %s\n",
+                   out.members.empty() ? "no result" : out.members[0].reason.c_str());
+      return -1.0;
+    }
+    return ls.loop_wall_s * 1e6 / static_cast<double>(a.steps + 1);
+  };
   if (!a.no_loop) {
     std::printf(
         "\nlock-step loop: paper R=10 scenario, zoh, h = 1 ms, %d steps, 3 node processes "
@@ -162,27 +198,37 @@ int main(int argc, char** argv) {
     std::printf("%4s %14s %14s %16s %14s\n", "B", "step_us", "raw_rt_us", "step/raw_rt", "vs B=1");
     double step_b1 = 0;
     for (int bi = 0; bi < 3; ++bi) {
-      Scenario s;
-      s.name = "bench";
-      s.episode.steps = a.steps;
-      s.episode.members.assign(static_cast<std::size_t>(Bs[bi]), MemberSpec{});
-      for (int m = 0; m < Bs[bi]; ++m)
-        s.episode.members[m].seed = 1 + static_cast<std::uint64_t>(m);
-      s.dds.domain_id = a.dds.domain_id + 1;
-      s.dds.transport = to_string(a.dds.transport);
-      s.dds.data_sharing = a.dds.data_sharing;
-      std::ostringstream progress;
-      LaunchStats ls;
-      EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, LaunchOptions{}, &ls);
-      if (out.members.empty() || out.members[0].status != Status::ok) {
-        std::fprintf(stderr, "bench_dds_loop: distributed run failed: %s\n",
-                     out.members.empty() ? "no result" : out.members[0].reason.c_str());
-        return 3;
-      }
-      const double step_us = ls.loop_wall_s * 1e6 / static_cast<double>(a.steps + 1);
+      const double step_us = loop_step_us(Bs[bi], "");
+      if (step_us < 0) return 3;
       if (bi == 0) step_b1 = step_us;
       std::printf("%4d %14.1f %14.1f %16.2f %14.2f\n", Bs[bi], step_us, raw_median[0][bi],
                   step_us / raw_median[0][bi], step_us / step_b1);
+      std::fflush(stdout);
+    }
+  }
+  if (!a.security.empty()) {
+    std::printf(
+        "\nsecured lock-step loop (DDS-Security: PKI-DH, Access-Permissions, AES-GCM-GMAC with "
+        "RTPS, submessage and payload encryption; %s) against the same loop unsecured, %d "
+        "steps, median of %d interleaved episodes each\n",
+        a.security.c_str(), a.steps, a.repeats);
+    std::printf("%4s %16s %14s %10s\n", "B", "unsecured_us", "secured_us", "ratio");
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    for (int B : {1, 9}) {
+      std::vector<double> plain, sec;
+      for (int r = 0; r < a.repeats; ++r) {
+        const double u = loop_step_us(B, "");
+        const double q = loop_step_us(B, a.security);
+        if (u < 0 || q < 0) return 3;
+        plain.push_back(u);
+        sec.push_back(q);
+        if (stop_requested()) return 130;
+      }
+      const double mu = median(plain), ms = median(sec);
+      std::printf("%4d %16.1f %14.1f %10.2f\n", B, mu, ms, ms / mu);
       std::fflush(stdout);
     }
   }
