@@ -38,6 +38,8 @@ struct RunArgs {
   std::optional<std::string> seed;  // text: CLI11 would wrap "-1" and saturate overflows silently
   std::optional<int> nodes, domain;
   std::optional<int> trace_every;
+  bool realtime = false;     // --realtime [RTF]
+  std::string realtime_rtf;  // its value; empty: 1
 };
 
 // --seed: a decimal integer 0..2^64-1, all of the text.
@@ -59,6 +61,19 @@ Overrides overrides_of(const RunArgs& a) {
   if (a.seed) o.seed = parse_seed_flag(*a.seed);
   o.nodes = a.nodes;
   o.domain_id = a.domain;
+  if (a.realtime) {
+    double rtf = 1.0;
+    if (!a.realtime_rtf.empty()) {
+      const auto r = std::from_chars(a.realtime_rtf.data(),
+                                     a.realtime_rtf.data() + a.realtime_rtf.size(), rtf);
+      if (r.ec != std::errc() || r.ptr != a.realtime_rtf.data() + a.realtime_rtf.size())
+        throw InputError("command line", "--realtime", "a real-time factor such as 1 or 0.5",
+                         "\"" + a.realtime_rtf + "\"");
+    }
+    if (a.continuous)
+      throw InputError("command line", "--realtime", "a sampled mode (not with --continuous)");
+    o.realtime_rtf = rtf;
+  }
   return o;
 }
 
@@ -118,6 +133,10 @@ int cmd_run(const RunArgs& a) {
   info.scenario = s.name;
   info.specs = s.episode.members;
   info.results = out.members;
+  if (out.timing && !a.continuous) {
+    info.timing = out.timing;
+    write_latency_csv((fs::path(a.out) / "latency.csv").string(), *out.timing);
+  }
   // A sampled run is an approximation of the paper's continuous-time loop: say by how much.
   std::vector<double> J_cont;
   if (!a.continuous) {
@@ -158,9 +177,26 @@ int cmd_run(const RunArgs& a) {
     std::cout << line;
   }
   if (J_cont.size() > 8) std::cout << "(continuous J of every member: summary.json)\n";
+  if (info.timing) {
+    const TimingSummary& t = *info.timing;
+    char line[320];
+    std::snprintf(
+        line, sizeof line,
+        "real time: rtf %.3g requested, %.4g achieved; latency median %.1f us, p99 "
+        "%.1f us, p99.9 %.1f us, max %.1f us; %llu of %lld deadlines (%.0f us) "
+        "missed%s\n",
+        t.rtf_requested, t.rtf_achieved, static_cast<double>(t.latency_median_ns) * 1e-3,
+        static_cast<double>(t.latency_p99_ns) * 1e-3, static_cast<double>(t.latency_p999_ns) * 1e-3,
+        static_cast<double>(t.latency_max_ns) * 1e-3, static_cast<unsigned long long>(t.misses),
+        static_cast<long long>(t.steps), static_cast<double>(t.deadline_ns) * 1e-3,
+        t.lockstep_identical() ? "" : " (the result is not lock-step-identical)");
+    std::cout << line;
+  }
   const bool plotted = !a.no_plot && write_plots(a.out);
   std::cout << "wrote " << a.out << "/summary.json, scenario.resolved.yaml, trace.csv"
-            << (plotted ? ", states.png, errors.png, input.png" : "") << "\n";
+            << (info.timing ? ", latency.csv" : "")
+            << (plotted ? ", states.png, errors.png, input.png" : "")
+            << (plotted && info.timing ? ", latency.png" : "") << "\n";
   return exit_code_for(info.status);
 }
 
@@ -238,6 +274,9 @@ int main(int argc, char** argv) {
   run->add_option("--trace-every", ra.trace_every, "write every n-th step to the trace");
   run->add_flag("--trace-all", ra.trace_all, "also write trace_member_<m>.csv for members m > 0");
   run->add_flag("--no-plot", ra.no_plot, "do not write PNG plots");
+  run->add_option("--realtime", ra.realtime_rtf,
+                  "pace the loop in real time at real-time factor RTF (default 1)")
+      ->expected(0, 1);
 
   OptArgs oa;
   auto* optc = app.add_subcommand("optimize", "tune the gains by minimising J (NLopt)");
@@ -296,7 +335,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (*run) return cmd_run(ra);
+    if (*run) {
+      ra.realtime = run->count("--realtime") > 0;
+      return cmd_run(ra);
+    }
     if (*optc) return cmd_optimize(oa);
     if (*paper) return cmd_paper(pa);
 #ifdef FJR_WITH_DDS

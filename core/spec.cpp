@@ -16,6 +16,8 @@ const char* to_string(Status s) {
       return "rejected";
     case Status::invalid_input:
       return "invalid_input";
+    case Status::deadline_missed:
+      return "deadline_missed";
   }
   return "unknown";  // a value outside the enumeration (e.g. a corrupt wire byte)
 }

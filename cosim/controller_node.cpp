@@ -1,7 +1,10 @@
 // The controller role as a lane node: PlantState(k) and the reference window in,
 // ControlCommand(k) out, then EpisodeResult and the trace chunks to the client (lane.hpp).
+#include <algorithm>
+#include <chrono>
 #include <limits>
 #include <optional>
+#include <thread>
 
 #include "fjr/controller/controller_role.hpp"
 #include "fjr/cosim/node.hpp"
@@ -146,6 +149,7 @@ class ControllerNode final : public Node {
         return;
       }
       to_wire(c, cmd_out_);
+      test_delay(k);
       cmd_out_.header(make_header(wire::ROLE_CONTROLLER, key_, k));
       const std::int64_t t1 = monotonic_ns();
       cmd_out_.compute_ns(t1 - t0);
@@ -153,6 +157,14 @@ class ControllerNode final : public Node {
       last_progress_ = t1;
       resend_.sent(t1);
     }
+  }
+
+  // Test hook (--test-delay-steps, --test-delay-us): ControlCommand(k) goes out late.
+  void test_delay(std::int64_t k) const {
+    if (opt_.test_delay_us > 0 &&
+        std::find(opt_.test_delay_steps.begin(), opt_.test_delay_steps.end(), k) !=
+            opt_.test_delay_steps.end())
+      std::this_thread::sleep_for(std::chrono::microseconds(opt_.test_delay_us));
   }
 
   void send_trace(std::uint32_t m, std::uint32_t index, const std::vector<TraceRow>& rows) {

@@ -54,6 +54,7 @@ struct LaneClient::Impl {
   std::string refused;
   std::int64_t progress_step = -1, progress_ns = 0;
   std::optional<wire::EpisodeResult> result;
+  std::optional<wire::EpisodeResult> plant_result;  // real time: the plant's timing or failure
   std::map<std::uint32_t, std::pair<std::uint32_t, std::vector<TraceRow>>> chunks;
   std::map<std::uint8_t, std::pair<std::int64_t, std::int32_t>> seen;  // role -> (time, pid)
 
@@ -86,7 +87,11 @@ struct LaneClient::Impl {
   void on_result(const wire::EpisodeResult& r) {
     std::lock_guard<std::mutex> g(mu);
     if (!same_episode(r.header(), key)) return;
-    result = r;
+    if (r.header().source_role() == wire::ROLE_PLANT) {
+      plant_result = r;
+    } else {
+      result = r;
+    }
     cv.notify_all();
   }
   void on_trace(const wire::TraceChunk& c) {
@@ -138,10 +143,9 @@ struct LaneClient::Impl {
     progress_step = -1;
     progress_ns = 0;
     result.reset();
+    plant_result.reset();
     chunks.clear();
     w.header(make_header(wire::ROLE_CLIENT, key, -1));
-    w.pacing().mode(wire::PACING_LOCK_STEP);
-    w.pacing().period_ns(0);
     w.trace().members().clear();
     if (sink && o.trace_every > 0)
       for (auto m : o.trace_members)
@@ -190,9 +194,12 @@ struct LaneClient::Impl {
     std::int64_t last_step_seen = -1;
     std::int64_t last_change_ns = monotonic_ns();
     std::int64_t next_report = std::max<std::int64_t>(1, spec.steps / 10);
-    while (!result) {
+    const bool realtime = spec.pacing.mode == PacingMode::realtime;
+    // A real-time plant that failed (deadline missed, watchdog) ends the episode itself.
+    auto plant_failed = [&] { return plant_result && plant_result->status() != wire::STATUS_OK; };
+    while (!result && !plant_failed()) {
       cv.wait_for(lk, std::chrono::milliseconds(10));
-      if (result) break;
+      if (result || plant_failed()) break;
       if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
       const std::int64_t now = monotonic_ns();
       if (progress_step < 0 && std::chrono::steady_clock::now() - last_start >
@@ -226,19 +233,39 @@ struct LaneClient::Impl {
                                                std::to_string(last_step_seen) + ")");
       }
     }
+    if (plant_failed()) {
+      const wire::EpisodeResult pr = *plant_result;
+      send_control(wire::CONTROL_STOP, pr.reason().to_string());
+      lk.unlock();
+      EpisodeOutcome out =
+          failed_outcome(B, status_from_wire(pr.status()), pr.reason().to_string());
+      out.timing = from_wire(pr.timing());
+      out.wall_s = elapsed();
+      return out;
+    }
     // The trace chunks of the episode (reliable; they may arrive just after the result).
     const std::uint32_t want = result->trace_chunks();
     const auto tdead = std::chrono::steady_clock::now() +
                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                            std::chrono::duration<double>(t.trace_wait_s));
-    while (chunks.size() < want && std::chrono::steady_clock::now() < tdead)
+    while ((chunks.size() < want || (realtime && !plant_result)) &&
+           std::chrono::steady_clock::now() < tdead)
       cv.wait_for(lk, std::chrono::milliseconds(10));
+    std::optional<TimingSummary> timing;
+    if (plant_result) timing = from_wire(plant_result->timing());
     EpisodeOutcome out;
     const wire::EpisodeResult r = *result;
     auto got = std::move(chunks);
     chunks.clear();
     lk.unlock();
     for (const auto& m : r.members()) out.members.push_back(from_wire(m));
+    out.timing = timing;
+    if (realtime && !timing)
+      for (auto& m : out.members)
+        if (m.status == Status::ok) {
+          m.status = Status::timeout;
+          m.reason = "no timing report from the real-time plant of " + lane_s;
+        }
     if (got.size() < want) {
       for (auto& m : out.members)
         if (m.status == Status::ok) {

@@ -73,7 +73,10 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
     for (std::size_t i = 0; i < names.size(); ++i) {
       Child c;
       c.node = names[i];
-      c.pid = spawn_child(exes[i], args, pgid);
+      std::vector<std::string> a = args;
+      if (names[i] == "controller")
+        a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
+      c.pid = spawn_child(exes[i], a, pgid);
       if (pgid == 0) pgid = c.pid;
       children.push_back(c);
       if (opt.on_spawn) opt.on_spawn(c.node, c.pid);

@@ -108,6 +108,10 @@ int Node::run() {
       next_status = now + kStatusPeriodNs;
     }
   }
+  {
+    std::lock_guard<std::mutex> g(mu_);
+    if (have_episode_ && started_ && !finished_) on_abort();  // e.g. a paced plant's thread
+  }
   publish_status(wire::LANE_STOPPING);
   if (opt_.verbose) log("stopping");
   p_.close();  // deletes every entity before the members their listeners use
@@ -251,7 +255,8 @@ void Node::publish_status(std::uint8_t forced) {
     s.counters(cnt_);
   }
   s.capabilities(wire::CAP_ZOH | wire::CAP_AFFINE | wire::CAP_LOCK_STEP | wire::CAP_TRACE |
-                 wire::CAP_SENSOR_NOISE | wire::CAP_TORQUE_NOISE);
+                 wire::CAP_SENSOR_NOISE | wire::CAP_TORQUE_NOISE |
+                 (role_ == NodeRole::plant ? wire::CAP_REAL_TIME : 0u));
   s.member_capacity(wire::MAX_MEMBERS);
   s.node_capacity(wire::MAX_NODES);
   s.pid(static_cast<std::int32_t>(getpid()));

@@ -46,6 +46,14 @@ int node_main(NodeRole role, int argc, char** argv) {
   app.add_option("--lane", o.lane, "lane id")->check(CLI::Range(0, 1'000'000));
   add_dds_flags(app, o.dds);
   app.add_flag("--verbose", o.verbose, "log episodes and matching on stderr");
+  if (role == NodeRole::controller) {
+    app.add_option("--test-delay-steps", o.test_delay_steps,
+                   "test hook: steps K1,K2,... whose ControlCommand is sent late")
+        ->delimiter(',')
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--test-delay-us", o.test_delay_us, "test hook: how late, in microseconds")
+        ->check(CLI::Range(0, 10'000'000));
+  }
   if (const int code = parse_command_line(app, argc, argv, prog); code >= 0) return code;
   try {
     return run_node(role, o);

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "fjr/cosim/node.hpp"
+#include "fjr/cosim/realtime_plant.hpp"
 #include "fjr/cosim/resend_backoff.hpp"
 #include "fjr/plant/plant_role.hpp"
 
@@ -14,19 +15,63 @@ class PlantNode final : public Node {
   explicit PlantNode(const NodeOptions& o)
       : Node(NodeRole::plant, o),
         state_w_(p_, topics::state, part_, TopicClass::step),
+        result_w_(p_, topics::result, part_, TopicClass::control),
         cmd_r_(p_, topics::command, part_, TopicClass::step,
                [this](const wire::ControlCommand& c, const dds::SampleInfo&) { on_command(c); }) {}
 
  private:
-  bool connected() const override { return state_w_.matched() >= 1 && cmd_r_.matched() >= 1; }
+  bool connected() const override {
+    return state_w_.matched() >= 1 && cmd_r_.matched() >= 1 &&
+           (!realtime() || result_w_.matched() >= 1);
+  }
+  bool realtime() const { return spec_.pacing.mode == PacingMode::realtime; }
   std::string match_text() const override {
     return "state writer " + std::to_string(state_w_.matched()) + ", command reader " +
            std::to_string(cmd_r_.matched());
   }
   void on_new_episode(const wire::EpisodeSpec&) override {
+    rt_.stop();
     plant_ = std::make_unique<PlantRole>(spec_);
   }
-  void on_start(std::int64_t now) override { publish(plant_->initial(), 0, now); }
+  void on_start(std::int64_t now) override {
+    if (realtime()) {
+      start_realtime();
+    } else {
+      publish(plant_->initial(), 0, now);
+    }
+  }
+  void on_abort() override { rt_.stop(); }
+
+  // Real time (realtime_plant.hpp): the plant's own thread paces the steps; PlantState(k)
+  // goes out at t0 + k h / rtf, the statistics in an EpisodeResult of the plant's own.
+  void start_realtime() {
+    RealTimePlant::Io io;
+    const EpisodeKey key = key_;
+    io.send_state = [this, key](std::int64_t k) {
+      to_wire(k == 0 ? plant_->initial() : last_, spec_.nodes, rt_out_);
+      rt_out_.header(make_header(wire::ROLE_PLANT, key, k));
+      rt_out_.compute_ns(rt_compute_ns_);
+      state_w_.write(rt_out_);
+    };
+    io.advance = [this](const CommandData& c) {
+      const std::int64_t t0 = monotonic_ns();
+      last_ = plant_->advance(c);
+      rt_compute_ns_ = monotonic_ns() - t0;
+    };
+    io.finished = [this, key](const LoopResult& r) {
+      wire::EpisodeResult w;
+      w.header(make_header(wire::ROLE_PLANT, key, r.step));
+      const bool ok = r.end == LoopEnd::done;
+      w.status(status_to_wire(ok ? Status::ok : Status::deadline_missed));
+      w.reason(r.reason.substr(0, 255));
+      w.steps_done(r.timing.steps);
+      w.wall_ns(r.timing.wall_ns);
+      to_wire(r.timing, w.timing());
+      result_w_.write(w);
+      if (!ok) log(r.reason);
+    };
+    rt_.start(spec_, std::move(io), static_cast<std::int64_t>(timeouts_.step_s * 1e9));
+  }
 
   // PlantState(k) out; the episode ends with PlantState(N).
   void publish(const PlantStateData& d, std::int64_t compute_ns, std::int64_t now) {
@@ -47,6 +92,10 @@ class PlantNode final : public Node {
       return;
     }
     const std::int64_t k = c.header().step();
+    if (realtime()) {  // the paced loop decides what is on time
+      on_realtime_command(c, k);
+      return;
+    }
     const std::int64_t now_step = plant_->step();
     if (k == now_step - 1) {  // a resend: the controller missed PlantState(k+1)
       ++cnt_.duplicate();
@@ -79,7 +128,30 @@ class PlantNode final : public Node {
     publish(s, t1 - t0, t1);
   }
 
+  void on_realtime_command(const wire::ControlCommand& c, std::int64_t k) {
+    const std::int64_t arrival = monotonic_ns();
+    if (finished_ || c.members().size() != spec_.members.size()) {
+      ++cnt_.stale();
+      return;
+    }
+    CommandData cmd;
+    try {
+      cmd = from_wire(c);
+    } catch (const WireError&) {
+      ++cnt_.malformed();
+      return;
+    }
+    for (const auto& m : c.members())
+      if (count_nonfinite(m) > 0) ++cnt_.nonfinite();
+    ++cnt_.accepted();
+    rt_.on_command(k, cmd, arrival);
+  }
+
   void tick(std::int64_t now) override {
+    if (realtime()) {  // the watchdog of the paced loop replaces the step timeout
+      if (rt_.done()) end_episode();
+      return;
+    }
     if (resend_.due(now)) {  // nobody answered PlantState(k): send it again
       state_w_.write(out_);
       ++cnt_.resends();
@@ -93,7 +165,12 @@ class PlantNode final : public Node {
   }
 
   Writer<wire::PlantStatePubSubType> state_w_;
+  Writer<wire::EpisodeResultPubSubType> result_w_;
   Reader<wire::ControlCommandPubSubType> cmd_r_;
+  RealTimePlant rt_;  // declared after the endpoints its thread writes to: stopped first
+  wire::PlantState rt_out_;
+  PlantStateData last_;
+  std::int64_t rt_compute_ns_ = 0;
   std::unique_ptr<PlantRole> plant_;
   wire::PlantState out_;
   std::int64_t last_progress_ = 0;

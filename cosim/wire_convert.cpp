@@ -77,7 +77,7 @@ std::uint8_t status_to_wire(Status s) {
   return static_cast<std::uint8_t>(s);
 }
 Status status_from_wire(std::uint8_t s) {
-  return checked_enum<Status>(s, 6, "status");
+  return checked_enum<Status>(s, 7, "status");
 }
 std::uint8_t hold_to_wire(Hold h) {
   return static_cast<std::uint8_t>(h);
@@ -126,6 +126,16 @@ void to_wire(const EpisodeSpec& in, wire::EpisodeSpec& out) {
   d.step().channel(static_cast<std::uint8_t>(in.disturbances.step.channel));
   d.step().value(in.disturbances.step.value);
   d.step().start_ns(in.disturbances.step.start_ns);
+
+  auto& pc = out.pacing();
+  const bool rt = in.pacing.mode == PacingMode::realtime;
+  pc.mode(rt ? wire::PACING_REAL_TIME : wire::PACING_LOCK_STEP);
+  pc.period_ns(rt ? in.pacing.period_ns(in.h_ns) : 0);
+  pc.rtf(in.pacing.rtf);
+  pc.deadline_ns(in.pacing.deadline_ns);
+  pc.on_miss(in.pacing.on_miss == OnMiss::fail ? wire::ON_MISS_FAIL : wire::ON_MISS_HOLD);
+  pc.watchdog_ns(in.pacing.watchdog_ns);
+  pc.safe_torque(in.pacing.safe_torque);
 
   out.members().clear();
   for (const auto& m : in.members) {
@@ -181,6 +191,18 @@ EpisodeSpec from_wire(const wire::EpisodeSpec& in) {
       checked_enum<TorqueChannel>(d.step().channel(), 2, "disturbances.step.channel");
   s.disturbances.step.value = d.step().value();
   s.disturbances.step.start_ns = d.step().start_ns();
+
+  const auto& pc = in.pacing();
+  s.pacing.mode = checked_enum<PacingMode>(pc.mode(), 2, "pacing.mode");
+  s.pacing.rtf = pc.rtf();
+  s.pacing.deadline_ns = pc.deadline_ns();
+  s.pacing.on_miss = checked_enum<OnMiss>(pc.on_miss(), 2, "pacing.on_miss");
+  s.pacing.watchdog_ns = pc.watchdog_ns();
+  s.pacing.safe_torque = pc.safe_torque();
+  if (s.pacing.mode == PacingMode::realtime &&
+      (!(s.pacing.rtf > 0) || !std::isfinite(s.pacing.rtf) || s.pacing.deadline_ns <= 0 ||
+       s.pacing.watchdog_ns < 0 || !std::isfinite(s.pacing.safe_torque)))
+    throw WireError("pacing: rtf, deadline, watchdog or safe torque out of range");
 
   s.members.clear();
   for (const auto& w : in.members()) {
@@ -347,6 +369,66 @@ int count_nonfinite(const wire::MemberState& s) {
   for (double v : s.y()) n += std::isfinite(v) ? 0 : 1;
   for (double v : s.nodes()) n += std::isfinite(v) ? 0 : 1;
   return n;
+}
+
+void to_wire(const TimingSummary& in, wire::TimingReport& out) {
+  out.valid(in.realtime);
+  out.rtf_requested(in.rtf_requested);
+  out.rtf_achieved(in.rtf_achieved);
+  out.period_ns(in.period_ns);
+  out.deadline_ns(in.deadline_ns);
+  out.watchdog_ns(in.watchdog_ns);
+  out.on_miss(in.on_miss == OnMiss::fail ? wire::ON_MISS_FAIL : wire::ON_MISS_HOLD);
+  out.steps(in.steps);
+  out.wall_ns(in.wall_ns);
+  out.latency_median_ns(in.latency_median_ns);
+  out.latency_p99_ns(in.latency_p99_ns);
+  out.latency_p999_ns(in.latency_p999_ns);
+  out.latency_max_ns(in.latency_max_ns);
+  out.misses(in.misses);
+  check_size(in.miss_steps.size(), wire::TIMING_MAX_MISSES, "timing.miss_steps");
+  check_size(in.miss_lateness_ns.size(), wire::TIMING_MAX_MISSES, "timing.miss_lateness_ns");
+  check_size(in.latency_series_ns.size(), wire::TIMING_SERIES, "timing.latency_series_ns");
+  out.miss_steps(in.miss_steps);
+  out.miss_lateness_ns(in.miss_lateness_ns);
+  static_assert(kLatenessBins == 12, "TimingReport.lateness_hist has 12 bins");
+  out.lateness_hist(in.lateness_hist);
+  out.held_steps(in.held_steps);
+  out.watchdog_fired(in.watchdog_fired);
+  out.watchdog_step(in.watchdog_step);
+  out.safe_torque(in.safe_torque);
+  out.deadline_failed(in.deadline_failed);
+  out.series_stride(in.series_stride);
+  out.latency_series_ns(in.latency_series_ns);
+}
+
+TimingSummary from_wire(const wire::TimingReport& in) {
+  TimingSummary t;
+  t.realtime = in.valid();
+  t.rtf_requested = in.rtf_requested();
+  t.rtf_achieved = in.rtf_achieved();
+  t.period_ns = in.period_ns();
+  t.deadline_ns = in.deadline_ns();
+  t.watchdog_ns = in.watchdog_ns();
+  t.on_miss = checked_enum<OnMiss>(in.on_miss(), 2, "timing.on_miss");
+  t.steps = in.steps();
+  t.wall_ns = in.wall_ns();
+  t.latency_median_ns = in.latency_median_ns();
+  t.latency_p99_ns = in.latency_p99_ns();
+  t.latency_p999_ns = in.latency_p999_ns();
+  t.latency_max_ns = in.latency_max_ns();
+  t.misses = in.misses();
+  t.miss_steps = in.miss_steps();
+  t.miss_lateness_ns = in.miss_lateness_ns();
+  t.lateness_hist = in.lateness_hist();
+  t.held_steps = in.held_steps();
+  t.watchdog_fired = in.watchdog_fired();
+  t.watchdog_step = in.watchdog_step();
+  t.safe_torque = in.safe_torque();
+  t.deadline_failed = in.deadline_failed();
+  t.series_stride = in.series_stride() > 0 ? in.series_stride() : 1;
+  t.latency_series_ns = in.latency_series_ns();
+  return t;
 }
 
 }  // namespace fjr

@@ -100,7 +100,59 @@ Json summary_json(const SummaryInfo& info) {
   j["members"] = std::move(members);
   if (info.optimizer) j["optimizer"] = Json(*info.optimizer);
   if (info.continuous_reference) j["continuous_reference"] = Json(*info.continuous_reference);
+  if (info.timing) j["timing"] = timing_json(*info.timing);
   return j;
+}
+
+Json timing_json(const TimingSummary& t) {
+  auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
+  Json j;
+  j["pacing"] = t.realtime ? "realtime" : "lockstep";
+  j["rtf_requested"] = t.rtf_requested;
+  j["rtf_achieved"] = t.rtf_achieved;
+  j["period_us"] = us(t.period_ns);
+  j["deadline_us"] = us(t.deadline_ns);
+  j["watchdog_us"] = us(t.watchdog_ns);
+  j["on_miss"] = to_string(t.on_miss);
+  j["steps"] = t.steps;
+  j["wall_s"] = static_cast<double>(t.wall_ns) * 1e-9;
+  j["latency_us"] = {{"median", us(t.latency_median_ns)},
+                     {"p99", us(t.latency_p99_ns)},
+                     {"p99.9", us(t.latency_p999_ns)},
+                     {"max", us(t.latency_max_ns)}};
+  j["misses"] = t.misses;
+  j["miss_rate"] = t.steps > 0 ? static_cast<double>(t.misses) / static_cast<double>(t.steps) : 0.0;
+  j["miss_steps"] = t.miss_steps;
+  Json late = Json::array();
+  for (auto l : t.miss_lateness_ns) late.push_back(l >= 0 ? Json(us(l)) : Json(nullptr));
+  j["miss_lateness_us"] = std::move(late);
+  Json hist = Json::array();
+  for (std::size_t b = 0; b < t.lateness_hist.size(); ++b) {
+    Json bin;
+    bin["below_us"] = b < kLatenessEdgesUs.size() ? Json(kLatenessEdgesUs[b]) : Json(nullptr);
+    bin["count"] = t.lateness_hist[b];
+    hist.push_back(std::move(bin));
+  }
+  j["lateness_histogram"] = std::move(hist);
+  j["held_steps"] = t.held_steps;
+  j["watchdog"] = {
+      {"fired", t.watchdog_fired}, {"step", t.watchdog_step}, {"safe_torque", t.safe_torque}};
+  j["lockstep_identical"] = t.lockstep_identical();
+  j["note"] = t.lockstep_identical()
+                  ? "no deadline missed: the same commands as a lock-step run"
+                  : "commands were held or replaced: the result is not lock-step-identical";
+  return j;
+}
+
+void write_latency_csv(const std::string& path, const TimingSummary& t) {
+  std::ostringstream o;
+  o << "step,latency_us\n";
+  for (std::size_t i = 0; i < t.latency_series_ns.size(); ++i) {
+    o << static_cast<std::int64_t>(i) * t.series_stride << ",";
+    if (t.latency_series_ns[i] >= 0) o << static_cast<double>(t.latency_series_ns[i]) * 1e-3;
+    o << "\n";
+  }
+  write_text_file(path, o.str());
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
@@ -126,8 +178,8 @@ void write_summary_json(const std::string& path, const SummaryInfo& info) {
 }
 
 Status overall_status(const std::vector<MemberResult>& results) {
-  const Status order[] = {Status::invalid_input, Status::rejected, Status::peer_lost,
-                          Status::timeout, Status::diverged};
+  const Status order[] = {Status::invalid_input, Status::rejected,        Status::peer_lost,
+                          Status::timeout,       Status::deadline_missed, Status::diverged};
   for (Status s : order)
     for (const MemberResult& r : results)
       if (r.status == s) return s;
@@ -146,6 +198,8 @@ int exit_code_for(Status s) {
       return 3;
     case Status::diverged:
       return 4;
+    case Status::deadline_missed:
+      return 5;
   }
   return 3;  // a value outside the enumeration: a failed run
 }

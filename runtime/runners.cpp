@@ -1,10 +1,14 @@
 #include "fjr/runtime/runners.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <set>
 
+#include "fjr/core/command_hold.hpp"
+#include "fjr/core/pacing.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/plant/plant_role.hpp"
 #include "fjr/reference/reference.hpp"
@@ -28,15 +32,67 @@ EpisodeOutcome failed_outcome(std::size_t B, Status status, const std::string& r
   return o;
 }
 
+namespace {
+
+bool is_hold_step(const std::vector<std::int64_t>& hold_steps, std::int64_t k) {
+  return std::binary_search(hold_steps.begin(), hold_steps.end(), k);
+}
+
+// The real-time loop in one process: the plant side is run_realtime_loop; "waiting" for
+// ControlCommand(k) runs the controller, so a command is late only when the law takes longer
+// than the deadline (or at the test hook's hold steps).
+EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, ReferenceRole& reference,
+                                    PlantRole& plant, ControllerRole& controller,
+                                    const std::vector<std::int64_t>& hold_steps,
+                                    std::chrono::steady_clock::time_point t0) {
+  const PlantStateData* state = &plant.initial();
+  CommandData fresh;
+  CommandHold hold;
+  RealTimeHooks hooks;
+  hooks.send_state = [&](std::int64_t k) {
+    if (k == spec.steps) controller.on_state(*state, reference.sample(k));  // closes J
+  };
+  hooks.wait_command = [&](std::int64_t k, std::int64_t,
+                           const std::function<void(std::int64_t, std::int64_t)>&) {
+    fresh = controller.on_state(*state, reference.sample(k));
+    return monotonic_now_ns();
+  };
+  hooks.apply = [&](std::int64_t, Applied a) {
+    state = &plant.advance(hold.choose(a, &fresh, spec.members.size(), spec.pacing.safe_torque));
+  };
+  hooks.stopped = [] { return stop_requested(); };
+  hooks.forced_holds = hold_steps;
+  LoopResult r = run_realtime_loop(spec.pacing, spec.h_ns, spec.steps, hooks);
+  EpisodeOutcome out;
+  if (r.end == LoopEnd::done) {
+    out.members = controller.results();
+  } else if (r.end == LoopEnd::stopped) {
+    out = failed_outcome(spec.members.size(), Status::timeout,
+                         "interrupted by signal " + std::to_string(stop_signal()) + " at step " +
+                             std::to_string(r.step));
+  } else {
+    out = failed_outcome(spec.members.size(), Status::deadline_missed, r.reason);
+  }
+  out.timing = r.timing;
+  out.wall_s = seconds_since(t0);
+  return out;
+}
+
+}  // namespace
+
 EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
-                              const std::vector<std::uint32_t>& trace_members, int trace_every) {
+                              const std::vector<std::uint32_t>& trace_members, int trace_every,
+                              const std::vector<std::int64_t>& hold_steps) {
   const auto t0 = std::chrono::steady_clock::now();
   ReferenceRole reference(spec);
   PlantRole plant(spec);
   ControllerRole controller(spec);
   if (sink) controller.set_trace(sink, trace_members, trace_every);
+  if (spec.pacing.mode == PacingMode::realtime)
+    return run_paced_in_process(spec, reference, plant, controller, hold_steps, t0);
   // The lock-step loop: PlantState(k) + ReferenceSample(k) -> ControlCommand(k) -> PlantState(k+1)
   const PlantStateData* state = &plant.initial();
+  CommandHold hold;
   for (std::int64_t k = 0;; ++k) {
     if (stop_requested()) {  // SIGINT/SIGTERM (when the caller installed the stop handlers)
       EpisodeOutcome out = failed_outcome(spec.members.size(), Status::timeout,
@@ -47,7 +103,13 @@ EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
     }
     const CommandData& cmd = controller.on_state(*state, reference.sample(k));
     if (controller.done()) break;
-    state = &plant.advance(cmd);
+    if (hold_steps.empty()) {
+      state = &plant.advance(cmd);
+    } else {  // test hook: the previous command again at the hold steps
+      const bool h = k > 0 && is_hold_step(hold_steps, k);
+      state = &plant.advance(
+          hold.choose(h ? Applied::previous : Applied::fresh, &cmd, spec.members.size(), 0.0));
+    }
   }
   EpisodeOutcome out;
   out.members = controller.results();

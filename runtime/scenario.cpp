@@ -40,6 +40,9 @@
 //               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
 //               finish: continuous}
 //   trace_every: 1
+//   pacing: {mode: lockstep, rtf: 1.0, deadline: 0.0005, on_miss: hold, watchdog: 0.01,
+//            safe_torque: 0}   # realtime: the plant paces steps at h / rtf (pacing.hpp);
+//                              # watchdog defaults to 10 h
 //
 // Times are converted to integer nanoseconds with llround; a time that is not a whole number of
 // nanoseconds (to 1e-9 relative) is an error, and T must equal steps * h exactly.
@@ -507,10 +510,11 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
   s.path = where;
   EpisodeSpec& ep = s.episode;
   try {
-    MapReader m(c, root, "", {"name",         "T",          "h",     "hold",      "nodes",
-                              "max_substep",  "x0",         "plant", "model",     "reference",
-                              "cost",         "metrics",    "gains", "members",   "seed",
-                              "disturbances", "continuous", "dds",   "optimizer", "trace_every"});
+    MapReader m(c, root, "",
+                {"name",      "T",           "h",     "hold",         "nodes",      "max_substep",
+                 "x0",        "plant",       "model", "reference",    "cost",       "metrics",
+                 "gains",     "members",     "seed",  "disturbances", "continuous", "dds",
+                 "optimizer", "trace_every", "pacing"});
 
     s.name = m.has("name") ? read_string(c, m.get("name"), "name")
                            : std::filesystem::path(where).stem().string();
@@ -636,6 +640,32 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
         d.step_timeout_s = read_number(c, dm.get("step_timeout"), "dds.step_timeout");
       if (dm.has("lanes"))
         d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
+    }
+
+    if (m.has("pacing")) {
+      MapReader pm(c, m.get("pacing"), "pacing",
+                   {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque"});
+      PacingSpec& p = ep.pacing;
+      if (pm.has("mode")) {
+        const std::string v = read_string(c, pm.get("mode"), "pacing.mode");
+        check_choice(c, v, std::vector<std::string>{"lockstep", "realtime"}, "pacing.mode");
+        p.mode = v == "realtime" ? PacingMode::realtime : PacingMode::lockstep;
+      }
+      if (pm.has("rtf")) p.rtf = read_number(c, pm.get("rtf"), "pacing.rtf");
+      if (pm.has("deadline"))
+        p.deadline_ns = read_time_ns(c, pm.get("deadline"), "pacing.deadline");
+      if (pm.has("on_miss")) {
+        const std::string v = read_string(c, pm.get("on_miss"), "pacing.on_miss");
+        check_choice(c, v, std::vector<std::string>{"hold", "fail"}, "pacing.on_miss");
+        p.on_miss = v == "fail" ? OnMiss::fail : OnMiss::hold;
+      }
+      if (pm.has("watchdog")) {
+        p.watchdog_ns = read_time_ns(c, pm.get("watchdog"), "pacing.watchdog");
+        if (p.watchdog_ns <= 0)
+          c.fail("pacing.watchdog", "a positive time in seconds", describe(pm.get("watchdog")));
+      }
+      if (pm.has("safe_torque"))
+        p.safe_torque = read_number(c, pm.get("safe_torque"), "pacing.safe_torque");
     }
 
     if (m.has("optimizer")) {
@@ -801,6 +831,20 @@ void validate(const Scenario& s) {
   if (!(std::isfinite(dds.step_timeout_s) && dds.step_timeout_s > 0))
     c.fail("dds.step_timeout", "a positive number of seconds", num(dds.step_timeout_s));
 
+  const PacingSpec& pc = s.episode.pacing;
+  if (!(std::isfinite(pc.rtf) && pc.rtf > 0 && pc.rtf <= 1000))
+    c.fail("pacing.rtf", "a real-time factor in (0, 1000]", num(pc.rtf));
+  if (pc.deadline_ns <= 0 || pc.deadline_ns > pc.period_ns(s.episode.h_ns))
+    c.fail("pacing.deadline",
+           "a positive time no longer than the wall-clock step h / rtf = " +
+               ns_to_s(pc.period_ns(s.episode.h_ns)) + " s",
+           ns_to_s(pc.deadline_ns));
+  if (pc.watchdog_ns != 0 && pc.watchdog_ns < pc.deadline_ns)
+    c.fail("pacing.watchdog", "at least pacing.deadline = " + ns_to_s(pc.deadline_ns) + " s",
+           ns_to_s(pc.watchdog_ns));
+  if (!std::isfinite(pc.safe_torque))
+    c.fail("pacing.safe_torque", "a finite torque in N m", num(pc.safe_torque));
+
   const OptimizerConfig& o = s.optimizer;
   check_choice(c, o.algorithm, kAlgorithms, "optimizer.algorithm");
   check_choice(c, o.gradient, kGradients, "optimizer.gradient");
@@ -912,6 +956,12 @@ void apply_overrides(Scenario& s, const Overrides& o) {
              std::to_string(*o.domain_id));
     t.dds.domain_id = *o.domain_id;
   }
+  if (o.realtime_rtf) {
+    if (!(std::isfinite(*o.realtime_rtf) && *o.realtime_rtf > 0 && *o.realtime_rtf <= 1000))
+      c.fail("--realtime", "a real-time factor in (0, 1000]", num(*o.realtime_rtf));
+    ep.pacing.mode = PacingMode::realtime;
+    ep.pacing.rtf = *o.realtime_rtf;
+  }
   if (o.lanes) {
     if (*o.lanes < 1 || *o.lanes > kMaxLanes)
       c.fail("--lanes", "an integer from 1 to " + std::to_string(kMaxLanes),
@@ -998,6 +1048,12 @@ std::string resolved_yaml(const Scenario& s) {
   y << "  hold: " << hold_word(o.hold) << "\n  h: " << num17(static_cast<double>(o.h_ns) * 1e-9)
     << "\n  nodes: " << o.nodes << "\n";
   y << "trace_every: " << s.trace_every << "\n";
+  const PacingSpec& pc = ep.pacing;
+  y << "pacing: {mode: " << (pc.mode == PacingMode::realtime ? "realtime" : "lockstep")
+    << ", rtf: " << num17(pc.rtf) << ", deadline: " << ns_to_s(pc.deadline_ns)
+    << ", on_miss: " << to_string(pc.on_miss);
+  if (pc.watchdog_ns > 0) y << ", watchdog: " << ns_to_s(pc.watchdog_ns);
+  y << ", safe_torque: " << num17(pc.safe_torque) << "}\n";
   return y.str();
 }
 

@@ -6,7 +6,8 @@
 Reads DIR/trace.csv (header t,x1,x2,x3,x4,x_d,e1,e2,e3,e4,u,u_ss) and, for the titles and the
 tube radius, DIR/summary.json and DIR/scenario.resolved.yaml when they exist. Writes
 DIR/states.png (x1..x4 with x_d), DIR/errors.png (e1..e4 with the +-tube band, and |e_i| on a
-log scale) and DIR/input.png (u and u_ss, and u - u_ss).
+log scale) and DIR/input.png (u and u_ss, and u - u_ss); with DIR/latency.csv (a real-time
+run: step,latency_us) also DIR/latency.png (latency over time against the deadline).
 
 Needs matplotlib; without it the script says so and exits 0 (plots are optional).
 """
@@ -193,6 +194,9 @@ def main(argv):
     hist = os.path.join(run_dir, "history.csv")
     if os.path.exists(hist):
         written.append(plot_convergence(plt, hist, run_dir, title))
+    lat = os.path.join(run_dir, "latency.csv")
+    if os.path.exists(lat):
+        written.append(plot_latency(plt, lat, run_dir, title, summary))
 
     for p in written:
         print(f"wrote {p}")
@@ -229,6 +233,42 @@ def plot_convergence(plt, hist, run_dir, title):
     fig.suptitle(title)
     fig.tight_layout()
     path = os.path.join(run_dir, "convergence.png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_latency(plt, lat, run_dir, title, summary):
+    """latency.png: PlantState(k) sent to ControlCommand(k) received, measured by the plant."""
+    steps, us, missing = [], [], []
+    with open(lat) as f:
+        for row in csv.DictReader(f):
+            if row["latency_us"] == "":
+                missing.append(int(row["step"]))
+                continue
+            steps.append(int(row["step"]))
+            us.append(float(row["latency_us"]))
+    timing = (summary or {}).get("timing", {})
+    h = (summary or {}).get("h_s", 0.0) or 0.0
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    x = [k * h for k in steps] if h else steps
+    ax.semilogy(x, [max(v, 1e-3) for v in us], ".", ms=2, label="latency (max per stride)")
+    if "deadline_us" in timing:
+        ax.axhline(timing["deadline_us"], color="tab:red", linestyle="--",
+                   label=f"deadline {timing['deadline_us']:g} us")
+    if missing:
+        xm = [k * h for k in missing] if h else missing
+        ax.plot(xm, [timing.get("deadline_us", 1.0)] * len(xm), "x", color="tab:red",
+                label="no command")
+    ax.set_xlabel("t [s]" if h else "step")
+    ax.set_ylabel("latency [us]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper right")
+    lat_s = timing.get("latency_us", {})
+    ax.set_title(f"{title}\nmedian {lat_s.get('median', 0):.1f} us, p99 {lat_s.get('p99', 0):.1f} us, "
+                 f"max {lat_s.get('max', 0):.1f} us, {timing.get('misses', 0)} misses")
+    fig.tight_layout()
+    path = os.path.join(run_dir, "latency.png")
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

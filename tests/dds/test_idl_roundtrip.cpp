@@ -133,6 +133,12 @@ EpisodeSpec full_spec(Gen& g) {
   s.Q = g.arr<4>();
   s.R = g.d();
   s.tube_radius = g.d();
+  s.pacing.mode = PacingMode::realtime;
+  s.pacing.rtf = 0.25 + static_cast<double>(g.ul() % 1000);
+  s.pacing.deadline_ns = 1 + static_cast<std::int64_t>(g.ul() % 1'000'000'000u);
+  s.pacing.on_miss = OnMiss::fail;
+  s.pacing.watchdog_ns = static_cast<std::int64_t>(g.ul() % 1'000'000'000u);
+  s.pacing.safe_torque = g.d();
   s.settle_ns = g.ll();
   s.reference.kind = ReferenceKind::rest_to_rest;
   s.reference.offset = g.d();
@@ -164,8 +170,6 @@ TEST(IdlRoundtrip, EpisodeSpecFullBoundsAndConversion) {
   wire::EpisodeSpec w;
   w.header(header(g));
   to_wire(spec, w);
-  w.pacing().mode(wire::PACING_REAL_TIME);
-  w.pacing().period_ns(g.ll());
   for (int m = 0; m < kMaxMembers; ++m) w.trace().members().push_back(g.ul());
   w.trace().every(g.ul());
   w.step_timeout_s(g.d());
@@ -177,7 +181,9 @@ TEST(IdlRoundtrip, EpisodeSpecFullBoundsAndConversion) {
   EXPECT_TRUE(r == w);
   expect_header(r.header(), w.header());
   EXPECT_EQ(r.pacing().mode(), wire::PACING_REAL_TIME);
-  EXPECT_EQ(r.pacing().period_ns(), w.pacing().period_ns());
+  EXPECT_EQ(r.pacing().period_ns(), spec.pacing.period_ns(spec.h_ns));
+  EXPECT_EQ(r.pacing().on_miss(), wire::ON_MISS_FAIL);
+  EXPECT_TRUE(same_bits(r.pacing().safe_torque(), spec.pacing.safe_torque));
   EXPECT_EQ(r.trace().members(), w.trace().members());
   EXPECT_EQ(r.trace().every(), w.trace().every());
   EXPECT_TRUE(same_bits(r.step_timeout_s(), w.step_timeout_s()));
@@ -331,7 +337,7 @@ TEST(IdlRoundtrip, EpisodeResultFull) {
   std::vector<MemberResult> in;
   for (int m = 0; m < kMaxMembers; ++m) {
     MemberResult mr;
-    mr.status = static_cast<Status>(m % 6);
+    mr.status = static_cast<Status>(m % 7);
     mr.reason = g.str(200 + m % 50);
     mr.J = g.d();
     mr.J_e = g.d();
@@ -349,7 +355,46 @@ TEST(IdlRoundtrip, EpisodeResultFull) {
   w.wall_ns(g.ll());
   w.steps_done(g.ll());
   w.counters(counters(g));
+  TimingSummary t;  // every sequence at its bound
+  t.realtime = true;
+  t.rtf_requested = g.d();
+  t.rtf_achieved = g.d();
+  t.period_ns = g.ll();
+  t.deadline_ns = g.ll();
+  t.watchdog_ns = g.ll();
+  t.on_miss = OnMiss::fail;
+  t.steps = g.ll();
+  t.wall_ns = g.ll();
+  t.latency_median_ns = g.ll();
+  t.latency_p99_ns = g.ll();
+  t.latency_p999_ns = g.ll();
+  t.latency_max_ns = g.ll();
+  t.misses = g.ull();
+  for (int i = 0; i < kMaxReportedMisses; ++i) {
+    t.miss_steps.push_back(g.ll());
+    t.miss_lateness_ns.push_back(g.ll());
+  }
+  for (auto& c : t.lateness_hist) c = g.ull();
+  t.held_steps = g.ull();
+  t.watchdog_fired = true;
+  t.watchdog_step = g.ll();
+  t.safe_torque = g.d();
+  t.deadline_failed = true;
+  t.series_stride = 3;
+  for (int i = 0; i < kMaxSeriesPoints; ++i) t.latency_series_ns.push_back(g.ll());
+  to_wire(t, w.timing());
   wire::EpisodeResult r = roundtrip<wire::EpisodeResultPubSubType>(w);
+  const TimingSummary tb = from_wire(r.timing());
+  EXPECT_EQ(tb.miss_steps, t.miss_steps);
+  EXPECT_EQ(tb.miss_lateness_ns, t.miss_lateness_ns);
+  EXPECT_EQ(tb.latency_series_ns, t.latency_series_ns);
+  EXPECT_EQ(tb.lateness_hist, t.lateness_hist);
+  EXPECT_TRUE(same_bits(tb.rtf_achieved, t.rtf_achieved));
+  EXPECT_TRUE(same_bits(tb.safe_torque, t.safe_torque));
+  EXPECT_EQ(tb.latency_p999_ns, t.latency_p999_ns);
+  EXPECT_EQ(tb.watchdog_step, t.watchdog_step);
+  EXPECT_TRUE(tb.watchdog_fired && tb.deadline_failed && tb.realtime);
+  EXPECT_EQ(tb.on_miss, OnMiss::fail);
   EXPECT_TRUE(r == w);
   expect_header(r.header(), w.header());
   EXPECT_EQ(r.reason().to_string(), w.reason().to_string());
@@ -490,7 +535,7 @@ TEST(IdlRoundtrip, HeaderMatching) {
   other = key;
   other.episode = 16;
   EXPECT_FALSE(same_episode(h, other));
-  h.version(2);
+  h.version(kWireProtocolVersion + 1);
   EXPECT_FALSE(same_episode(h, key));
 }
 

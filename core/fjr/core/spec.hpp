@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/pacing.hpp"
+
 namespace fjr {
 
 inline constexpr int kMaxMembers = 64;  // B <= 64 (ARCHITECTURE.md, "Ensembles")
@@ -100,6 +102,7 @@ struct EpisodeSpec {
   std::int64_t settle_ns = 3'000'000'000;  // max |e_i| is reported after this time
   ReferenceSpec reference;
   Disturbances disturbances;
+  PacingSpec pacing;  // lock-step (default) or real time (pacing.hpp)
   std::vector<MemberSpec> members{MemberSpec{}};
 
   PlantParams plant_of(std::size_t m) const { return members[m].plant.value_or(plant); }
@@ -109,7 +112,15 @@ struct EpisodeSpec {
 };
 
 // Status words of the result contract (ARCHITECTURE.md).
-enum class Status : std::uint8_t { ok = 0, diverged, timeout, peer_lost, rejected, invalid_input };
+enum class Status : std::uint8_t {
+  ok = 0,
+  diverged,
+  timeout,
+  peer_lost,
+  rejected,
+  invalid_input,
+  deadline_missed  // real time: a command came too late (on_miss fail) or the watchdog fired
+};
 const char* to_string(Status s);
 
 // Metrics of one member at the end of an episode.

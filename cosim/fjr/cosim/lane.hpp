@@ -37,6 +37,10 @@ struct NodeOptions {
   DdsOptions dds;
   std::uint32_t lane = 0;
   bool verbose = false;
+  // Test hook (fjr-controller --test-delay-steps K1,K2 --test-delay-us D): the controller
+  // waits D us before it sends ControlCommand(k) for each listed k.
+  std::vector<std::int64_t> test_delay_steps;
+  std::int64_t test_delay_us = 0;
 };
 
 // The node programs' main loops: serve episode after episode on one participant until
@@ -52,6 +56,7 @@ int run_node(NodeRole role, const NodeOptions& opt);
 //   --reliable-loop          per-step topics reliable instead of best effort with resends
 //   --drop-data-percent P    fault injection: the lossy UDP test transport dropping P % of DATA
 //   --verbose                log episodes and matching on stderr
+//   --test-delay-steps K1,K2 --test-delay-us D   (controller) test hook: reply D us late at Ki
 // then runs the node; bad flags: one line on stderr and exit code 2.
 int node_main(NodeRole role, int argc, char** argv);
 

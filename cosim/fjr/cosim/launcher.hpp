@@ -25,6 +25,7 @@ struct LaunchOptions {
   bool verbose_nodes = false;
   // Called (on the launcher's thread) after each node process is started.
   std::function<void(const std::string& node, int pid)> on_spawn;
+  std::vector<std::string> controller_args;  // extra flags for fjr-controller (test hooks)
 };
 
 struct LaunchStats {

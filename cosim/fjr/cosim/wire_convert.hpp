@@ -49,7 +49,7 @@ Status status_from_wire(std::uint8_t s);
 std::uint8_t hold_to_wire(Hold h);
 Hold hold_from_wire(std::uint8_t h);
 
-// Episode spec (the header, trace request, pacing and step timeout are the caller's).
+// Episode spec with its pacing (the header, trace request and step timeout are the caller's).
 void to_wire(const EpisodeSpec& in, wire::EpisodeSpec& out);
 EpisodeSpec from_wire(const wire::EpisodeSpec& in);
 
@@ -66,6 +66,9 @@ void to_wire(const MemberResult& in, wire::MemberResult& out);
 MemberResult from_wire(const wire::MemberResult& in);
 void to_wire(const TraceRow& in, wire::TraceRow& out);
 TraceRow from_wire(const wire::TraceRow& in);
+// The plant's real-time statistics (EpisodeResult.timing).
+void to_wire(const TimingSummary& in, wire::TimingReport& out);
+TimingSummary from_wire(const wire::TimingReport& in);
 
 // Number of non-finite doubles in a message's payload.
 int count_nonfinite(const wire::MemberCommand& c);

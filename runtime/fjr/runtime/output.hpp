@@ -28,6 +28,7 @@ struct SummaryInfo {
   std::optional<nlohmann::json> optimizer;
   // Sampled runs: the same scenario in continuous mode, as "continuous_reference".
   std::optional<nlohmann::json> continuous_reference;
+  std::optional<TimingSummary> timing;  // real-time runs: "timing"
 };
 
 const char* hold_word(Hold h);  // "zoh" | "affine"
@@ -42,10 +43,15 @@ void write_summary_json(const std::string& path, const SummaryInfo& info);
 void write_text_file(const std::string& path, const std::string& text);
 
 // The overall status of an episode: ok if every member is ok; otherwise a failure of the run
-// (invalid_input, rejected, peer_lost, timeout, in that order) before diverged.
+// (invalid_input, rejected, peer_lost, timeout, deadline_missed, in that order) before diverged.
 Status overall_status(const std::vector<MemberResult>& results);
-// ok 0, invalid_input/rejected 2, peer_lost/timeout 3, diverged 4.
+// ok 0, invalid_input/rejected 2, peer_lost/timeout 3, diverged 4, deadline_missed 5.
 int exit_code_for(Status s);
+
+// summary.json "timing" of a real-time run.
+nlohmann::ordered_json timing_json(const TimingSummary& t);
+// DIR/latency.csv: "step,latency_us" (max latency over each stride of steps; empty: no command).
+void write_latency_csv(const std::string& path, const TimingSummary& t);
 
 // Trace CSV: header "t,x1,x2,x3,x4,x_d,e1,e2,e3,e4,u,u_ss", doubles as "%.17g".
 class TraceCsvWriter {

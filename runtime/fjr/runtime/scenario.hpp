@@ -75,14 +75,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where);
 
 // Command-line overrides of scenario entries.
 struct Overrides {
-  std::optional<Gains> gains;         // --gains a,b,c,d (all members)
-  std::optional<double> R;            // --R
-  std::optional<double> h;            // --h [s]
-  std::optional<Hold> hold;           // --hold zoh|affine
-  std::optional<std::uint64_t> seed;  // --seed (member m gets seed + m)
-  std::optional<int> nodes;           // --nodes
-  std::optional<int> domain_id;       // --domain
-  std::optional<int> lanes;           // --lanes
+  std::optional<Gains> gains;          // --gains a,b,c,d (all members)
+  std::optional<double> R;             // --R
+  std::optional<double> h;             // --h [s]
+  std::optional<Hold> hold;            // --hold zoh|affine
+  std::optional<std::uint64_t> seed;   // --seed (member m gets seed + m)
+  std::optional<int> nodes;            // --nodes
+  std::optional<int> domain_id;        // --domain
+  std::optional<int> lanes;            // --lanes
+  std::optional<double> realtime_rtf;  // --realtime [RTF]: pacing.mode realtime at this rtf
 };
 // Applies and re-validates; a bad value throws InputError naming the flag as the key.
 void apply_overrides(Scenario& s, const Overrides& o);
