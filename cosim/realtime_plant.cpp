@@ -16,6 +16,7 @@ void RealTimePlant::start(const EpisodeSpec& spec, Io io, std::int64_t start_tim
   done_ = false;
   awaiting_ = -1;
   slot_.reset();
+  consumed_ = false;
   late_.clear();
   hold_.reset();
   th_ = std::thread([this, spec, io = std::move(io), start_timeout_ns] {
@@ -23,8 +24,13 @@ void RealTimePlant::start(const EpisodeSpec& spec, Io io, std::int64_t start_tim
     h.send_state = [&](std::int64_t k) {
       {
         std::lock_guard<std::mutex> g(m_);
+        // ControlCommand(k-1) that came after its deadline but before this step: only its
+        // lateness counts
+        if (slot_ && !consumed_ && late_.size() < kMaxLate)
+          late_.emplace_back(awaiting_, slot_arrival_);
         awaiting_ = k;  // before the state leaves: the answer may come at once
         slot_.reset();
+        consumed_ = false;
       }
       io.send_state(k);
     };
@@ -66,6 +72,7 @@ std::int64_t RealTimePlant::wait_command(
   if (slot_ && awaiting_ == k) {
     fresh_ = *slot_;
     arrival = slot_arrival_;
+    consumed_ = true;
   }
   lk.unlock();
   for (const auto& [j, t] : l) late(j, t);

@@ -82,7 +82,8 @@ TEST(RealTime, TwoSecondEpisodeTakesTwoSecondsAndMatchesLockStep) {
 constexpr std::int64_t kDeadlineNs = 4'000'000;
 constexpr std::int64_t kDelayUs = 8000;
 constexpr std::int64_t kLateMin = kDelayUs * 1000 - kDeadlineNs;  // 4 ms
-constexpr std::int64_t kLateMax = kLateMin + 3'000'000;           // + round trip, scheduling
+// + round trip and scheduling: on this machine under load 18 (2 cores) p99 latency was 17 ms
+constexpr std::int64_t kLateMax = kLateMin + 15'000'000;
 const std::vector<std::int64_t> kDelayed{30, 90, 150};
 
 LaunchOptions delayed(const std::string& steps) {

@@ -52,6 +52,7 @@ class RealTimePlant {
   std::int64_t awaiting_ = -1;
   std::optional<CommandData> slot_;
   std::int64_t slot_arrival_ = -1;
+  bool consumed_ = false;  // the loop took slot_ (else it came after its deadline)
   std::vector<std::pair<std::int64_t, std::int64_t>> late_;  // (step, arrival), bounded
   std::atomic<bool> stop_{false}, done_{false};
   CommandData fresh_;  // the thread's copy of ControlCommand(k)
