@@ -74,18 +74,14 @@ Overrides overrides_of(const RunArgs& a) {
       throw InputError("command line", "--realtime", "a sampled mode (not with --continuous)");
     o.realtime_rtf = rtf;
   }
+  o.trace_every = a.trace_every;
   return o;
 }
 
 int cmd_run(const RunArgs& a) {
-  Scenario s = load_scenario(a.scenario);
-  apply_overrides(s, overrides_of(a));
-  if (a.trace_every) {
-    if (*a.trace_every < 1)
-      throw InputError("command line", "--trace-every", "a positive integer",
-                       std::to_string(*a.trace_every));
-    s.trace_every = *a.trace_every;
-  }
+  Scenario s = load_scenario(a.scenario, Use::run);
+  apply_overrides(s, overrides_of(a), Use::run);
+  if (a.trace_all) check_trace_size(s, s.episode.members.size(), "command line", "--trace-all");
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec || !fs::is_directory(a.out))
@@ -156,7 +152,6 @@ int cmd_run(const RunArgs& a) {
         {"J", jc},
         {"J_rel_diff", rd}};
   }
-  write_summary_json((fs::path(a.out) / "summary.json").string(), info);
   write_text_file((fs::path(a.out) / "scenario.resolved.yaml").string(), resolved_yaml(s));
 
   std::cout << "fjr run " << s.name << " (" << mode << ", ";
@@ -192,7 +187,7 @@ int cmd_run(const RunArgs& a) {
         t.lockstep_identical() ? "" : " (the result is not lock-step-identical)");
     std::cout << line;
   }
-  const bool plotted = !a.no_plot && write_plots(a.out);
+  const bool plotted = plot_and_record(a.out, !a.no_plot, info);
   std::cout << "wrote " << a.out << "/summary.json, scenario.resolved.yaml, trace.csv"
             << (info.timing ? ", latency.csv" : "")
             << (plotted ? ", states.png, errors.png, input.png" : "")
@@ -209,17 +204,17 @@ struct OptArgs {
 };
 
 int cmd_optimize(const OptArgs& a) {
-  Scenario s = load_scenario(a.scenario);
+  Scenario s = load_scenario(a.scenario, Use::optimize);
   Overrides o;
   if (!a.gains.empty()) o.gains = parse_gains(a.gains);
   o.R = a.R;
   o.lanes = a.lanes;
   o.domain_id = a.domain;
-  apply_overrides(s, o);
+  apply_overrides(s, o, Use::optimize);
   if (!a.algorithm.empty()) {
     s.optimizer.algorithm = a.algorithm;
     try {
-      validate(s);
+      validate(s, Use::optimize);
     } catch (const InputError&) {
       throw InputError("command line", "--algorithm",
                        "one of LD_LBFGS, LD_SLSQP, LD_MMA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, "
@@ -314,9 +309,11 @@ int main(int argc, char** argv) {
   sec_init->add_flag("--force", sec.force, "replace existing keys and everything signed with them");
 #endif
 
-  std::string vpath;
+  std::string vpath, vfor;
   auto* val = app.add_subcommand("validate", "check a scenario and print it resolved");
   val->add_option("scenario", vpath, "scenario YAML file")->required();
+  val->add_option("--for", vfor, "run | optimize: check only the keys that command reads")
+      ->check(CLI::IsMember({"run", "optimize"}));
 
   try {
     app.parse(argc, argv);
@@ -353,7 +350,8 @@ int main(int argc, char** argv) {
     }
 #endif
     if (*val) {
-      std::cout << resolved_yaml(load_scenario(vpath));
+      const Use use = vfor == "run" ? Use::run : vfor == "optimize" ? Use::optimize : Use::all;
+      std::cout << resolved_yaml(load_scenario(vpath, use));
       return 0;
     }
   } catch (const InputError& e) {

@@ -1,5 +1,4 @@
-file(GLOB FJR_controller_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(fjr_controller STATIC ${FJR_controller_SRC})
+add_library(fjr_controller STATIC backstepping.cpp controller_role.cpp cost.cpp)
 target_include_directories(fjr_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 fjr_target_warnings(fjr_controller)
-target_link_libraries(fjr_controller PUBLIC fjr_core fjr_plant Eigen3::Eigen)
+target_link_libraries(fjr_controller PUBLIC fjr_core Eigen3::Eigen)

@@ -8,10 +8,9 @@ namespace fjr {
 ControllerRole::ControllerRole(const EpisodeSpec& spec)
     : spec_(spec), grid_(spec.h_ns, spec.nodes) {
   const std::size_t B = spec_.members.size();
-  const CostWeights w{spec_.Q, spec_.R};
   for (std::size_t m = 0; m < B; ++m) {
     nu_.push_back(Nu::of(spec_.model_of(m)));
-    acc_.emplace_back(w, spec_.tube_radius, static_cast<double>(spec_.settle_ns) * 1e-9);
+    acc_.emplace_back(spec_.R, spec_.tube_radius, static_cast<double>(spec_.settle_ns) * 1e-9);
   }
   status_.assign(B, Status::ok);
   reason_.assign(B, "");

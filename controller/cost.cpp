@@ -13,8 +13,8 @@ CostSample cost_sample(const Vec4& Q, const Vec4& e, double u, double uss) {
   return {eQe, du * du};
 }
 
-MetricsAccumulator::MetricsAccumulator(const CostWeights& w, double tube_radius, double settle_s)
-    : w_(w), radius_(tube_radius), settle_(settle_s) {}
+MetricsAccumulator::MetricsAccumulator(double R, double tube_radius, double settle_s)
+    : R_(R), radius_(tube_radius), settle_(settle_s) {}
 
 void MetricsAccumulator::add_integral(double weight, const CostSample& s) {
   J_e_ += weight * s.eQe;
@@ -41,7 +41,7 @@ MemberResult MetricsAccumulator::result() const {
   MemberResult r;
   r.J_e = J_e_;
   r.int_du2 = int_du2_;
-  r.J = J_e_ + w_.R * int_du2_;
+  r.J = J_e_ + R_ * int_du2_;
   r.u0 = u0_;
   r.tube_s = tube_;
   r.max_e_after = max_after_;

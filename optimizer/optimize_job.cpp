@@ -86,7 +86,8 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   best.members[0].gains = r.best_gains;
   TraceCsvWriter tw((fs::path(dir) / "trace.csv").string());
   const EpisodeOutcome bo = run_continuous(
-      best, s.continuous, [&](std::uint32_t, const TraceRow& row) { tw.write(row); });
+      best, s.continuous, [&](std::uint32_t, const TraceRow& row) { tw.write(row); }, {0},
+      s.trace_every);
   tw.close();
 
   SummaryInfo info;
@@ -117,7 +118,6 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   oj["wall_s"] = r.wall_s;
   if (!r.reason.empty()) oj["reason"] = r.reason;
   info.optimizer = oj;
-  write_summary_json((fs::path(dir) / "summary.json").string(), info);
   std::printf("fjr optimize %s (%s, %s): %s in %.1f s, %d evaluations, %d episodes\n",
               s.name.c_str(), evaluator.mode().c_str(), r.algorithm.c_str(), to_string(r.status),
               r.wall_s, r.evaluations, r.episodes);
@@ -129,7 +129,7 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   std::printf("  optimised J: %s\n", r.objective.c_str());
   if (!r.reason.empty()) std::printf("  stopped: %s\n", r.reason.c_str());
   std::fflush(stdout);
-  const bool plotted = job.plots && write_plots(dir);
+  const bool plotted = plot_and_record(dir, job.plots, info);
   std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s\n",
               dir.c_str(), plotted ? ", states.png, errors.png, input.png, convergence.png" : "");
   return r.status == Status::ok ? 0 : exit_code_for(r.status);

@@ -6,18 +6,22 @@
 
 namespace fjr {
 
-DisturbanceModel::DisturbanceModel(const Disturbances& d, std::uint64_t seed, std::uint32_t member)
-    : d_(d), seed_(seed), member_(member) {}
+namespace {
+constexpr std::uint32_t kMemberSlot = 0;  // see DisturbanceModel: streams keyed by the seed alone
+}
+
+DisturbanceModel::DisturbanceModel(const Disturbances& d, std::uint64_t seed)
+    : d_(d), seed_(seed) {}
 
 ExtraTorque DisturbanceModel::torque_at(std::int64_t t_ns) const {
   ExtraTorque w;
-  // w_motor = sigma_m z(seed, member, motor, floor(t / hold_m)), likewise on the link.
+  // w_motor = sigma_m z(seed, motor, floor(t / hold_m)), likewise on the link.
   if (d_.motor.sigma > 0.0)
-    w.motor = d_.motor.sigma * random_normal(seed_, member_,
+    w.motor = d_.motor.sigma * random_normal(seed_, kMemberSlot,
                                              static_cast<std::uint32_t>(NoiseChannel::motor_torque),
                                              static_cast<std::uint64_t>(t_ns / d_.motor.hold_ns));
   if (d_.link.sigma > 0.0)
-    w.link = d_.link.sigma * random_normal(seed_, member_,
+    w.link = d_.link.sigma * random_normal(seed_, kMemberSlot,
                                            static_cast<std::uint32_t>(NoiseChannel::link_torque),
                                            static_cast<std::uint64_t>(t_ns / d_.link.hold_ns));
   if (d_.step.enabled && t_ns >= d_.step.start_ns) {
@@ -37,20 +41,12 @@ Vec4 DisturbanceModel::sensor_noise(std::int64_t k) const {
   for (std::size_t i = 0; i < 4; ++i) {
     if (d_.sensor_sigma[i] > 0.0)
       n[i] =
-          d_.sensor_sigma[i] * random_normal(seed_, member_,
+          d_.sensor_sigma[i] * random_normal(seed_, kMemberSlot,
                                              static_cast<std::uint32_t>(NoiseChannel::sensor_x1) +
                                                  static_cast<std::uint32_t>(i),
                                              static_cast<std::uint64_t>(k));
   }
   return n;
-}
-
-double held_input(Hold hold, const MemberCommand& c, double t_k, double t, const Vec4& x) {
-  if (hold == Hold::zoh) return c.u;
-  // u(t,x) = u_k + K_k (x - x_k) + g_k (t - t_k)
-  double u = c.u;
-  for (std::size_t i = 0; i < 4; ++i) u += c.K[i] * (x[i] - c.x_ref[i]);
-  return u + c.g * (t - t_k);
 }
 
 FixedStepIntegrator::FixedStepIntegrator(const TimeGrid& grid, double max_substep) : grid_(grid) {
@@ -63,12 +59,6 @@ FixedStepIntegrator::FixedStepIntegrator(const TimeGrid& grid, double max_subste
         std::max(1, static_cast<int>(std::ceil(len / max_substep - 1e-9)));
     prev = next;
   }
-}
-
-int FixedStepIntegrator::substeps_per_step() const {
-  int n = 0;
-  for (int j = 0; j <= grid_.rule().n; ++j) n += pieces_[static_cast<std::size_t>(j)];
-  return n;
 }
 
 namespace {
@@ -113,10 +103,7 @@ PlantRole::PlantRole(const EpisodeSpec& spec)
   dist_.reserve(B);
   for (std::size_t m = 0; m < B; ++m) {
     models_.emplace_back(spec_.plant_of(m));
-    // A member's streams are keyed by its seed alone (member slot 0), never by its position in
-    // the ensemble: members with equal seeds see common random numbers, and a member's bits do
-    // not depend on who shares its episode.
-    dist_.emplace_back(spec_.disturbances, spec_.members[m].seed, 0u);
+    dist_.emplace_back(spec_.disturbances, spec_.members[m].seed);
   }
   out_.members.resize(B);
 }

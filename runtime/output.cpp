@@ -12,6 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fjr/runtime/process.hpp"
+
 namespace fjr {
 
 namespace {
@@ -101,6 +103,7 @@ Json summary_json(const SummaryInfo& info) {
   if (info.optimizer) j["optimizer"] = Json(*info.optimizer);
   if (info.continuous_reference) j["continuous_reference"] = Json(*info.continuous_reference);
   if (info.timing) j["timing"] = timing_json(*info.timing);
+  if (!info.plots.empty()) j["plots"] = info.plots;
   return j;
 }
 
@@ -298,18 +301,37 @@ std::string plot_script() {
   return {};
 }
 
-bool write_plots(const std::string& dir) {
+PlotResult write_plots(const std::string& dir) {
   const std::string script = plot_script();
+  PlotResult r;
   if (script.empty()) {
-    std::cerr << "fjr: plot script not found; no PNG written\n";
+    r.summary = "failed: plot script plot_run.py not found";
+  } else {
+    // An argument vector, no shell: `dir` reaches the script exactly as given.
+    const ProgramResult p = run_program({"python3", script, dir}, 120.0);
+    if (p.ok() && fs::exists(fs::path(dir) / "states.png")) {
+      r.ok = true;
+      r.summary = "written";
+      return r;
+    }
+    r.summary = "failed: python3 " + script + " " + (p.ok() ? "wrote no PNG" : p.describe());
+  }
+  std::cerr << "fjr: plotting " << r.summary << "; no PNG written\n";
+  return r;
+}
+
+bool plot_and_record(const std::string& dir, bool want, SummaryInfo& info) {
+  const std::string summary = (fs::path(dir) / "summary.json").string();
+  if (!want) {
+    info.plots = "skipped (--no-plot)";
+    write_summary_json(summary, info);
     return false;
   }
-  const std::string cmd = "timeout 120 python3 '" + script + "' '" + dir + "' >/dev/null";
-  if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "fjr: plotting failed (see " << script << "); no PNG written\n";
-    return false;
-  }
-  return true;
+  write_summary_json(summary, info);  // the plot script reads it for the titles
+  const PlotResult p = write_plots(dir);
+  info.plots = p.summary;
+  write_summary_json(summary, info);
+  return p.ok;
 }
 
 }  // namespace fjr

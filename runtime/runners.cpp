@@ -119,7 +119,8 @@ EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
 
 namespace {
 
-// Times [ns] at which the torque disturbances jump: noise interval boundaries and the step time.
+// Times [ns] at which the torque disturbances jump: noise interval boundaries, the step-torque
+// time, and T itself (the last entry), in increasing order.
 std::vector<std::int64_t> disturbance_breaks_ns(const EpisodeSpec& spec) {
   std::set<std::int64_t> b;
   const std::int64_t T = spec.steps * spec.h_ns;
@@ -139,10 +140,9 @@ MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const
   const PlantModel truth(spec.plant_of(m));
   const Nu model = Nu::of(spec.model_of(m));
   const Gains l = spec.members[m].gains;
-  const DisturbanceModel dist(spec.disturbances, spec.members[m].seed, 0u);  // as PlantRole
+  const DisturbanceModel dist(spec.disturbances, spec.members[m].seed);  // as PlantRole
   const TimeGrid grid(spec.h_ns, spec.nodes);
-  MetricsAccumulator acc(CostWeights{spec.Q, spec.R}, spec.tube_radius,
-                         static_cast<double>(spec.settle_ns) * 1e-9);
+  MetricsAccumulator acc(spec.R, spec.tube_radius, static_cast<double>(spec.settle_ns) * 1e-9);
   ExtraTorque w = dist.torque_at(0);
   // y = (x1..x4, J_e, int (u-u_ss)^2):  x' = eq. (1) with u = law (7) at (t, x),
   // J_e' = e^T Q e,  (int du2)' = (u - u_ss)^2.

@@ -39,7 +39,9 @@
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
 //               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
 //               finish: continuous}
-//   trace_every: 1
+//        # checked only when the scenario is loaded for `fjr optimize` (or `fjr validate`)
+//   trace_every: 1           # write every n-th step to trace.csv
+//   trace_max_bytes: 1000000000   # refuse a run whose trace would be larger (estimated)
 //   pacing: {mode: lockstep, rtf: 1.0, deadline: 0.0005, on_miss: hold, watchdog: 0.01,
 //            safe_torque: 0}   # realtime: the plant paces steps at h / rtf (pacing.hpp);
 //                              # watchdog defaults to 10 h
@@ -58,6 +60,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 #include <system_error>
@@ -489,7 +492,7 @@ InputError::InputError(const std::string& where, const std::string& key,
     : std::runtime_error(one_line(where + ": key '" + key + "': expected " + expected +
                                   (got.empty() ? std::string() : ", got " + got))) {}
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& where) {
+Scenario parse_scenario(const std::string& yaml_text, const std::string& where, Use use) {
   const Ctx c{where};
   YAML::Node root;
   try {
@@ -510,11 +513,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
   s.path = where;
   EpisodeSpec& ep = s.episode;
   try {
-    MapReader m(c, root, "",
-                {"name",      "T",           "h",     "hold",         "nodes",      "max_substep",
-                 "x0",        "plant",       "model", "reference",    "cost",       "metrics",
-                 "gains",     "members",     "seed",  "disturbances", "continuous", "dds",
-                 "optimizer", "trace_every", "pacing"});
+    MapReader m(
+        c, root, "",
+        {"name",      "T",           "h",      "hold",           "nodes",      "max_substep",
+         "x0",        "plant",       "model",  "reference",      "cost",       "metrics",
+         "gains",     "members",     "seed",   "disturbances",   "continuous", "dds",
+         "optimizer", "trace_every", "pacing", "trace_max_bytes"});
 
     s.name = m.has("name") ? read_string(c, m.get("name"), "name")
                            : std::filesystem::path(where).stem().string();
@@ -699,16 +703,18 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where) 
 
     if (m.has("trace_every"))
       s.trace_every = static_cast<int>(read_integer(c, m.get("trace_every"), "trace_every"));
+    if (m.has("trace_max_bytes"))
+      s.trace_max_bytes = read_integer(c, m.get("trace_max_bytes"), "trace_max_bytes");
   } catch (const YAML::Exception& e) {
     // Should not happen (every node is type-checked first); keep the one-line contract.
     throw InputError(one_line(where + ": cannot read the scenario: " + e.msg));
   }
 
-  validate(s);
+  validate(s, use);
   return s;
 }
 
-Scenario load_scenario(const std::string& path) {
+Scenario load_scenario(const std::string& path, Use use) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec))
@@ -720,10 +726,45 @@ Scenario load_scenario(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(one_line(path + ": cannot read the scenario file: read error"));
-  return parse_scenario(text.str(), path);
+  return parse_scenario(text.str(), path, use);
 }
 
-void validate(const Scenario& s) {
+std::int64_t estimated_trace_bytes(const Scenario& s, std::size_t traced_members) {
+  const std::int64_t every = std::max(s.trace_every, 1);
+  const std::int64_t rows = s.episode.steps / every + 1;
+  // steps <= 1e8 and members <= 64 (checked before): no overflow.
+  return rows * kTraceRowBytes * static_cast<std::int64_t>(traced_members);
+}
+
+void check_trace_size(const Scenario& s, std::size_t traced_members, const std::string& where,
+                      const std::string& key) {
+  const std::int64_t bytes = estimated_trace_bytes(s, traced_members);
+  if (bytes <= s.trace_max_bytes) return;
+  // The smallest trace_every n that fits: steps / n + 1 <= max_rows, i.e. steps / n <= r with
+  // r = max_rows - 1, i.e. n = steps / (r + 1) + 1.
+  const std::int64_t max_rows =
+      s.trace_max_bytes / (kTraceRowBytes * static_cast<std::int64_t>(traced_members));
+  std::string how;
+  if (max_rows >= 2) {
+    const std::int64_t n = s.episode.steps / max_rows + 1;
+    how = "; write every n-th step with trace_every: " + std::to_string(n) + " (or --trace-every " +
+          std::to_string(n) + ") or more, or raise trace_max_bytes";
+  } else {
+    how = "; raise trace_max_bytes";
+  }
+  std::ostringstream got;
+  got << "an estimated " << std::setprecision(3) << static_cast<double>(bytes) * 1e-9 << " GB ("
+      << s.episode.steps / std::max(s.trace_every, 1) + 1 << " rows of ~" << kTraceRowBytes
+      << " bytes";
+  if (traced_members > 1) got << " in each of " << traced_members << " trace files";
+  got << " with h = " << ns_to_s(s.episode.h_ns) << " s, trace_every = " << s.trace_every << ")";
+  throw InputError(
+      where, key,
+      "a trace of at most trace_max_bytes = " + std::to_string(s.trace_max_bytes) + " bytes" + how,
+      got.str());
+}
+
+void validate(const Scenario& s, Use use) {
   const Ctx c = ctx_of(s);
   const EpisodeSpec& ep = s.episode;
 
@@ -845,35 +886,42 @@ void validate(const Scenario& s) {
   if (!std::isfinite(pc.safe_torque))
     c.fail("pacing.safe_torque", "a finite torque in N m", num(pc.safe_torque));
 
-  const OptimizerConfig& o = s.optimizer;
-  check_choice(c, o.algorithm, kAlgorithms, "optimizer.algorithm");
-  check_choice(c, o.gradient, kGradients, "optimizer.gradient");
-  check_choice(c, o.finish, kFinish, "optimizer.finish");
-  if (!(std::isfinite(o.fd_step) && o.fd_step > 0))
-    c.fail("optimizer.fd_step", "a positive number", num(o.fd_step));
-  if (o.max_evals < 1)
-    c.fail("optimizer.max_evals", "a positive integer", std::to_string(o.max_evals));
-  if (o.restarts < 0)
-    c.fail("optimizer.restarts", "a non-negative integer", std::to_string(o.restarts));
-  if (!(std::isfinite(o.ftol_rel) && o.ftol_rel >= 0))
-    c.fail("optimizer.ftol_rel", "a non-negative number", num(o.ftol_rel));
-  if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
-    c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
-  if (o.nodes < 1 || o.nodes > kMaxNodes)
-    c.fail("optimizer.nodes", "an integer from 1 to 8", std::to_string(o.nodes));
-  if (o.h_ns <= 0 || (s.episode.steps * s.episode.h_ns) % o.h_ns != 0)
-    c.fail("optimizer.h", "a positive step that divides T",
-           num(static_cast<double>(o.h_ns) * 1e-9));
-  if (o.lower) check_gains(c, *o.lower, "optimizer.lower");
-  if (o.upper) check_gains(c, *o.upper, "optimizer.upper");
-  if (o.lower && o.upper)
-    for (std::size_t i = 0; i < 4; ++i)
-      if (!((*o.lower)[i] < (*o.upper)[i]))
-        c.fail("optimizer.lower",
-               "bounds below optimizer.upper = " + vec_text(*o.upper, num) + " in every component",
-               vec_text(*o.lower, num));
-
   if (s.trace_every < 1) c.fail("trace_every", "a positive integer", std::to_string(s.trace_every));
+  if (s.trace_max_bytes < 1)
+    c.fail("trace_max_bytes", "a positive number of bytes", std::to_string(s.trace_max_bytes));
+  check_trace_size(s, 1, c.where, "trace_max_bytes");
+
+  // The optimizer section: read by `fjr optimize` only.
+  if (use != Use::run) {
+    const OptimizerConfig& o = s.optimizer;
+    check_choice(c, o.algorithm, kAlgorithms, "optimizer.algorithm");
+    check_choice(c, o.gradient, kGradients, "optimizer.gradient");
+    check_choice(c, o.finish, kFinish, "optimizer.finish");
+    if (!(std::isfinite(o.fd_step) && o.fd_step > 0))
+      c.fail("optimizer.fd_step", "a positive number", num(o.fd_step));
+    if (o.max_evals < 1)
+      c.fail("optimizer.max_evals", "a positive integer", std::to_string(o.max_evals));
+    if (o.restarts < 0)
+      c.fail("optimizer.restarts", "a non-negative integer", std::to_string(o.restarts));
+    if (!(std::isfinite(o.ftol_rel) && o.ftol_rel >= 0))
+      c.fail("optimizer.ftol_rel", "a non-negative number", num(o.ftol_rel));
+    if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
+      c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
+    if (o.nodes < 1 || o.nodes > kMaxNodes)
+      c.fail("optimizer.nodes", "an integer from 1 to 8", std::to_string(o.nodes));
+    if (o.h_ns <= 0 || (s.episode.steps * s.episode.h_ns) % o.h_ns != 0)
+      c.fail("optimizer.h", "a positive step that divides T",
+             num(static_cast<double>(o.h_ns) * 1e-9));
+    if (o.lower) check_gains(c, *o.lower, "optimizer.lower");
+    if (o.upper) check_gains(c, *o.upper, "optimizer.upper");
+    if (o.lower && o.upper)
+      for (std::size_t i = 0; i < 4; ++i)
+        if (!((*o.lower)[i] < (*o.upper)[i]))
+          c.fail(
+              "optimizer.lower",
+              "bounds below optimizer.upper = " + vec_text(*o.upper, num) + " in every component",
+              vec_text(*o.lower, num));
+  }
 }
 
 Hold parse_hold(const std::string& text, const std::string& where, const std::string& key) {
@@ -906,7 +954,7 @@ Gains parse_gains(const std::string& text) {
   return g;
 }
 
-void apply_overrides(Scenario& s, const Overrides& o) {
+void apply_overrides(Scenario& s, const Overrides& o, Use use) {
   const Ctx c{"command line"};
   Scenario t = s;  // all or nothing
   EpisodeSpec& ep = t.episode;
@@ -968,7 +1016,12 @@ void apply_overrides(Scenario& s, const Overrides& o) {
              std::to_string(*o.lanes));
     t.dds.lanes = *o.lanes;
   }
-  validate(t);
+  if (o.trace_every) {
+    if (*o.trace_every < 1)
+      c.fail("--trace-every", "a positive integer", std::to_string(*o.trace_every));
+    t.trace_every = *o.trace_every;
+  }
+  validate(t, use);
   s = std::move(t);
 }
 
@@ -1048,6 +1101,7 @@ std::string resolved_yaml(const Scenario& s) {
   y << "  hold: " << hold_word(o.hold) << "\n  h: " << num17(static_cast<double>(o.h_ns) * 1e-9)
     << "\n  nodes: " << o.nodes << "\n";
   y << "trace_every: " << s.trace_every << "\n";
+  y << "trace_max_bytes: " << s.trace_max_bytes << "\n";
   const PacingSpec& pc = ep.pacing;
   y << "pacing: {mode: " << (pc.mode == PacingMode::realtime ? "realtime" : "lockstep")
     << ", rtf: " << num17(pc.rtf) << ", deadline: " << ns_to_s(pc.deadline_ns)

@@ -1,5 +1,5 @@
 # The paper's example with R = 10: its gains, T = 7 s, x(0) = 0, x_d = 1 + sin(2t + pi/2) cos(3t).
-# Continuous-time values to compare with: ../../shared/reference/paper_values.json (R10).
+# Continuous-time values to compare with: tests/data/paper_values.json (R10).
 name: paper_r10
 T: 7.0
 h: 0.001

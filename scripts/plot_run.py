@@ -9,7 +9,7 @@ DIR/states.png (x1..x4 with x_d), DIR/errors.png (e1..e4 with the +-tube band, a
 log scale) and DIR/input.png (u and u_ss, and u - u_ss); with DIR/latency.csv (a real-time
 run: step,latency_us) also DIR/latency.png (latency over time against the deadline).
 
-Needs matplotlib; without it the script says so and exits 0 (plots are optional).
+Needs matplotlib; without it the script says so on stderr and exits 3.
 """
 import csv
 import json
@@ -110,8 +110,8 @@ def main(argv):
     plt = import_pyplot()
     if plt is None:
         print("plot_run.py: matplotlib is not installed; no plots written "
-              "(Debian: apt-get install python3-matplotlib)")
-        return 0
+              "(Debian: apt-get install python3-matplotlib)", file=sys.stderr)
+        return 3
 
     try:
         d = read_trace(trace)

@@ -1,15 +1,11 @@
 include(GoogleTest)
-# Every tests/unit/test_*.cpp is its own executable over the pure-logic libraries.
-file(GLOB FJR_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
-foreach(src ${FJR_UNIT_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE fjr_runtime GTest::gtest GTest::gtest_main)
-  if(TARGET fjr_optimizer)
-    target_link_libraries(${name} PRIVATE fjr_optimizer)
-  endif()
-  target_compile_definitions(${name} PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
-                             FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}")
+# Every unit test file is its own executable over the pure-logic libraries.
+set(FJR_UNIT_TESTS test_controller test_core test_ensemble test_optimizer test_output test_paper
+                   test_plant test_reference test_scenario)
+foreach(name ${FJR_UNIT_TESTS})
+  add_executable(${name} unit/${name}.cpp)
+  target_link_libraries(${name} PRIVATE fjr_runtime fjr_optimizer GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
   fjr_target_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
 endforeach()

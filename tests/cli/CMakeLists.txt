@@ -18,3 +18,7 @@ set_tests_properties(CliPaperReport PROPERTIES TIMEOUT 300 LABELS cli)
 add_test(NAME CliUserEdges COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_user_edges.py
                                    $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT})
 set_tests_properties(CliUserEdges PROPERTIES TIMEOUT 300 LABELS cli)
+add_test(NAME CliOutputPathsReachNoShell
+         COMMAND ${FJR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_paths.sh $<TARGET_FILE:fjr>
+                 ${FJR_SOURCE_ROOT})
+set_tests_properties(CliOutputPathsReachNoShell PROPERTIES TIMEOUT 600 LABELS cli)

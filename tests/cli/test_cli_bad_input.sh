@@ -80,6 +80,22 @@ bad_file() {
   fi
 }
 
+# bad_opt_file NAME KEY YAML-TEXT: a bad value in the optimizer section: refused by
+# `fjr validate` and `fjr optimize`, while `fjr run`, which never reads it, runs (exit 0).
+bad_opt_file() {
+  local name=$1 key=$2 text=$3 f=$TMP/$1.yaml
+  printf '%s\n' "$text" >"$f"
+  expect_bad "validate:$name" "$f" "$key" -- validate "$f"
+  expect_bad "optimize:$name" "$f" "$key" -- optimize "$f" --in-process --no-plot --out "$TMP/out_$name"
+  cases=$((cases + 1))
+  if timeout -k 5 "$LIMIT" "$FJR" run "$f" --in-process --no-plot --out "$TMP/out_run_$name" \
+    >/dev/null 2>"$TMP/$name.run.stderr"; then
+    echo "ok   [run:$name] fjr run does not read the optimizer section"
+  else
+    fail "run:$name" "fjr run refused a key it does not use: $(head -c 300 "$TMP/$name.run.stderr")"
+  fi
+}
+
 # bad_flag NAME KEY ARGS...: `fjr run paper_r10.yaml --in-process --no-plot --out DIR ARGS...`
 bad_flag() {
   local name=$1 key=$2
@@ -148,12 +164,14 @@ bad_cases() {
   bad_file nodes_0 "'nodes'" 'nodes: 0'
   bad_file nodes_huge "'nodes'" 'nodes: 99999999999999999999'
   bad_file unknown_hold "'hold'" 'hold: foh'
-  bad_file unknown_algorithm "'optimizer.algorithm'" 'optimizer: {algorithm: GN_DIRECT}'
-  bad_file unknown_gradient "'optimizer.gradient'" 'optimizer: {gradient: backward}'
-  bad_file unknown_finish "'optimizer.finish'" 'optimizer: {finish: somewhere}'
-  bad_file bounds_crossed "'optimizer.lower'" \
+  bad_opt_file unknown_algorithm "'optimizer.algorithm'" 'optimizer: {algorithm: GN_DIRECT}'
+  bad_opt_file unknown_gradient "'optimizer.gradient'" 'optimizer: {gradient: backward}'
+  bad_opt_file unknown_finish "'optimizer.finish'" 'optimizer: {finish: somewhere}'
+  bad_opt_file bounds_crossed "'optimizer.lower'" \
     'optimizer: {lower: [0, -2000, 0, 0], upper: [20, -3000, 3000, 500]}'
-  bad_file max_evals_zero "'optimizer.max_evals'" 'optimizer: {max_evals: 0}'
+  bad_opt_file max_evals_zero "'optimizer.max_evals'" 'optimizer: {max_evals: 0}'
+  bad_opt_file T_not_multiple_of_optimizer_h "'optimizer.h'" 'T: 0.005'
+  bad_file max_evals_word "'optimizer.max_evals'" 'optimizer: {max_evals: many}'
   bad_file dds_profile_missing "'dds.profile'" 'dds: {profile: no_such_profile.xml}'
   bad_file dds_profile_abs_missing "'dds.profile'" 'dds: {profile: /nonexistent/fjr/profile.xml}'
   bad_file dds_domain "'dds.domain'" 'dds: {domain: 233}'
@@ -179,6 +197,8 @@ bad_cases() {
   bad_file cvode_max_steps "'continuous.max_steps'" 'continuous: {max_steps: 0}'
   bad_file trace_every_zero "'trace_every'" 'trace_every: 0'
   bad_file seed_negative "'seed'" 'seed: -1'
+  bad_file trace_max_bytes_zero "'trace_max_bytes'" 'trace_max_bytes: 0'
+  bad_file trace_over_limit "'trace_max_bytes'" 'trace_max_bytes: 1000000'
 
   # ---- the scenario file itself
   expect_bad "validate:missing_file" "$TMP/no_such.yaml" "" -- validate "$TMP/no_such.yaml"
@@ -216,6 +236,13 @@ bad_cases() {
   bad_flag seed_overflow "--seed" --seed 99999999999999999999999
   bad_flag seed_text "--seed" --seed one
   bad_flag seed_empty "--seed" --seed ""
+  # A trace of ~19.6 GB (h = 0.1 us): refused at validation, with the estimate and the fix.
+  expect_bad "flag:h_trace_too_big" "$SCN" "'trace_max_bytes'" -- \
+    run "$SCN" --in-process --no-plot --out "$TMP/out_big" --h 1e-7
+  if ! grep -q 'estimated 19.6 GB.*trace_every: 20' "$TMP/flag:h_trace_too_big.stderr"; then
+    fail "flag:h_trace_too_big" "no estimate and trace_every advice: $(cat "$TMP/flag:h_trace_too_big.stderr")"
+  fi
+  if [ -e "$TMP/out_big/trace.csv" ]; then fail "flag:h_trace_too_big" "a trace was started"; fi
   bad_flag trace_every_zero "--trace-every" --trace-every 0
   bad_flag trace_every_negative "--trace-every" --trace-every -3
   bad_flag unknown_flag "--frobnicate" --frobnicate

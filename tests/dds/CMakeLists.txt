@@ -1,42 +1,73 @@
-# DDS tests. Each integration test runs its nodes over loopback on its own domain id
-# (FJR_TEST_DOMAIN_BASE + n) and is bounded by a ctest TIMEOUT.
+# DDS tests. Each integration case runs its nodes over loopback on its own domain id (set in its
+# source: test_distributed 150.., test_reliability 120.., test_garbage 145, test_optimize 180..)
+# and is bounded by a ctest TIMEOUT. gtest's test discovery makes every case its own ctest test,
+# so a new TEST is never forgotten. Every case runs through private_shm.sh (the executable's
+# CROSSCOMPILING_EMULATOR): in its own mount namespace with a private /dev/shm, so that the
+# files killed nodes leave never reach other tests running at the same time.
 include(GoogleTest)
 
-# Registers every "Suite.Case;timeout" entry of the list named CASES_VAR as its own ctest test NAME_PREFIX.<case>
-# running EXE --gtest_filter=<case>, with LABELS; cases matching KILL_REGEX (tests that kill
-# processes) run in their own mount namespace with a private /dev/shm (private_shm.sh).
-function(fjr_add_gtest_cases exe name_prefix labels kill_regex cases_var)
-  foreach(entry ${${cases_var}})
-    list(GET entry 0 case)
-    list(GET entry 1 timeout)
-    string(REPLACE "/" "." tname "${case}")
-    if(NOT kill_regex STREQUAL "" AND case MATCHES "${kill_regex}")
-      add_test(NAME ${name_prefix}.${tname} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
-               $<TARGET_FILE:${exe}> --gtest_filter=${case})
-    else()
-      add_test(NAME ${name_prefix}.${tname} COMMAND ${exe} --gtest_filter=${case})
+# fjr_dds_test(EXE SOURCE LABELS TIMEOUT [SANITIZE FILTER]): the executable, and its cases
+# discovered as ctest tests <prefix>.<Suite.Case>; the cases matching the gtest filter SANITIZE
+# (hostile traffic, killed nodes) also get the label `sanitize` (the sanitizer build of CI).
+function(fjr_dds_test exe prefix labels timeout)
+  cmake_parse_arguments(ARG "" "SANITIZE" "" ${ARGN})
+  set_target_properties(${exe} PROPERTIES CROSSCOMPILING_EMULATOR
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh)
+  fjr_target_warnings(${exe})
+  if(ARG_SANITIZE)
+    gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. TEST_FILTER ${ARG_SANITIZE}
+                         DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT ${timeout} LABELS "${labels};sanitize")
+    if(NOT ARG_SANITIZE STREQUAL "*")
+      gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. TEST_FILTER -${ARG_SANITIZE}
+                           DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
     endif()
-    set_tests_properties(${name_prefix}.${tname} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
-  endforeach()
+  else()
+    gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
+  endif()
 endfunction()
 
 add_executable(test_idl_roundtrip test_idl_roundtrip.cpp)
 target_link_libraries(test_idl_roundtrip PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
-fjr_target_warnings(test_idl_roundtrip)
-add_test(NAME dds.idl_roundtrip COMMAND test_idl_roundtrip)
-set_tests_properties(dds.idl_roundtrip PROPERTIES TIMEOUT 60 LABELS dds)
+fjr_dds_test(test_idl_roundtrip dds.idl "dds" 60)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds_tests.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tests.cmake)
-endif()
-include(${CMAKE_CURRENT_SOURCE_DIR}/reliability_tests.cmake)
+# Lock-step runs against the in-process bits, holds, transports, lanes, network safety.
+add_executable(test_distributed test_distributed.cpp)
+target_link_libraries(test_distributed PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_distributed PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
+add_dependencies(test_distributed fjr-plant fjr-reference fjr-controller)
+fjr_dds_test(test_distributed dds "dds;integration" 240 SANITIZE "*Killing*")
+
+# Reliability under faults: packet loss, hostile messages, diverging members, /dev/shm
+# leftovers, killed nodes, soak.
+add_executable(test_reliability test_reliability.cpp)
+target_link_libraries(test_reliability PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_reliability PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
+add_dependencies(test_reliability fjr-plant fjr-reference fjr-controller)
+fjr_dds_test(test_reliability reliability "dds;integration;reliability" 300
+             SANITIZE "Hostile.*:Crash/*")
+
+# Memory safety: 500 episodes under garbage traffic on every topic.
+add_executable(test_garbage test_garbage.cpp)
+target_link_libraries(test_garbage PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_garbage PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
+add_dependencies(test_garbage fjr-plant fjr-reference fjr-controller)
+fjr_dds_test(test_garbage garbage "dds;integration;reliability" 600 SANITIZE "*")
+
+# `fjr optimize` over DDS: the cases spawn the fjr binary, which starts the lanes and
+# fjr-optimizer.
 if(TARGET fjr)
+  add_executable(test_optimize test_optimize.cpp)
+  target_link_libraries(test_optimize PRIVATE GTest::gtest GTest::gtest_main
+                                              nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_optimize PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                                                   FJR_BINARY="$<TARGET_FILE:fjr>")
+  add_dependencies(test_optimize fjr fjr-optimizer fjr-plant fjr-reference fjr-controller)
+  fjr_dds_test(test_optimize dds "dds;integration;optimize" 300)
   include(${CMAKE_CURRENT_SOURCE_DIR}/security_tests.cmake)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/realtime_tests.cmake)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/optimize_tests.cmake AND TARGET fjr)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/optimize_tests.cmake)
-endif()
 
 # The DDS-free pieces of the lane protocol (labelled unit: no participant is created).
 add_executable(test_lane_logic test_lane_logic.cpp)

@@ -11,8 +11,8 @@ if [ -n "$FJR_PRIVATE_SHM" ]; then
   "$@"
   rc=$?
   n=$(ls /dev/shm | wc -l)
-  echo "private /dev/shm: $n file(s) left by killed processes at the end (discarded with the namespace)"
+  echo "private /dev/shm: $n file(s) left by killed processes at the end (discarded with the namespace)" >&2
   exit $rc
 fi
-echo "private_shm.sh: unshare not permitted; running in the shared /dev/shm"
+echo "private_shm.sh: unshare not permitted; running in the shared /dev/shm" >&2
 exec "$@"

@@ -3,10 +3,4 @@ add_executable(test_realtime test_realtime.cpp)
 target_link_libraries(test_realtime PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_realtime PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 add_dependencies(test_realtime fjr-plant fjr-reference fjr-controller)
-fjr_target_warnings(test_realtime)
-set(FJR_REALTIME_CASES
-  "RealTime.TwoSecondEpisodeTakesTwoSecondsAndMatchesLockStep\;120"
-  "RealTime.DelayedRepliesAreExactlyTheMissesAndHoldMatchesInProcessHold\;120"
-  "RealTime.FailEndsWithDeadlineMissedAtTheFirstDelayedStep\;120"
-  "RealTime.WatchdogAppliesTheSafeTorqueWhenTheControllerIsStopped\;120")
-fjr_add_gtest_cases(test_realtime dds "dds;integration;realtime" "Watchdog" FJR_REALTIME_CASES)
+fjr_dds_test(test_realtime dds "dds;integration;realtime" 120)

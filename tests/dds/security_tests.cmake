@@ -8,18 +8,6 @@ target_link_libraries(test_security PRIVATE fjr_cosim GTest::gtest GTest::gtest_
 target_compile_definitions(test_security PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                            FJR_BINARY="$<TARGET_FILE:fjr>" FJR_PLANT="$<TARGET_FILE:fjr-plant>")
 add_dependencies(test_security fjr fjr-optimizer fjr-plant fjr-reference fjr-controller)
-fjr_target_warnings(test_security)
-
-set(FJR_SECURITY_CASES
-  "Security.InitKeysAreOwnerOnlyKeptOnRerunReplacedWithForce\;60"
-  "Security.PermissionsGrantEachRoleExactlyItsTopics\;60"
-  "Security.SecuredDistributedRunIsBitIdenticalToInProcess\;150"
-  "Security.ParticipantWithoutCertificateDiscoversNothingAndResultIsUnchanged\;180"
-  "Security.ForgerWithoutCertificateCannotChangeJ\;150"
-  "Security.ReferenceCertificateCannotCreateAControlCommandWriter\;60"
-  "Security.TamperedPermissionsFileExits2NamingIt\;90"
-  "Security.ExpiredCertificateExits2NamingIt\;90"
-  "Security.CertificateFromAnotherCaExits2NamingIt\;90"
-  "Security.MissingKeyExits2NamingIt\;90"
-  "Security.OptimizationOverASecuredLaneReachesTheInProcessOptimum\;600")
-fjr_add_gtest_cases(test_security dds "dds;integration;security" "" FJR_SECURITY_CASES)
+# Every case its own ctest test by gtest discovery (the longest, the secured optimisation, needs
+# about 600 s).
+fjr_dds_test(test_security dds "dds;integration;security" 600)

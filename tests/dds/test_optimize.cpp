@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr int kDomainBase = 180;
-constexpr double kR10Optimum = 5.222066886061166;  // ../shared/reference/paper_values.json
+constexpr double kR10Optimum = 5.222066886061166;  // tests/data/paper_values.json
 constexpr double kR01Optimum = 0.7569812640632146;
 
 std::string scenario(const std::string& name) {

@@ -1,6 +1,6 @@
 // Reliability under faults (issue 5): packet loss, hostile and malformed messages, diverging
 // members, /dev/shm leftovers of killed processes, killed nodes, and a soak of 500 episodes
-// through one set of node processes. Each case is its own ctest test (reliability_tests.cmake)
+// through one set of node processes. Each case is its own ctest test (gtest discovery)
 // with its own DDS domain id (kDomainBase + n, 120..139) and a TIMEOUT; every wait is bounded;
 // only processes this test started are ever killed, by pid.
 #include <dirent.h>
@@ -135,15 +135,7 @@ class ManualLane {
     o.timeouts.step_s = 3.0;
     o.trace_members = all_members(e);
     o.trace_every = trace ? 1 : 0;
-    o.check = [this](Status& s) -> std::string {
-      poll_children(children_);
-      for (const auto& c : children_)
-        if (c.exited) {
-          s = Status::peer_lost;
-          return describe_exit(c) + " during the episode";
-        }
-      return "";
-    };
+    o.check = fail_when_a_child_exits(children_);
     TraceSink sink;
     if (trace) sink = [trace](std::uint32_t m, const TraceRow& r) { (*trace)[m].push_back(r); };
     return client_->run(e, sink, o, st);

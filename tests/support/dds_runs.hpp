@@ -8,11 +8,13 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "fjr/cosim/children.hpp"
 #include "fjr/cosim/launcher.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
@@ -20,6 +22,20 @@
 namespace fjr::testing {
 
 using Trace = std::map<std::uint32_t, std::vector<TraceRow>>;
+
+// A ClientRunOptions::check that ends the episode (peer_lost, naming the node) as soon as one
+// of `children` (the lane's nodes, started by the test) has exited.
+inline std::function<std::string(Status&)> fail_when_a_child_exits(std::vector<Child>& children) {
+  return [&children](Status& s) -> std::string {
+    poll_children(children);
+    for (const auto& c : children)
+      if (c.exited) {
+        s = Status::peer_lost;
+        return describe_exit(c) + " during the episode";
+      }
+    return "";
+  };
+}
 
 // scenarios/paper_r10.yaml on its own DDS domain.
 inline Scenario paper(int domain) {

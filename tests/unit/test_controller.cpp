@@ -10,6 +10,7 @@
 
 #include "../support/paper_values.hpp"
 #include "fjr/controller/backstepping.hpp"  // Eigen/Dense before the unsupported modules
+#include "fjr/plant/plant.hpp"
 #include "fjr/reference/reference.hpp"
 #include "fjr/runtime/runners.hpp"
 

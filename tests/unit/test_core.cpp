@@ -101,10 +101,6 @@ TEST(TimeGrid, StepTimesComeFromIntegerProducts) {
   EXPECT_EQ(grid.h(), 1e-3);
   EXPECT_EQ(grid.t(0), 0.0);
   EXPECT_EQ(grid.t(7000), 7.0);
-  // Accumulating h would drift; the integer product does not.
-  double acc = 0.0;
-  for (int k = 0; k < 7000; ++k) acc += grid.h();
-  EXPECT_NE(acc, 7.0);
   EXPECT_EQ(grid.t(1000), 1.0);
 }
 

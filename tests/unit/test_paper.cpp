@@ -1,4 +1,4 @@
-// The paper reproduced: continuous mode against ../shared/reference/paper_values.json, and the
+// The paper reproduced: continuous mode against tests/data/paper_values.json, and the
 // sampled-data loop converging to it.
 #include <gtest/gtest.h>
 

@@ -122,7 +122,7 @@ TEST(Disturbances, SameSeedGivesSameBitsAndOtherSeedOtherBits) {
   d.motor = {0.1, 1'000'000};
   d.link = {0.05, 2'000'000};
   d.sensor_sigma = {1e-3, 0, 1e-3, 0};
-  const DisturbanceModel a(d, 7, 0), b(d, 7, 0), c(d, 8, 0);
+  const DisturbanceModel a(d, 7), b(d, 7), c(d, 8);
   int differ = 0;
   for (std::int64_t k = 0; k < 1000; ++k) {
     const auto wa = a.torque_at(k * 1'000'000), wb = b.torque_at(k * 1'000'000),
@@ -140,7 +140,7 @@ TEST(Disturbances, SameSeedGivesSameBitsAndOtherSeedOtherBits) {
 TEST(Disturbances, StepTorqueActsFromItsStartTime) {
   Disturbances d;
   d.step = {true, TorqueChannel::link, 0.5, 2'000'000'000};
-  const DisturbanceModel m(d, 1, 0);
+  const DisturbanceModel m(d, 1);
   EXPECT_EQ(m.torque_at(1'999'999'999).link, 0.0);
   EXPECT_EQ(m.torque_at(2'000'000'000).link, 0.5);
   EXPECT_EQ(m.torque_at(2'000'000'000).motor, 0.0);

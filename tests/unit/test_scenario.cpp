@@ -581,3 +581,88 @@ INSTANTIATE_TEST_SUITE_P(
                       BadGainsText{"word", "1,2,x,4"}, BadGainsText{"empty_item", "1,,3,4"},
                       BadGainsText{"nan", "1,nan,3,4"}, BadGainsText{"empty", ""}),
     [](const ::testing::TestParamInfo<BadGainsText>& i) { return std::string(i.param.name); });
+
+// ------------------------------------------------------------------------------------------------
+// Output bounds and per-command validation (issue 8).
+
+TEST(ScenarioTraceBound, EstimateIsRowsTimesRowBytesPerTracedMember) {
+  const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
+  EXPECT_EQ(estimated_trace_bytes(s, 1), 7001 * kTraceRowBytes);
+  EXPECT_EQ(estimated_trace_bytes(s, 3), 3 * 7001 * kTraceRowBytes);
+  Scenario t = s;
+  t.trace_every = 10;
+  EXPECT_EQ(estimated_trace_bytes(t, 1), 701 * kTraceRowBytes);
+}
+
+TEST(ScenarioTraceBound, TinyStepIsRefusedWithTheEstimateAndTheSmallestTraceEveryThatFits) {
+  // --h 1e-7 on the paper scenario: 7e7 steps, about 19.6 GB of trace at the 1 GB default.
+  Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
+  Overrides o;
+  o.h = 1e-7;
+  const std::string m = message_of([&] { apply_overrides(s, o); });
+  EXPECT_NE(m.find("key 'trace_max_bytes'"), std::string::npos) << m;
+  EXPECT_NE(m.find("19.6 GB"), std::string::npos) << m;
+  EXPECT_NE(m.find("trace_every: 20"), std::string::npos) << m;
+  EXPECT_NE(m.find("--trace-every 20"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  EXPECT_EQ(s.episode.h_ns, 1'000'000);  // unchanged
+  // The advice is exact: 20 fits, 19 does not.
+  o.trace_every = 19;
+  EXPECT_THROW(apply_overrides(s, o), InputError);
+  o.trace_every = 20;
+  apply_overrides(s, o);
+  EXPECT_EQ(s.episode.steps, 70'000'000);
+  EXPECT_LE(estimated_trace_bytes(s, 1), s.trace_max_bytes);
+}
+
+TEST(ScenarioTraceBound, LimitIsAScenarioKeyAndRoundTrips) {
+  // 7001 rows of the paper scenario are ~1.96 MB: over a 1 MB limit, under it with every 2nd.
+  const std::string over = write_file("trace_limit_over.yaml", "trace_max_bytes: 1000000\n");
+  const std::string m = message_of([&] { load_scenario(over); });
+  EXPECT_EQ(m.rfind(over + ": key 'trace_max_bytes'", 0), 0u) << m;
+  const std::string fits =
+      write_file("trace_limit_fits.yaml", "trace_max_bytes: 1000000\ntrace_every: 2\n");
+  const Scenario s = load_scenario(fits);
+  EXPECT_EQ(s.trace_max_bytes, 1'000'000);
+  const Scenario back = parse_scenario(resolved_yaml(s), "resolved");
+  EXPECT_EQ(back.trace_max_bytes, s.trace_max_bytes);
+  EXPECT_EQ(back.trace_every, 2);
+  const std::string zero = write_file("trace_limit_zero.yaml", "trace_max_bytes: 0\n");
+  EXPECT_NE(message_of([&] { load_scenario(zero); }).find("key 'trace_max_bytes'"),
+            std::string::npos);
+}
+
+TEST(ScenarioTraceBound, TraceAllCountsEveryMember) {
+  // ensemble9: 9 members; a limit that one trace file fits but nine do not.
+  Scenario s = load_scenario(kScenarios + "ensemble9.yaml");
+  s.trace_max_bytes = 2 * estimated_trace_bytes(s, 1);
+  check_trace_size(s, 1, "command line", "--trace-all");
+  const std::string m = message_of([&] { check_trace_size(s, 9, "command line", "--trace-all"); });
+  EXPECT_EQ(m.rfind("command line: key '--trace-all'", 0), 0u) << m;
+  EXPECT_NE(m.find("in each of 9 trace files"), std::string::npos) << m;
+}
+
+TEST(ScenarioUse, RunDoesNotCheckTheOptimizerSection) {
+  // T = 5 ms is not a multiple of the optimiser's default 10 ms step: only `optimize` cares.
+  const std::string f = write_file("short_T.yaml", "T: 0.005\n");
+  const Scenario s = load_scenario(f, Use::run);
+  EXPECT_EQ(s.episode.steps, 5);
+  EXPECT_NE(message_of([&] { load_scenario(f, Use::optimize); }).find("key 'optimizer.h'"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { load_scenario(f); }).find("key 'optimizer.h'"), std::string::npos);
+  // A value `fjr run` never reads does not stop it; a wrong type still does (the file is bad).
+  const std::string alg = write_file("bad_alg.yaml", "optimizer: {algorithm: GN_DIRECT}\n");
+  EXPECT_NO_THROW(load_scenario(alg, Use::run));
+  EXPECT_NE(message_of([&] { load_scenario(alg, Use::optimize); }).find("optimizer.algorithm"),
+            std::string::npos);
+  const std::string typ = write_file("bad_type.yaml", "optimizer: {max_evals: many}\n");
+  EXPECT_NE(message_of([&] { load_scenario(typ, Use::run); }).find("optimizer.max_evals"),
+            std::string::npos);
+  // Overrides re-validate for the same command.
+  Scenario r = load_scenario(f, Use::run);
+  Overrides o;
+  o.R = 1.0;
+  apply_overrides(r, o, Use::run);
+  EXPECT_EQ(r.episode.R, 1.0);
+  EXPECT_THROW(apply_overrides(r, o, Use::optimize), InputError);
+}

@@ -4,8 +4,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "fjr/core/model.hpp"
 #include "fjr/core/spec.hpp"
-#include "fjr/plant/plant.hpp"
 
 namespace fjr {
 

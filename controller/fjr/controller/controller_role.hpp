@@ -7,10 +7,10 @@
 
 #include "fjr/controller/backstepping.hpp"
 #include "fjr/controller/cost.hpp"
+#include "fjr/core/hold.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
 #include "fjr/core/time_grid.hpp"
-#include "fjr/plant/plant_role.hpp"  // held_input
 
 namespace fjr {
 

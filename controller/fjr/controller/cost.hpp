@@ -4,11 +4,6 @@
 
 namespace fjr {
 
-struct CostWeights {
-  Vec4 Q{1.0, 0.01, 0.01, 0.01};
-  double R = 10.0;
-};
-
 // Integrand pieces at one instant: e^T Q e and (u - u_ss)^2.
 struct CostSample {
   double eQe = 0.0;
@@ -20,7 +15,8 @@ CostSample cost_sample(const Vec4& Q, const Vec4& e, double u, double uss);
 // linearly interpolated between samples) and max |e_i| for t >= settle.
 class MetricsAccumulator {
  public:
-  MetricsAccumulator(const CostWeights& w, double tube_radius, double settle_s);
+  // R: the input weight of J = J_e + R int (u - u_ss)^2 (Q enters through the samples).
+  MetricsAccumulator(double R, double tube_radius, double settle_s);
   // A quadrature contribution: weight * sample.
   void add_integral(double weight, const CostSample& s);
   // An instant of the trajectory, in increasing t.
@@ -29,7 +25,7 @@ class MetricsAccumulator {
   MemberResult result() const;
 
  private:
-  CostWeights w_;
+  double R_;
   double radius_, settle_;
   double J_e_ = 0.0, int_du2_ = 0.0, u0_ = 0.0;
   bool have_prev_ = false;

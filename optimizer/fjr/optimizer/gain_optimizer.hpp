@@ -9,8 +9,9 @@
 //   large finite value outside it (an infinite J would break a quasi-Newton line search).
 // * A diverged member is a failed point, never a crash.
 // * A stalled local search restarts from its best point until a restart gains nothing.
-// * Every evaluated member is cached by the exact bits of its gains (and the episode settings),
-//   so that `--resume` replays an interrupted run through the cache and ends identically.
+// * Every evaluated member is cached by the exact bits of its gains alone (one optimiser run has
+//   one episode setting; `--resume` refuses a different resolved scenario), so that `--resume`
+//   replays an interrupted run through the cache and ends identically.
 #include <functional>
 #include <map>
 #include <optional>

@@ -7,16 +7,10 @@
 // with nu1 = -k/I, nu2 = s Mgl/I, nu3 = k/I, nu4 = k/Jm, nu5 = 1/Jm.
 #include <cmath>
 
+#include "fjr/core/model.hpp"
 #include "fjr/core/spec.hpp"
 
 namespace fjr {
-
-struct Nu {
-  double nu1, nu2, nu3, nu4, nu5;
-  static Nu of(const PlantParams& p) {
-    return {-p.k / p.I, p.gravity_sign * p.Mgl / p.I, p.k / p.I, p.k / p.Jm, 1.0 / p.Jm};
-  }
-};
 
 // Torques acting on the plant beside the control input.
 struct ExtraTorque {

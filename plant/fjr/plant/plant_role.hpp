@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "fjr/core/hold.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
 #include "fjr/core/time_grid.hpp"
@@ -12,10 +13,13 @@
 
 namespace fjr {
 
-// Disturbance torques and sensor noise of one member, reproducible from its seed.
+// Disturbance torques and sensor noise of one member, reproducible from its seed alone: the
+// streams are keyed by (seed, channel, interval), with the random key's member slot always 0,
+// never by the member's position in the ensemble, so members with equal seeds see common random
+// numbers and a member's bits do not depend on who shares its episode.
 class DisturbanceModel {
  public:
-  DisturbanceModel(const Disturbances& d, std::uint64_t seed, std::uint32_t member);
+  DisturbanceModel(const Disturbances& d, std::uint64_t seed);
   // Torques acting at time t_ns: noise for the interval floor(t_ns / hold_ns), plus the step.
   ExtraTorque torque_at(std::int64_t t_ns) const;
   // Sensor noise added to the measured state at step k.
@@ -25,13 +29,7 @@ class DisturbanceModel {
  private:
   Disturbances d_;
   std::uint64_t seed_;
-  std::uint32_t member_;
 };
-
-// The input the hold applies inside [t_k, t_{k+1}]:
-//   ZOH:    u(t,x) = u_k
-//   affine: u(t,x) = u_k + K_k (x - x_k) + g_k (t - t_k)
-double held_input(Hold hold, const MemberCommand& c, double t_k, double t, const Vec4& x);
 
 struct HeldInput {
   Hold hold = Hold::zoh;
@@ -50,7 +48,6 @@ class FixedStepIntegrator {
   // Advances x from t_k to t_{k+1}; writes x at the nodes into `nodes`.
   void advance(const PlantModel& p, Vec4& x, const HeldInput& u, const ExtraTorque& w,
                std::int64_t k, std::array<Vec4, kMaxNodes>& nodes) const;
-  int substeps_per_step() const;
 
  private:
   const TimeGrid grid_;

@@ -29,6 +29,7 @@ struct SummaryInfo {
   // Sampled runs: the same scenario in continuous mode, as "continuous_reference".
   std::optional<nlohmann::json> continuous_reference;
   std::optional<TimingSummary> timing;  // real-time runs: "timing"
+  std::string plots;  // "written", "skipped (--no-plot)", "failed: ..."; empty: key omitted
 };
 
 const char* hold_word(Hold h);  // "zoh" | "affine"
@@ -78,8 +79,17 @@ class TraceCsvWriter {
 void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
                          const std::vector<MemberResult>& results);
 
-// Runs scripts/plot_run.py on DIR (states.png, errors.png, input.png, convergence.png); false
-// with a message on stderr when python3/matplotlib or the script is missing.
-bool write_plots(const std::string& dir);
+struct PlotResult {
+  bool ok = false;
+  std::string summary;  // "written" or "failed: <program> <what happened>" (for summary.json)
+};
+// Runs `python3 scripts/plot_run.py DIR` from an argument vector (no shell; at most 120 s):
+// states.png, errors.png, input.png, and convergence.png when DIR/history.csv exists. On failure
+// (no script, no python3/matplotlib, the script failed or timed out) says why on stderr.
+PlotResult write_plots(const std::string& dir);
+// Writes DIR/summary.json from `info`, then (if `want`) the plots, and records the outcome in
+// the summary's "plots" key (rewriting it). A plot failure never changes the run's status or
+// exit code. Returns whether the plots were written.
+bool plot_and_record(const std::string& dir, bool want, SummaryInfo& info);
 
 }  // namespace fjr

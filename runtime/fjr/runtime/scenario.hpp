@@ -66,12 +66,23 @@ struct Scenario {
   DdsConfig dds;
   OptimizerConfig optimizer;
   int trace_every = 1;  // write every n-th step to the trace
+  // Refuse (at validation) a run whose trace would be larger than this, estimated from the
+  // number of rows (steps / trace_every + 1 per traced member) times kTraceRowBytes.
+  std::int64_t trace_max_bytes = 1'000'000'000;
 };
 
+// The size estimate of one trace.csv row: 12 doubles printed with "%.17g" (at most 24
+// characters each, typically 20-23) and their separators.
+inline constexpr std::int64_t kTraceRowBytes = 280;
+
+// Which command a scenario is loaded for. Validation checks only the keys that command reads:
+// `run` does not check the optimizer section; `all` (what `fjr validate` checks) checks both.
+enum class Use { run, optimize, all };
+
 // Reads and validates a scenario file; throws InputError.
-Scenario load_scenario(const std::string& path);
+Scenario load_scenario(const std::string& path, Use use = Use::all);
 // Parses YAML text (`where` names the source in messages); throws InputError.
-Scenario parse_scenario(const std::string& yaml_text, const std::string& where);
+Scenario parse_scenario(const std::string& yaml_text, const std::string& where, Use use = Use::all);
 
 // Command-line overrides of scenario entries.
 struct Overrides {
@@ -84,15 +95,23 @@ struct Overrides {
   std::optional<int> domain_id;        // --domain
   std::optional<int> lanes;            // --lanes
   std::optional<double> realtime_rtf;  // --realtime [RTF]: pacing.mode realtime at this rtf
+  std::optional<int> trace_every;      // --trace-every
 };
 // Applies and re-validates; a bad value throws InputError naming the flag as the key.
-void apply_overrides(Scenario& s, const Overrides& o);
+void apply_overrides(Scenario& s, const Overrides& o, Use use = Use::all);
 // Parses "a,b,c,d" for --gains; throws InputError("--gains", ...).
 Gains parse_gains(const std::string& text);
 Hold parse_hold(const std::string& text, const std::string& where, const std::string& key);
 // Checks physical sanity: positive inertias and stiffness, h > 0, T a whole number of steps,
-// finite gains, 1..64 members, nodes 1..8, noise holds a whole number of steps, ...
-void validate(const Scenario& s);
+// finite gains, 1..64 members, nodes 1..8, noise holds a whole number of steps, the trace
+// within trace_max_bytes, ...; the optimizer section only when `use` is optimize or all.
+void validate(const Scenario& s, Use use = Use::all);
+// rows * kTraceRowBytes for `traced_members` trace files, rows = steps / trace_every + 1.
+std::int64_t estimated_trace_bytes(const Scenario& s, std::size_t traced_members);
+// Throws InputError(where, key, ...) with the estimate and how to lower it (trace_every) when
+// estimated_trace_bytes(s, traced_members) > s.trace_max_bytes.
+void check_trace_size(const Scenario& s, std::size_t traced_members, const std::string& where,
+                      const std::string& key);
 
 // The scenario with every default and override filled in; load_scenario of it gives back the
 // same Scenario (doubles printed with 17 significant digits).
