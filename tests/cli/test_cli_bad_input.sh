@@ -239,7 +239,7 @@ bad_cases() {
   # A trace of ~19.6 GB (h = 0.1 us): refused at validation, with the estimate and the fix.
   expect_bad "flag:h_trace_too_big" "$SCN" "'trace_max_bytes'" -- \
     run "$SCN" --in-process --no-plot --out "$TMP/out_big" --h 1e-7
-  if ! grep -q 'estimated 19.6 GB.*trace_every: 20' "$TMP/flag:h_trace_too_big.stderr"; then
+  if ! grep -q 'trace_every: 20.*estimated 19.6 GB' "$TMP/flag:h_trace_too_big.stderr"; then
     fail "flag:h_trace_too_big" "no estimate and trace_every advice: $(cat "$TMP/flag:h_trace_too_big.stderr")"
   fi
   if [ -e "$TMP/out_big/trace.csv" ]; then fail "flag:h_trace_too_big" "a trace was started"; fi

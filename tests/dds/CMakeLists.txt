@@ -16,14 +16,14 @@ function(fjr_dds_test exe prefix labels timeout)
   fjr_target_warnings(${exe})
   if(ARG_SANITIZE)
     gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. TEST_FILTER ${ARG_SANITIZE}
-                         DISCOVERY_TIMEOUT 60
+                         DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
                          PROPERTIES TIMEOUT ${timeout} LABELS "${labels};sanitize")
     if(NOT ARG_SANITIZE STREQUAL "*")
       gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. TEST_FILTER -${ARG_SANITIZE}
-                           DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
+                           DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
     endif()
   else()
-    gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. DISCOVERY_TIMEOUT 60
+    gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
                          PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
   endif()
 endfunction()

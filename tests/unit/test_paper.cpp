@@ -18,19 +18,29 @@ double rel(double a, double b) {
   return std::abs(a - b) / std::abs(b);
 }
 
+// Tolerances about ten times what is achieved (R = 10: J 5.7e-10, J_e 2.4e-10, int_du2 6.8e-10
+// relative, u0 exact, tube times 7.7e-7 s; R = 0.1 alike or better), against the independent
+// reference values; then the values the paper prints, to their last printed digit.
 void expect_matches_reference(const Scenario& s, const std::string& key) {
   const auto& ref = fjr::testing::paper_values()["at_paper_gains"][key];
   const auto out = run_continuous(s.episode, s.continuous);
   ASSERT_EQ(out.members.size(), 1u);
   const MemberResult& r = out.members[0];
   ASSERT_EQ(r.status, Status::ok);
-  EXPECT_LT(rel(r.J, ref["J"].get<double>()), 1e-6) << r.J;
-  EXPECT_LT(rel(r.J_e, ref["J_e"].get<double>()), 1e-6) << r.J_e;
-  EXPECT_LT(rel(r.int_du2, ref["int_du2"].get<double>()), 1e-6) << r.int_du2;
-  EXPECT_NEAR(r.u0, ref["u0"].get<double>(), 1e-9);
+  std::printf("%s: J %.3e, J_e %.3e, int_du2 %.3e relative to the reference\n", key.c_str(),
+              rel(r.J, ref["J"].get<double>()), rel(r.J_e, ref["J_e"].get<double>()),
+              rel(r.int_du2, ref["int_du2"].get<double>()));
+  EXPECT_LT(rel(r.J, ref["J"].get<double>()), 6e-9) << r.J;
+  EXPECT_LT(rel(r.J_e, ref["J_e"].get<double>()), 3e-9) << r.J_e;
+  EXPECT_LT(rel(r.int_du2, ref["int_du2"].get<double>()), 7e-9) << r.int_du2;
+  EXPECT_NEAR(r.u0, ref["u0"].get<double>(), 1e-12);
   const char* names[4] = {"e1", "e2", "e3", "e4"};
   for (int i = 0; i < 4; ++i)
-    EXPECT_NEAR(r.tube_s[i], ref["tube_s"][names[i]].get<double>(), 2e-3) << names[i];
+    EXPECT_NEAR(r.tube_s[i], ref["tube_s"][names[i]].get<double>(), 1e-5) << names[i];
+  // The paper's own figures (two decimals): u(0) and ||u - u_ss||^2.
+  const auto& printed = fjr::testing::paper_values()["paper_reported"][key];
+  EXPECT_NEAR(r.u0, printed["u0"].get<double>(), 0.01);
+  EXPECT_NEAR(r.int_du2, printed["int_du2"].get<double>(), 0.01);
 }
 }  // namespace
 
@@ -48,9 +58,10 @@ TEST(Paper, NegativeGravitySignChangesOnlyTheInputCost) {
   s.episode.plant.gravity_sign = s.episode.model.gravity_sign = -1.0;
   const auto& ref = fjr::testing::paper_values()["at_paper_gains"]["R10_nu2_negative"];
   const auto r = run_continuous(s.episode, s.continuous).members[0];
-  EXPECT_LT(rel(r.J, ref["J"].get<double>()), 1e-6);
-  EXPECT_LT(rel(r.int_du2, ref["int_du2"].get<double>()), 1e-6);
-  EXPECT_LT(rel(r.J_e, ref["J_e"].get<double>()), 1e-6);
+  // Achieved: J 6.0e-10, int_du2 8.8e-10, J_e 1.3e-10 relative; asserted about ten times that.
+  EXPECT_LT(rel(r.J, ref["J"].get<double>()), 6e-9);
+  EXPECT_LT(rel(r.int_du2, ref["int_du2"].get<double>()), 9e-9);
+  EXPECT_LT(rel(r.J_e, ref["J_e"].get<double>()), 2e-9);
 }
 
 namespace {
