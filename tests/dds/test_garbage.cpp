@@ -27,6 +27,7 @@
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/lane.hpp"
 #include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace {
