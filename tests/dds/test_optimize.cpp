@@ -2,7 +2,7 @@
 // launcher) against `fjr optimize --in-process`: the same answer, bit for bit, also when a lane
 // dies mid-run or the run is interrupted and resumed. Each case runs the real R = 10 (or
 // R = 0.1) optimisation on its own DDS domain id (kDomainBase + n, loopback-only: the nodes'
-// default participant); each is its own ctest test with a TIMEOUT (optimize_tests.cmake), and
+// default participant); each is its own ctest test with a TIMEOUT (gtest discovery), and
 // every wait here has its own deadline. Signals go only to pids this test started (the
 // launcher) or to the launcher's own children (read from its output, checked via /proc).
 #include <fcntl.h>

@@ -1,7 +1,7 @@
 #pragma once
 // Fast DDS 2.9 set-up for fjr: the loopback-only participant factory, the control-loop QoS
-// presets, partitions per lane and small typed writer/reader helpers. See
-// ../shared/design/FAST_DDS_NOTES.md for the measured facts behind each choice.
+// presets, partitions per lane and small typed writer/reader helpers. See docs/fast_dds.md
+// for the measured facts behind each choice.
 #include <atomic>
 #include <cstdint>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
