@@ -251,8 +251,6 @@ TEST(Garbage, FiveHundredEpisodesUnderGarbageOnEveryTopicWithoutACrash) {
   Garbage garbage(s);
 
   ClientRunOptions o;
-  o.ready_timeout_s = 20.0;
-  o.step_timeout_s = 5.0;
   o.trace_members = {0};
   o.trace_every = 1;
   o.check = fail_when_a_child_exits(children);
