@@ -4,7 +4,9 @@
 add_library(fjr_lane_logic STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/reference_window.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trace_chunker.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/realtime_plant.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/realtime_plant.cpp
+
+  ${CMAKE_CURRENT_SOURCE_DIR}/lane_identity.cpp)
 target_include_directories(fjr_lane_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(fjr_lane_logic PUBLIC fjr_core fjr_controller Threads::Threads)

@@ -25,7 +25,7 @@ class ControllerNode final : public Node {
         trace_w_(p_, topics::trace, part_, TopicClass::stream),
         state_r_(
             p_, topics::state, part_, TopicClass::step,
-            [this](const wire::PlantState& s, const dds::SampleInfo&) { on_state(s); },
+            [this](const wire::PlantState& s, const dds::SampleInfo& i) { on_state(s, i); },
             [this](int alive, int not_alive_change) {
               std::lock_guard<std::mutex> g(mu_);
               if (alive == 0 && not_alive_change > 0) {
@@ -35,7 +35,7 @@ class ControllerNode final : public Node {
               }
             }),
         ref_r_(p_, topics::reference, part_, TopicClass::stream,
-               [this](const wire::ReferenceSample& r, const dds::SampleInfo&) { on_ref(r); }),
+               [this](const wire::ReferenceSample& r, const dds::SampleInfo& i) { on_ref(r, i); }),
         trace_(kTraceChunkRows,
                [this](std::uint32_t m, std::uint32_t index, const std::vector<TraceRow>& rows) {
                  send_trace(m, index, rows);
@@ -75,10 +75,15 @@ class ControllerNode final : public Node {
     refs_.waiting_from(now);
   }
   void on_abort() override { end_episode(); }
+  // A forged PlantState or ReferenceSample: the episode's result says so.
+  void on_forged(const std::string& message) override {
+    if (!finished_) finish(Status::rejected, message);
+  }
 
-  void on_ref(const wire::ReferenceSample& r) {
+  void on_ref(const wire::ReferenceSample& r, const dds::SampleInfo& info) {
     std::lock_guard<std::mutex> g(mu_);
     if (!accept_header(r.header())) return;
+    if (!from_peer(wire::ROLE_REFERENCE, info, "ReferenceSample", r.header().step())) return;
     if (finished_) {
       ++cnt_.stale();
       return;
@@ -98,9 +103,10 @@ class ControllerNode final : public Node {
     try_step();
   }
 
-  void on_state(const wire::PlantState& s) {
+  void on_state(const wire::PlantState& s, const dds::SampleInfo& info) {
     std::lock_guard<std::mutex> g(mu_);
     if (!accept_header(s.header())) return;
+    if (!from_peer(wire::ROLE_PLANT, info, "PlantState", s.header().step())) return;
     plant_lost_at_ = 0;  // a state of this episode: the plant lives (its liveliness may lag)
     const std::int64_t k = s.header().step();
     if (finished_ || k < expect_ || (pending_ && pending_->step == k)) {

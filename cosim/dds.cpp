@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
+#include <random>
 
 #include "fjr/cosim/security.hpp"
 
@@ -38,8 +40,50 @@ const char* to_string(Transport t) {
   return "?";
 }
 
-std::string lane_partition(std::uint32_t lane) {
-  return "fjr.lane." + std::to_string(lane);
+std::string lane_partition(std::uint32_t lane, const std::string& scope) {
+  return "fjr.lane." + std::to_string(lane) + (scope.empty() ? "" : "." + scope);
+}
+
+std::string status_partition(const std::string& scope) {
+  return scope.empty() ? std::string(kStatusPartition)
+                       : std::string(kStatusPartition) + "." + scope;
+}
+
+std::string prefix_hex(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
+  GuidPrefixBytes b{};
+  std::copy(p.value, p.value + 12, b.begin());
+  return prefix_hex(b);
+}
+
+std::string writer_prefix(const dds::SampleInfo& info) {
+  return prefix_hex(info.sample_identity.writer_guid().guidPrefix);
+}
+
+std::string writer_guid_text(const dds::SampleInfo& info) {
+  const auto& g = info.sample_identity.writer_guid();
+  char e[16];
+  std::snprintf(e, sizeof e, "%02x%02x%02x%02x", g.entityId.value[0], g.entityId.value[1],
+                g.entityId.value[2], g.entityId.value[3]);
+  return prefix_hex(g.guidPrefix) + "." + e;
+}
+
+std::string make_guid_prefix(const DdsOptions& opt) {
+  // Fast DDS's own prefix of a participant in this process (vendor, host, process, id); the
+  // process and id bytes are then made random, so that the prefix is unique on the host.
+  DdsOptions o = opt;
+  o.guid_prefix.clear();
+  o.security.clear();                      // only the host part of the prefix is wanted
+  Participant tmp(o, "fjr-prefix", true);  // never enabled: nothing goes on the wire
+  GuidPrefixBytes b{};
+  const auto& g = tmp.get()->guid().guidPrefix;
+  std::copy(g.value, g.value + 12, b.begin());
+  std::random_device rd;
+  for (std::size_t i = 4; i < 12; ++i) b[i] = static_cast<std::uint8_t>(rd());
+  return prefix_hex(b);
+}
+
+std::string Participant::prefix_hex() const {
+  return fjr::prefix_hex(dp_->guid().guidPrefix);
 }
 
 dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name,
@@ -123,6 +167,11 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
     const std::string role = opt.security_role.empty() ? security_role_of(name) : opt.security_role;
     for (auto& [k, v] : security_properties(opt.security, role))
       q.properties().properties().emplace_back(k, v);
+  }
+  if (!opt.guid_prefix.empty()) {
+    auto pre = parse_prefix_hex(opt.guid_prefix);
+    if (!pre) throw DdsError("guid prefix '" + opt.guid_prefix + "': expected 24 hex digits");
+    std::copy(pre->begin(), pre->end(), q.wire_protocol().prefix.value);
   }
   static std::mutex factory_mu;  // the factory's autoenable flag is process-wide
   std::lock_guard<std::mutex> fg(factory_mu);

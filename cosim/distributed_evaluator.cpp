@@ -71,7 +71,7 @@ struct DistributedEvaluator::Impl {
   Impl(const DdsOptions& dds, const DistributedEvaluatorOptions& o)
       : opt(o), p(dds, "fjr-optimizer", true) {
     status_r = std::make_unique<Reader<wire::LaneStatusPubSubType>>(
-        p, topics::status, kStatusPartition, TopicClass::status,
+        p, topics::status, status_partition(opt.scope), TopicClass::status,
         [this](const wire::LaneStatus& s, const dds::SampleInfo&) { on_status(s); });
     for (auto id : opt.prepare_lanes) add_lane(id);
     p.enable();  // every endpoint exists: announce them all at once
@@ -154,7 +154,7 @@ struct DistributedEvaluator::Impl {
     if (it != lanes.end()) return it->second;
     Lane l;
     l.id = id;
-    l.client = std::make_unique<LaneClient>(p, id);
+    l.client = std::make_unique<LaneClient>(p, id, opt.scope);
     return lanes.emplace(id, std::move(l)).first->second;
   }
 

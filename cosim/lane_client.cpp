@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -19,20 +20,33 @@
 
 namespace fjr {
 
+namespace {
+constexpr std::array<std::uint8_t, 3> kRoles = {wire::ROLE_PLANT, wire::ROLE_REFERENCE,
+                                                wire::ROLE_CONTROLLER};
+
+std::string peer_text(const LanePeer& p) {
+  return "host " + p.host + ", pid " + std::to_string(p.pid) + ", GUID prefix " + p.guid_prefix;
+}
+}  // namespace
+
 struct LaneClient::Impl {
-  Impl(Participant& p, std::uint32_t l)
+  Impl(Participant& p, std::uint32_t l, const std::string& s)
       : lane(l),
-        part(lane_partition(l)),
+        scope(s),
+        part(lane_partition(l, s)),
+        self_prefix(p.prefix_hex()),
         spec_w(p, topics::spec, part, TopicClass::control),
         ctl_w(p, topics::control, part, TopicClass::control),
         ack_r(p, topics::ack, part, TopicClass::control,
-              [this](const wire::Ack& a, const dds::SampleInfo&) { on_ack(a); }),
-        result_r(p, topics::result, part, TopicClass::control,
-                 [this](const wire::EpisodeResult& r, const dds::SampleInfo&) { on_result(r); }),
+              [this](const wire::Ack& a, const dds::SampleInfo& i) { on_ack(a, i); }),
+        result_r(
+            p, topics::result, part, TopicClass::control,
+            [this](const wire::EpisodeResult& r, const dds::SampleInfo& i) { on_result(r, i); }),
         trace_r(p, topics::trace, part, TopicClass::stream,
-                [this](const wire::TraceChunk& c, const dds::SampleInfo&) { on_trace(c); }),
-        status_r(p, topics::status, kStatusPartition, TopicClass::status,
-                 [this](const wire::LaneStatus& s, const dds::SampleInfo&) { on_status(s); }) {
+                [this](const wire::TraceChunk& c, const dds::SampleInfo& i) { on_trace(c, i); }),
+        status_r(
+            p, topics::status, status_partition(s), TopicClass::status,
+            [this](const wire::LaneStatus& st, const dds::SampleInfo& i) { on_status(st, i); }) {
     std::random_device rd;
     nonce = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
             static_cast<std::uint64_t>(monotonic_ns()) ^
@@ -41,7 +55,7 @@ struct LaneClient::Impl {
   }
 
   std::uint32_t lane;
-  std::string part;
+  std::string scope, part, self_prefix;
   std::uint64_t nonce = 0;
   std::uint64_t episode = 0;
   Writer<wire::EpisodeSpecPubSubType> spec_w;
@@ -50,32 +64,95 @@ struct LaneClient::Impl {
   std::mutex mu;
   std::condition_variable cv;
   EpisodeKey key{};
+  // Ownership: the answers to our claim, per role and participant.
+  struct Answer {
+    std::uint8_t kind = 0;  // ACK_CLAIMED / ACK_BUSY
+    LanePeer peer;
+    std::string detail;
+  };
+  std::map<std::uint8_t, std::map<std::string, Answer>> answers;
+  bool claimed = false;
+  std::map<std::uint8_t, LanePeer> peers;  // the claimed node of each role
+  // The running episode.
   std::set<std::uint8_t> ready;
-  std::string refused;
+  std::map<std::uint8_t, double> ready_at_s;
+  std::string refused, rejected, stopping;
   std::int64_t progress_step = -1, progress_ns = 0;
   std::optional<wire::EpisodeResult> result;
   std::optional<wire::EpisodeResult> plant_result;  // real time: the plant's timing or failure
   std::map<std::uint32_t, std::pair<std::uint32_t, std::vector<TraceRow>>> chunks;
-  std::map<std::uint8_t, std::pair<std::int64_t, std::int32_t>> seen;  // role -> (time, pid)
+  std::int64_t episode_t0_ns = 0;
+  struct Seen {
+    std::int64_t last_ns = 0;
+    wire::CounterSet counters;
+    std::uint64_t forged = 0;
+  };
+  std::map<std::uint8_t, Seen> seen;  // status of the claimed nodes
+  std::uint64_t forged_here = 0;      // forged samples this client saw
 
   Reader<wire::AckPubSubType> ack_r;
   Reader<wire::EpisodeResultPubSubType> result_r;
   Reader<wire::TraceChunkPubSubType> trace_r;
   Reader<wire::LaneStatusPubSubType> status_r;
 
-  void on_ack(const wire::Ack& a) {
+  const std::string& pin(std::uint8_t role) {
+    static const std::string none;
+    auto it = peers.find(role);
+    return it == peers.end() ? none : it->second.guid_prefix;
+  }
+  // A sample of the running episode from a writer that is not the claimed node of `role`.
+  void forged(const char* what, std::uint8_t role, const dds::SampleInfo& info) {
+    ++forged_here;
+    if (rejected.empty())
+      rejected = std::string("forged ") + what + " on lane " + std::to_string(lane) +
+                 " from writer " + writer_guid_text(info) + " (the " + role_name(role) +
+                 " of the lane is " + pin(role) + ")";
+    cv.notify_all();
+  }
+
+  void on_ack(const wire::Ack& a, const dds::SampleInfo& info) {
     std::lock_guard<std::mutex> g(mu);
-    if (!same_episode(a.header(), key)) return;
+    const auto& h = a.header();
+    const std::uint8_t role = h.source_role();
+    if (a.kind() == wire::ACK_CLAIMED || a.kind() == wire::ACK_BUSY) {
+      if (h.lane() != lane || h.run_nonce() != nonce || role < wire::ROLE_PLANT ||
+          role > wire::ROLE_CONTROLLER)
+        return;
+      Answer& an = answers[role][writer_prefix(info)];
+      an.kind = a.kind();
+      an.detail = a.detail().to_string();
+      an.peer.role = role;
+      an.peer.role_name = role_name(role);
+      an.peer.guid_prefix = writer_prefix(info);
+      if (a.kind() == wire::ACK_CLAIMED) {
+        auto kv = parse_kv(an.detail);
+        an.peer.host = kv["host"];
+        an.peer.pid = std::atoi(kv["pid"].c_str());
+      }
+      cv.notify_all();
+      return;
+    }
+    if (!same_episode(h, key)) return;
+    if (role < wire::ROLE_PLANT || role > wire::ROLE_CONTROLLER) return;  // e.g. an observer
+    if (writer_prefix(info) != pin(role)) {
+      forged("Ack", role, info);
+      return;
+    }
     switch (a.kind()) {
       case wire::ACK_READY:
-        ready.insert(a.header().source_role());
+        if (!ready.count(role))
+          ready_at_s[role] = static_cast<double>(monotonic_ns() - episode_t0_ns) * 1e-9;
+        ready.insert(role);
         break;
       case wire::ACK_REFUSED:
         refused = a.detail().to_string();
         break;
+      case wire::ACK_ABORTED:
+        if (rejected.empty()) rejected = a.detail().to_string();
+        break;
       case wire::ACK_PROGRESS:
-        if (a.code() == 0 && a.header().step() > progress_step) {
-          progress_step = a.header().step();
+        if (a.code() == 0 && h.step() > progress_step) {
+          progress_step = h.step();
           progress_ns = monotonic_ns();
         }
         break;
@@ -84,32 +161,52 @@ struct LaneClient::Impl {
     }
     cv.notify_all();
   }
-  void on_result(const wire::EpisodeResult& r) {
+  void on_result(const wire::EpisodeResult& r, const dds::SampleInfo& info) {
     std::lock_guard<std::mutex> g(mu);
     if (!same_episode(r.header(), key)) return;
-    if (r.header().source_role() == wire::ROLE_PLANT) {
+    const std::uint8_t from =
+        r.header().source_role() == wire::ROLE_PLANT ? wire::ROLE_PLANT : wire::ROLE_CONTROLLER;
+    if (writer_prefix(info) != pin(from)) {
+      forged("EpisodeResult", from, info);
+      return;
+    }
+    if (from == wire::ROLE_PLANT) {
       plant_result = r;
     } else {
       result = r;
     }
     cv.notify_all();
   }
-  void on_trace(const wire::TraceChunk& c) {
+  void on_trace(const wire::TraceChunk& c, const dds::SampleInfo& info) {
     std::lock_guard<std::mutex> g(mu);
     if (!same_episode(c.header(), key)) return;
+    if (writer_prefix(info) != pin(wire::ROLE_CONTROLLER)) {
+      forged("TraceChunk", wire::ROLE_CONTROLLER, info);
+      return;
+    }
     auto& e = chunks[c.chunk_index()];
     e.first = c.member();
     e.second.clear();
     for (const auto& r : c.rows()) e.second.push_back(from_wire(r));
     cv.notify_all();
   }
-  void on_status(const wire::LaneStatus& s) {
+  void on_status(const wire::LaneStatus& s, const dds::SampleInfo& info) {
     if (s.header().lane() != lane) return;
     std::lock_guard<std::mutex> g(mu);
+    const std::uint8_t role = s.header().source_role();
+    if (!claimed || writer_prefix(info) != pin(role)) return;  // only the claimed nodes count
     if (s.state() == wire::LANE_STOPPING) {
-      seen.erase(s.header().source_role());
+      seen.erase(role);
+      const LanePeer& p = peers[role];
+      if (key.episode != 0 && !result && stopping.empty())
+        stopping = std::string(role_name(role)) + " of lane " + std::to_string(lane) + " (" +
+                   peer_text(p) + ") announced that it is stopping";
+      cv.notify_all();
     } else {
-      seen[s.header().source_role()] = {monotonic_ns(), s.pid()};
+      Seen& e = seen[role];
+      e.last_ns = monotonic_ns();
+      e.counters = s.counters();
+      e.forged = s.header().flags();
     }
   }
 
@@ -119,6 +216,90 @@ struct LaneClient::Impl {
     c.kind(kind);
     c.reason(reason.substr(0, 255));
     ctl_w.write(c);
+  }
+  void send_claim_control(std::uint8_t kind, const std::string& reason) {
+    wire::Control c;
+    c.header(make_header(wire::ROLE_CLIENT, EpisodeKey{lane, nonce, 0}, -1));
+    c.kind(kind);
+    c.reason(reason.substr(0, 255));
+    ctl_w.write(c);
+  }
+
+  // Under mu. Sends CONTROL_CLAIM until every role answered, then a little longer so that a
+  // second node of a role shows up; refuses busy nodes and two nodes of one role.
+  ClaimResult claim(std::unique_lock<std::mutex>& lk, const Timeouts& t,
+                    const std::function<std::string(Status&)>& check) {
+    ClaimResult out;
+    if (claimed) {
+      for (auto r : kRoles) out.peers.push_back(peers[r]);
+      return out;
+    }
+    answers.clear();
+    const std::string lane_s = "lane " + std::to_string(lane);
+    const std::string me = format_kv({{"host", host_name()}, {"pid", std::to_string(getpid())}});
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    double all_at = -1;
+    auto fail = [&](Status st, const std::string& why) {
+      send_claim_control(wire::CONTROL_RELEASE, "refused");
+      answers.clear();
+      out.status = st;
+      out.error = why;
+      return out;
+    };
+    for (;;) {
+      // Two participants answering for one role: refused, both named.
+      for (auto r : kRoles) {
+        auto it = answers.find(r);
+        if (it == answers.end() || it->second.size() < 2) continue;
+        std::string who;
+        for (const auto& [pre, an] : it->second)
+          who += (who.empty() ? "" : "; ") + (an.kind == wire::ACK_CLAIMED
+                                                  ? peer_text(an.peer)
+                                                  : "GUID prefix " + pre + ", " + an.detail);
+        return fail(Status::rejected, std::to_string(it->second.size()) + " " + role_name(r) +
+                                          " nodes answer on " + lane_s + " (" + who +
+                                          "): refused, stop all but one");
+      }
+      for (auto r : kRoles) {
+        auto it = answers.find(r);
+        if (it == answers.end()) continue;
+        for (const auto& [pre, an] : it->second)
+          if (an.kind == wire::ACK_BUSY)
+            return fail(Status::rejected, lane_s + " is busy: its " + role_name(r) +
+                                              " (GUID prefix " + pre + ") is " + an.detail);
+      }
+      const bool all =
+          std::all_of(kRoles.begin(), kRoles.end(), [&](auto r) { return answers.count(r) != 0; });
+      if (all && all_at < 0) all_at = elapsed();
+      if (all && elapsed() - all_at >= t.claim_settle_s) break;
+      if (check) {
+        Status st = Status::peer_lost;
+        lk.unlock();
+        std::string r = check(st);
+        lk.lock();
+        if (!r.empty()) return fail(st, r);
+      }
+      if (elapsed() > t.ready_s) {
+        std::string missing;
+        for (auto r : kRoles)
+          if (!answers.count(r)) missing += std::string(missing.empty() ? "" : ", ") + role_name(r);
+        return fail(Status::timeout, "no answer to the claim from the " + missing + " of " +
+                                         lane_s + " within " + secs(t.ready_s) + " s");
+      }
+      send_claim_control(wire::CONTROL_CLAIM, me);
+      cv.wait_for(lk, std::chrono::duration<double>(t.spec_resend_s));
+    }
+    peers.clear();
+    for (auto r : kRoles) {
+      peers[r] = answers[r].begin()->second.peer;
+      out.peers.push_back(peers[r]);
+    }
+    seen.clear();
+    claimed = true;
+    return out;
   }
 
   EpisodeOutcome run(const EpisodeSpec& spec, const TraceSink& sink, const ClientRunOptions& o,
@@ -137,9 +318,17 @@ struct LaneClient::Impl {
       return failed_outcome(B, Status::invalid_input, std::string("episode spec: ") + e.what());
     }
     std::unique_lock<std::mutex> lk(mu);
+    if (!claimed) {
+      ClaimResult c = claim(lk, t, o.check);
+      if (!c.ok()) return failed_outcome(B, c.status, c.error);
+    }
     key = EpisodeKey{lane, nonce, ++episode};
+    episode_t0_ns = monotonic_ns();
     ready.clear();
+    ready_at_s.clear();
     refused.clear();
+    rejected.clear();
+    stopping.clear();
     progress_step = -1;
     progress_ns = 0;
     result.reset();
@@ -157,6 +346,14 @@ struct LaneClient::Impl {
 
     Status abort_status = Status::peer_lost;
     auto check = [&]() -> std::string {
+      if (!rejected.empty()) {
+        abort_status = Status::rejected;
+        return rejected;
+      }
+      if (!stopping.empty()) {
+        abort_status = Status::peer_lost;
+        return stopping;
+      }
       if (!o.check) return "";
       lk.unlock();
       std::string r = o.check(abort_status);
@@ -169,16 +366,13 @@ struct LaneClient::Impl {
     };
 
     // The ready barrier: the spec again every 100 ms until all three nodes are ready.
-    const std::array<std::uint8_t, 3> roles = {wire::ROLE_PLANT, wire::ROLE_REFERENCE,
-                                               wire::ROLE_CONTROLLER};
-    while (ready.size() < 3 ||
-           !std::all_of(roles.begin(), roles.end(), [&](auto r) { return ready.count(r); })) {
+    while (!std::all_of(kRoles.begin(), kRoles.end(), [&](auto r) { return ready.count(r); })) {
       if (!refused.empty())
         return failed_outcome(B, Status::invalid_input, "lane refused the episode: " + refused);
       if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
       if (elapsed() > t.ready_s) {
         std::string missing;
-        for (auto r : roles)
+        for (auto r : kRoles)
           if (!ready.count(r)) missing += std::string(missing.empty() ? "" : ", ") + role_name(r);
         return abort_with(Status::timeout, "no Ack(ready) from the " + missing + " of " + lane_s +
                                                " within " + secs(t.ready_s) + " s");
@@ -189,7 +383,13 @@ struct LaneClient::Impl {
     const double ready_s = elapsed();
     if (o.progress) *o.progress << "fjr: " << lane_s << " ready in " << secs(ready_s) << " s\n";
 
-    send_control(wire::CONTROL_START, "");
+    // START names the pinned peers: from now on each node takes per-step samples only from them.
+    LanePins pins;
+    pins.plant = pin(wire::ROLE_PLANT);
+    pins.reference = pin(wire::ROLE_REFERENCE);
+    pins.controller = pin(wire::ROLE_CONTROLLER);
+    const std::string start_reason = format_pins(pins);
+    send_control(wire::CONTROL_START, start_reason);
     auto last_start = std::chrono::steady_clock::now();
     std::int64_t last_step_seen = -1;
     std::int64_t last_change_ns = monotonic_ns();
@@ -197,32 +397,44 @@ struct LaneClient::Impl {
     const bool realtime = spec.pacing.mode == PacingMode::realtime;
     // A real-time plant that failed (deadline missed, watchdog) ends the episode itself.
     auto plant_failed = [&] { return plant_result && plant_result->status() != wire::STATUS_OK; };
-    while (!result && !plant_failed()) {
+    auto resends_now = [&] {
+      std::uint64_t n = 0;
+      for (const auto& [r, e] : seen) n += e.counters.resends();
+      return n;
+    };
+    std::uint64_t resends_reported = resends_now();
+    while ((!result && !plant_failed()) || !rejected.empty()) {
+      if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
       cv.wait_for(lk, std::chrono::milliseconds(10));
-      if (result || plant_failed()) break;
+      if ((result || plant_failed()) && rejected.empty()) break;
       if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
       const std::int64_t now = monotonic_ns();
       if (progress_step < 0 && std::chrono::steady_clock::now() - last_start >
                                    std::chrono::duration<double>(t.start_resend_s)) {
-        send_control(wire::CONTROL_START, "");  // idempotent
+        send_control(wire::CONTROL_START, start_reason);  // idempotent
         last_start = std::chrono::steady_clock::now();
       }
       if (progress_step != last_step_seen) {
         last_step_seen = progress_step;
         last_change_ns = now;
         if (o.progress && progress_step >= next_report) {
-          *o.progress << "fjr: " << lane_s << " step " << progress_step << "/" << spec.steps
-                      << "\n";
+          *o.progress << "fjr: " << lane_s << " step " << progress_step << "/" << spec.steps;
+          const std::uint64_t resends = resends_now();
+          if (resends > resends_reported + static_cast<std::uint64_t>(spec.steps / 100 + 10))
+            *o.progress << " (warning: " << resends - resends_reported
+                        << " resends since the last report: messages are being lost)";
+          resends_reported = resends;
+          *o.progress << "\n";
           while (next_report <= progress_step)
             next_report += std::max<std::int64_t>(1, spec.steps / 10);
         }
       }
-      for (auto r : roles) {
+      for (auto r : kRoles) {
         auto it = seen.find(r);
         if (it != seen.end() &&
-            static_cast<double>(now - it->second.first) * 1e-9 > t.status_loss_s) {
-          return abort_with(Status::peer_lost, std::string(role_name(r)) + " of " + lane_s +
-                                                   " (pid " + std::to_string(it->second.second) +
+            static_cast<double>(now - it->second.last_ns) * 1e-9 > t.status_loss_s) {
+          return abort_with(Status::peer_lost, std::string(role_name(r)) + " of " + lane_s + " (" +
+                                                   peer_text(peers[r]) +
                                                    ") lost: no lane status for " +
                                                    secs(t.status_loss_s) + " s");
         }
@@ -248,15 +460,28 @@ struct LaneClient::Impl {
     const auto tdead = std::chrono::steady_clock::now() +
                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                            std::chrono::duration<double>(t.trace_wait_s));
-    while ((chunks.size() < want || (realtime && !plant_result)) &&
+    while ((chunks.size() < want || (realtime && !plant_result)) && rejected.empty() &&
            std::chrono::steady_clock::now() < tdead)
       cv.wait_for(lk, std::chrono::milliseconds(10));
+    if (!rejected.empty()) return abort_with(Status::rejected, rejected);
     std::optional<TimingSummary> timing;
     if (plant_result) timing = from_wire(plant_result->timing());
     EpisodeOutcome out;
     const wire::EpisodeResult r = *result;
     auto got = std::move(chunks);
     chunks.clear();
+    NodeReports reports;
+    for (auto role : kRoles) {
+      NodeReport nr;
+      nr.peer = peers[role];
+      nr.ready_s = ready_at_s.count(role) ? ready_at_s[role] : -1;
+      if (seen.count(role)) {
+        nr.counters = seen[role].counters;
+        nr.forged = seen[role].forged;
+      }
+      reports.nodes.push_back(nr);
+    }
+    reports.client_forged = forged_here;
     lk.unlock();
     for (const auto& m : r.members()) out.members.push_back(from_wire(m));
     out.timing = timing;
@@ -288,17 +513,38 @@ struct LaneClient::Impl {
       stats->steps_done = r.steps_done();
       stats->trace_rows = rows;
       stats->controller_counters = r.counters();
+      stats->nodes = std::move(reports);
     }
     return out;
   }
 };
 
-LaneClient::LaneClient(Participant& p, std::uint32_t lane)
-    : impl_(std::make_unique<Impl>(p, lane)) {}
+LaneClient::LaneClient(Participant& p, std::uint32_t lane, const std::string& scope)
+    : impl_(std::make_unique<Impl>(p, lane, scope)) {}
 LaneClient::~LaneClient() = default;
 EpisodeOutcome LaneClient::run(const EpisodeSpec& spec, const TraceSink& sink,
                                const ClientRunOptions& o, ClientRunStats* stats) {
   return impl_->run(spec, sink, o, stats);
+}
+ClaimResult LaneClient::claim(const Timeouts& t, const std::function<std::string(Status&)>& check) {
+  std::unique_lock<std::mutex> lk(impl_->mu);
+  return impl_->claim(lk, t, check);
+}
+void LaneClient::release() {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  impl_->send_claim_control(wire::CONTROL_RELEASE, "release");
+  impl_->claimed = false;
+  impl_->peers.clear();
+}
+bool LaneClient::claimed() const {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  return impl_->claimed;
+}
+std::vector<LanePeer> LaneClient::peers() const {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  std::vector<LanePeer> v;
+  for (const auto& [r, p] : impl_->peers) v.push_back(p);
+  return v;
 }
 void LaneClient::shutdown_lane() {
   std::lock_guard<std::mutex> g(impl_->mu);
@@ -306,6 +552,9 @@ void LaneClient::shutdown_lane() {
 }
 std::uint64_t LaneClient::nonce() const {
   return impl_->nonce;
+}
+const std::string& LaneClient::scope() const {
+  return impl_->scope;
 }
 
 }  // namespace fjr

@@ -61,7 +61,12 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
   std::vector<std::string> exes;
   for (const auto& n : names) exes.push_back(find_node("fjr-" + n, opt.node_dir));
 
-  std::vector<std::string> args = {"--lane", std::to_string(opt.lane)};
+  // The run's own partitions (scope) and the nodes' owner: this launcher's participant, whose
+  // GUID Fast DDS fixes before it is enabled (lane.hpp, "Ownership and pinned peers").
+  const std::string scope = random_scope();
+  Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane), true);
+  std::vector<std::string> args = {
+      "--lane", std::to_string(opt.lane), "--scope", scope, "--owner", p.prefix_hex()};
   for (auto& f : node_flags(dds, opt.verbose_nodes)) args.push_back(f);
 
   SignalScope signals;
@@ -84,10 +89,10 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
     progress << "fjr: lane " << opt.lane << " on domain " << dds.domain_id << " ("
              << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
              << "): started plant " << children[0].pid << ", reference " << children[1].pid
-             << ", controller " << children[2].pid << "\n";
+             << ", controller " << children[2].pid << "; partitions "
+             << lane_partition(opt.lane, scope) << ", " << status_partition(scope) << "\n";
     {
-      Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane), true);
-      LaneClient client(p, opt.lane);
+      LaneClient client(p, opt.lane, scope);
       p.enable();
       ClientRunOptions co;
       co.timeouts = timeouts_of(s.dds);
@@ -126,6 +131,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       // (so the shutdown sample is delivered), then the participant goes.
       wait_all(children, 2.0);
     }
+    p.close();
     stop_children(children, pgid, 0.0);
   } catch (...) {
     stop_children(children, pgid, 0.0);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <sstream>
@@ -74,18 +75,25 @@ Node::Node(NodeRole role, const NodeOptions& opt)
       role_(role),
       wrole_(wire_role(role)),
       p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane), true),
-      part_(lane_partition(opt.lane)),
+      part_(lane_partition(opt.lane, opt.scope)),
       ack_w_(p_, topics::ack, part_, TopicClass::control),
-      status_w_(p_, topics::status, kStatusPartition, TopicClass::status) {}
+      status_w_(p_, topics::status, status_partition(opt.scope), TopicClass::status) {
+  if (!opt.owner.empty()) {
+    owner_ = opt.owner;
+    owner_fixed_ = true;
+    owner_text_ = "the launcher with GUID prefix " + owner_;
+  }
+}
 
 int Node::run() {
   // Entities that deliver episodes are created last, once the derived node is complete.
   spec_r_ = std::make_unique<Reader<wire::EpisodeSpecPubSubType>>(
       p_, topics::spec, part_, TopicClass::control,
-      [this](const wire::EpisodeSpec& s, const dds::SampleInfo&) { on_spec(s); });
+      [this](const wire::EpisodeSpec& s, const dds::SampleInfo& i) { on_spec(s, i); });
   ctl_r_ = std::make_unique<Reader<wire::ControlPubSubType>>(
       p_, topics::control, part_, TopicClass::control,
-      [this](const wire::Control& c, const dds::SampleInfo&) { on_control(c); });
+      [this](const wire::Control& c, const dds::SampleInfo& i) { on_control(c, i); });
+  ctl_r_->on_unmatched([this](const std::string& prefix) { on_owner_unmatched(prefix); });
   p_.enable();  // every endpoint exists: announce them all at once
   std::int64_t next_status = 0;
   bool busy = false;
@@ -153,7 +161,7 @@ void Node::try_ready() {
   }
 }
 
-void Node::on_spec(const wire::EpisodeSpec& w) {
+void Node::on_spec(const wire::EpisodeSpec& w, const dds::SampleInfo& info) {
   std::lock_guard<std::mutex> g(mu_);
   ++cnt_.received();
   const auto& h = w.header();
@@ -161,8 +169,8 @@ void Node::on_spec(const wire::EpisodeSpec& w) {
     ++cnt_.bad_version();
     return;
   }
-  if (h.lane() != opt_.lane) {
-    ++cnt_.foreign();
+  if (h.lane() != opt_.lane || owner_.empty() || writer_prefix(info) != owner_) {
+    ++cnt_.foreign();  // another lane, or not the owner (a free node must be claimed first)
     return;
   }
   const EpisodeKey k = key_of(h);
@@ -190,6 +198,8 @@ void Node::on_spec(const wire::EpisodeSpec& w) {
   trace_every_ = static_cast<int>(w.trace().every());
   have_episode_ = true;
   ready_sent_ = started_ = finished_ = false;
+  pinned_ = false;
+  unverified_.clear();
   try {
     on_new_episode(w);
   } catch (const std::exception& e) {
@@ -203,7 +213,7 @@ void Node::on_spec(const wire::EpisodeSpec& w) {
   try_ready();
 }
 
-void Node::on_control(const wire::Control& c) {
+void Node::on_control(const wire::Control& c, const dds::SampleInfo& info) {
   std::lock_guard<std::mutex> g(mu_);
   ++cnt_.received();
   const auto& h = c.header();
@@ -215,8 +225,29 @@ void Node::on_control(const wire::Control& c) {
     ++cnt_.foreign();
     return;
   }
+  if (c.kind() == wire::CONTROL_CLAIM) {
+    on_claim(c, info);
+    return;
+  }
+  if (owner_.empty() || writer_prefix(info) != owner_) {
+    ++cnt_.foreign();  // only the owner's Control is obeyed, SHUTDOWN included
+    if (opt_.verbose)
+      log("ignored Control(" + std::to_string(c.kind()) + ") from " + writer_guid_text(info) +
+          ", not the owner");
+    return;
+  }
   if (c.kind() == wire::CONTROL_SHUTDOWN) {
     shutdown_ = true;
+    return;
+  }
+  if (c.kind() == wire::CONTROL_RELEASE) {
+    if (have_episode_ && started_ && !finished_) on_abort();
+    have_episode_ = false;
+    if (!owner_fixed_) {
+      if (opt_.verbose) log("released by " + owner_text_);
+      owner_.clear();
+      owner_text_.clear();
+    }
     return;
   }
   if (!have_episode_ || !same_episode(h, key_)) {
@@ -229,8 +260,21 @@ void Node::on_control(const wire::Control& c) {
         ++cnt_.stale();  // the client sends start again
       } else if (started_) {
         ++cnt_.duplicate();
+      } else if (auto pins = parse_pins(c.reason().to_string()); !pins) {
+        ++cnt_.malformed();  // START names the pinned peers
       } else {
         started_ = true;
+        pins_ = *pins;
+        pinned_ = true;
+        for (const auto& u : unverified_)
+          if (u.prefix != pin_of(u.role)) {
+            ++forged_;
+            on_forged("forged " + u.what + " on " + lane_text() + " from writer " + u.guid +
+                      " (the " + role_name(u.role) + " pinned at the ready barrier is " +
+                      pin_of(u.role) + ")");
+            return;
+          }
+        unverified_.clear();
         on_start(monotonic_ns());
       }
       break;
@@ -244,6 +288,73 @@ void Node::on_control(const wire::Control& c) {
   }
 }
 
+void Node::on_claim(const wire::Control& c, const dds::SampleInfo& info) {
+  const std::string w = writer_prefix(info);
+  const EpisodeKey k{opt_.lane, c.header().run_nonce(), 0};
+  auto kv = parse_kv(c.reason().to_string());
+  const std::string who = "client nonce " + std::to_string(c.header().run_nonce()) + " (host " +
+                          kv["host"] + ", pid " + kv["pid"] + ", GUID prefix " + w + ")";
+  if (owner_.empty()) {
+    owner_ = w;
+    owner_text_ = who;
+    if (opt_.verbose) log("claimed by " + who);
+  } else if (w != owner_) {
+    ++cnt_.foreign();
+    send_ack(wire::ACK_BUSY, k, -1, 0, "owned by " + owner_text_);
+    return;
+  } else if (!owner_fixed_) {
+    owner_text_ = who;  // the owner's participant again (a new client on it)
+  }
+  send_ack(wire::ACK_CLAIMED, k, -1, 0,
+           format_kv({{"host", host_name()}, {"pid", std::to_string(getpid())}}));
+}
+
+void Node::on_owner_unmatched(const std::string& prefix) {
+  std::lock_guard<std::mutex> g(mu_);
+  if (owner_fixed_ || owner_.empty() || prefix != owner_) return;
+  log("owner " + owner_text_ + " is gone: the node is free");
+  if (have_episode_ && started_ && !finished_) on_abort();
+  have_episode_ = false;
+  owner_.clear();
+  owner_text_.clear();
+}
+
+const std::string& Node::pin_of(std::uint8_t role) const {
+  static const std::string none;
+  switch (role) {
+    case wire::ROLE_PLANT:
+      return pins_.plant;
+    case wire::ROLE_REFERENCE:
+      return pins_.reference;
+    case wire::ROLE_CONTROLLER:
+      return pins_.controller;
+  }
+  return none;
+}
+
+bool Node::from_peer(std::uint8_t role, const dds::SampleInfo& info, const char* topic,
+                     std::int64_t step) {
+  const std::string w = writer_prefix(info);
+  auto what = [&] { return std::string(topic) + "(" + std::to_string(step) + ")"; };
+  if (!pinned_) {
+    for (const auto& u : unverified_)
+      if (u.role == role && u.prefix == w) return true;
+    if (unverified_.size() < 16) unverified_.push_back({role, w, writer_guid_text(info), what()});
+    return true;
+  }
+  if (w == pin_of(role)) return true;
+  ++forged_;
+  on_forged("forged " + what() + " on " + lane_text() + " from writer " + writer_guid_text(info) +
+            " (the " + role_name(role) + " pinned at the ready barrier is " + pin_of(role) + ")");
+  return false;
+}
+
+void Node::on_forged(const std::string& message) {
+  log(message);
+  send_ack(wire::ACK_ABORTED, key_, -1, 1, message);
+  have_episode_ = false;
+}
+
 void Node::publish_status(std::uint8_t forced) {
   wire::LaneStatus s;
   {
@@ -253,6 +364,9 @@ void Node::publish_status(std::uint8_t forced) {
             : (have_episode_ && !finished_) ? wire::LANE_BUSY
                                             : wire::LANE_IDLE);
     s.counters(cnt_);
+    auto h = s.header();
+    h.flags(static_cast<std::uint32_t>(std::min<std::uint64_t>(forged_, 0xffffffffu)));
+    s.header(h);
   }
   s.capabilities(wire::CAP_ZOH | wire::CAP_AFFINE | wire::CAP_LOCK_STEP | wire::CAP_TRACE |
                  wire::CAP_SENSOR_NOISE | wire::CAP_TORQUE_NOISE |

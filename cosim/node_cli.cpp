@@ -28,6 +28,25 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
       ->check(CLI::Range(0.0, 100.0));
 }
 
+CLI::Validator guid_prefix_validator() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        return parse_prefix_hex(v) ? std::string() : "expected 24 hex digits, got '" + v + "'";
+      },
+      "GUIDPREFIX");
+}
+
+void add_scope_flag(CLI::App& app, std::string& scope) {
+  app.add_option("--scope", scope,
+                 "run scope: partitions fjr.lane.<lane>.<scope> (set by launchers)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return valid_scope(v) ? std::string()
+                                  : "expected 1-32 characters of [0-9a-zA-Z_-], got '" + v + "'";
+          },
+          "ID"));
+}
+
 int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog) {
   try {
     app.parse(argc, argv);
@@ -54,6 +73,11 @@ int node_main(NodeRole role, int argc, char** argv) {
     app.add_option("--test-delay-us", o.test_delay_us, "test hook: how late, in microseconds")
         ->check(CLI::Range(0, 10'000'000));
   }
+  add_scope_flag(app, o.scope);
+  app.add_option(
+         "--owner", o.owner,
+         "obey only the participant with this GUID prefix (24 hex digits; set by launchers)")
+      ->check(guid_prefix_validator());
   if (const int code = parse_command_line(app, argc, argv, prog); code >= 0) return code;
   try {
     return run_node(role, o);

@@ -65,6 +65,10 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
   const std::string opt_exe = find_node("fjr-optimizer");
   const ScenarioFile scenario_file(s);
   const std::vector<std::string> flags = node_flags(dds, false);
+  // The run's own partitions, and the lanes' owner: fjr-optimizer, with a GUID prefix chosen
+  // here so that the lanes, started first, can be told it (lane.hpp, "Ownership").
+  const std::string scope = random_scope();
+  const std::string opt_prefix = make_guid_prefix(dds);
 
   SignalScope signals;
   std::vector<Child> lanes_c;  // lane nodes: one process group
@@ -78,7 +82,8 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
   int code = 3;
   try {
     for (int l = 0; l < nlanes; ++l) {
-      std::vector<std::string> args = {"--lane", std::to_string(l)};
+      std::vector<std::string> args = {"--lane", std::to_string(l), "--scope",
+                                       scope,    "--owner",         opt_prefix};
       args.insert(args.end(), flags.begin(), flags.end());
       std::string pids;
       for (std::size_t r = 0; r < roles.size(); ++r) {
@@ -92,9 +97,11 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
       }
       progress << "fjr: lane " << l << " on domain " << dds.domain_id << " ("
                << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
-               << "): started " << pids << "\n";
+               << "): started " << pids << "; partition " << lane_partition(l, scope) << "\n";
     }
-    std::vector<std::string> oargs = {"--scenario", scenario_file.path(), "--out", job.dir};
+    std::vector<std::string> oargs = {
+        "--scenario", scenario_file.path(), "--out",   job.dir, "--scope",
+        scope,        "--guid-prefix",      opt_prefix};
     if (!s.path.empty()) {
       oargs.push_back("--origin");
       oargs.push_back(s.path);

@@ -16,8 +16,10 @@ class PlantNode final : public Node {
       : Node(NodeRole::plant, o),
         state_w_(p_, topics::state, part_, TopicClass::step),
         result_w_(p_, topics::result, part_, TopicClass::control),
-        cmd_r_(p_, topics::command, part_, TopicClass::step,
-               [this](const wire::ControlCommand& c, const dds::SampleInfo&) { on_command(c); }) {}
+        cmd_r_(
+            p_, topics::command, part_, TopicClass::step,
+            [this](const wire::ControlCommand& c, const dds::SampleInfo& i) { on_command(c, i); }) {
+  }
 
  private:
   bool connected() const override {
@@ -84,9 +86,10 @@ class PlantNode final : public Node {
     if (d.step >= spec_.steps) end_episode();
   }
 
-  void on_command(const wire::ControlCommand& c) {
+  void on_command(const wire::ControlCommand& c, const dds::SampleInfo& info) {
     std::lock_guard<std::mutex> g(mu_);
     if (!accept_header(c.header())) return;
+    if (!from_peer(wire::ROLE_CONTROLLER, info, "ControlCommand", c.header().step())) return;
     if (!started_) {
       ++cnt_.stale();
       return;

@@ -17,7 +17,7 @@ class ReferenceNode final : public Node {
       : Node(NodeRole::reference, o),
         ref_w_(p_, topics::reference, part_, TopicClass::stream),
         ack_r_(p_, topics::ack, part_, TopicClass::control,
-               [this](const wire::Ack& a, const dds::SampleInfo&) { on_ack(a); }) {}
+               [this](const wire::Ack& a, const dds::SampleInfo& i) { on_ack(a, i); }) {}
 
  private:
   // The ack reader matches the ack writers of all three nodes of the lane, its own included
@@ -49,10 +49,11 @@ class ReferenceNode final : public Node {
     }
     if (next_ > spec_.steps) end_episode();
   }
-  void on_ack(const wire::Ack& a) {
+  void on_ack(const wire::Ack& a, const dds::SampleInfo& info) {
     if (a.kind() != wire::ACK_PROGRESS || a.header().source_role() != wire::ROLE_CONTROLLER) return;
     std::lock_guard<std::mutex> g(mu_);
     if (!accept_header(a.header())) return;
+    if (!from_peer(wire::ROLE_CONTROLLER, info, "Ack(progress)", a.header().step())) return;
     if (!started_) {
       ++cnt_.stale();
       return;

@@ -5,7 +5,7 @@
 //
 //   fjr-optimizer --scenario FILE --out DIR [--origin PATH] [--resume] [--domain D] [--lanes N]
 //                 [--discovery-timeout S] [--security DIR] [--no-plot] [--keep-lanes] [--split]
-//                 [--max-members N]
+//                 [--max-members N] [--scope ID] [--guid-prefix HEX]
 //
 // `fjr optimize` passes the resolved scenario in a temporary file and the user's file as --origin.
 //
@@ -54,6 +54,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-members", max_members,
                  "at most N members per episode (0: no limit; 1: B = 1, for benchmarks)")
       ->check(CLI::Range(0, 64));
+  std::string scope, guid_prefix;
+  add_scope_flag(app, scope);
+  app.add_option("--guid-prefix", guid_prefix,
+                 "this participant's GUID prefix (24 hex digits; set by fjr optimize, whose "
+                 "lanes obey only it)")
+      ->check(guid_prefix_validator());
   if (const int code = parse_command_line(app, argc, argv, "fjr-optimizer"); code >= 0) return code;
   try {
     Scenario s = load_scenario(scenario);
@@ -64,7 +70,8 @@ int main(int argc, char** argv) {
     o.lanes = lanes;
     if (domain || lanes) apply_overrides(s, o);
     if (!security.empty()) s.dds.security = std::filesystem::absolute(security).string();
-    const DdsOptions dds = dds_options_of(s);
+    DdsOptions dds = dds_options_of(s);
+    dds.guid_prefix = guid_prefix;
 
     DistributedEvaluatorOptions eo;
     eo.expected_lanes = s.dds.lanes;
@@ -72,6 +79,7 @@ int main(int argc, char** argv) {
     eo.discovery_timeout_s = discovery_timeout ? *discovery_timeout : eo.timeouts.discovery_s();
     eo.log = &std::cerr;
     eo.split_ensembles = split;
+    eo.scope = scope;
     eo.max_members_per_episode = max_members;
     for (int l = 0; l < s.dds.lanes; ++l) eo.prepare_lanes.push_back(static_cast<std::uint32_t>(l));
 

@@ -74,3 +74,22 @@ add_executable(test_lane_logic test_lane_logic.cpp)
 target_link_libraries(test_lane_logic PRIVATE fjr_lane_logic GTest::gtest GTest::gtest_main)
 fjr_target_warnings(test_lane_logic)
 gtest_discover_tests(test_lane_logic DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS unit)
+
+# The trust boundary (lane ownership, pinned peers) against a hostile participant.
+add_executable(fjr-forger fjr_forger.cpp)
+target_link_libraries(fjr-forger PRIVATE fjr_cosim)
+set_target_properties(fjr-forger PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
+fjr_target_warnings(fjr-forger)
+add_executable(test_trust test_trust.cpp)
+target_link_libraries(test_trust PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_include_directories(test_trust PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
+target_compile_definitions(test_trust PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
+add_dependencies(test_trust fjr-plant fjr-reference fjr-controller fjr-forger)
+fjr_target_warnings(test_trust)
+set(FJR_TRUST_CASES
+  "Trust.ForeignShutdownDoesNotStopTheRun\;120"
+  "Trust.ForgedControlCommandEndsTheEpisodeRejectedNamingTheWriter\;120"
+  "Trust.ForgedPlantStateEndsTheEpisodeRejectedNamingTheWriter\;120"
+  "Trust.SecondPlantOnAFreeLaneIsRefusedNamingBoth\;60"
+  "Trust.TwoRunsOnOneDomainAndLaneGiveTheirSoloBits\;120")
+fjr_add_gtest_cases(test_trust dds "dds;integration" "" FJR_TRUST_CASES)

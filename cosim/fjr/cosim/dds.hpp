@@ -23,6 +23,7 @@
 #include <string>
 
 #include "fjr/core/stop.hpp"  // the stop flag every node loop polls
+#include "fjr/cosim/lane_identity.hpp"
 
 namespace fjr {
 
@@ -64,6 +65,10 @@ struct DdsOptions {
   // checked before the participant is created (SecurityError naming the bad file).
   std::string security;
   std::string security_role;
+  // The participant's GUID prefix (24 hex digits); empty: the one Fast DDS makes. `fjr optimize`
+  // gives fjr-optimizer one it chose (make_guid_prefix), so that the lanes it starts before
+  // the optimiser can be told their owner.
+  std::string guid_prefix;
 };
 
 // The participant QoS of the built-in loopback-only profile (participant lease 3 s).
@@ -85,6 +90,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   dds::DomainParticipant* get() const { return dp_; }
+  // Known from construction on (Fast DDS computes the GUID before enable()).
+  std::string prefix_hex() const;
   const DdsOptions& options() const { return opt_; }
   // Publisher / subscriber in a partition ("" = default partition); cached per partition.
   dds::Publisher* publisher(const std::string& partition);
@@ -113,8 +120,20 @@ inline constexpr const char* result = "fjr/episode_result";
 inline constexpr const char* trace = "fjr/trace";
 inline constexpr const char* status = "fjr/lane_status";
 }  // namespace topics
-std::string lane_partition(std::uint32_t lane);  // "fjr.lane.<lane>"
+// "fjr.lane.<lane>", or with a run scope "fjr.lane.<lane>.<scope>": the nodes a launcher starts
+// get its random scope, so that two runs on one domain never see each other.
+std::string lane_partition(std::uint32_t lane, const std::string& scope = "");
 inline constexpr const char* kStatusPartition = "fjr.status";
+std::string status_partition(const std::string& scope = "");  // "fjr.status[.<scope>]"
+
+// GUID prefixes as 24 hex digits (lane_identity.hpp): of a participant, of a sample's writer;
+// the writer's whole GUID as "<prefix>.<entity id>".
+std::string prefix_hex(const eprosima::fastrtps::rtps::GuidPrefix_t& p);
+std::string writer_prefix(const dds::SampleInfo& info);
+std::string writer_guid_text(const dds::SampleInfo& info);
+// A fresh GUID prefix for a participant of another process on this host (see
+// DdsOptions::guid_prefix).
+std::string make_guid_prefix(const DdsOptions& opt);
 
 // QoS presets. All endpoints: automatic liveliness with a 1 s lease, volatile durability,
 // data-sharing automatic or off per DdsOptions.
@@ -181,12 +200,18 @@ class Reader {
   }
   int matched() const { return listener_.matched.load(); }
   int alive() const { return listener_.alive.load(); }
+  // Called with the GUID prefix of a writer that stopped matching (its participant left or
+  // was lost). Set before the participant is enabled.
+  void on_unmatched(std::function<void(const std::string& writer_prefix)> f) {
+    listener_.unmatched = std::move(f);
+  }
   dds::DataReader* get() const { return r_; }
 
  private:
   struct L : dds::DataReaderListener {
     Callback cb;
     LivelinessCallback live;
+    std::function<void(const std::string&)> unmatched;
     std::atomic<int> matched{0};
     std::atomic<int> alive{0};
     std::mutex mu;
@@ -201,6 +226,9 @@ class Reader {
     void on_subscription_matched(dds::DataReader*,
                                  const dds::SubscriptionMatchedStatus& s) override {
       matched.store(s.current_count);
+      if (s.current_count_change < 0 && unmatched)
+        unmatched(prefix_hex(
+            eprosima::fastrtps::rtps::iHandle2GUID(s.last_publication_handle).guidPrefix));
     }
     void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
       alive.store(s.alive_count);

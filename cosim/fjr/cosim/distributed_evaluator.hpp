@@ -52,6 +52,8 @@ struct DistributedEvaluatorOptions {
   // Lane ids whose client endpoints are created before the participant announces itself
   // (the launcher knows them; any other live lane is still found). Only a speed-up of matching.
   std::vector<std::uint32_t> prepare_lanes;
+  // Run scope of the lanes (their partitions, lane_partition); "" for lanes started without.
+  std::string scope;
   std::ostream* log = nullptr;  // lane discovery, failures and re-runs
 };
 

@@ -41,6 +41,8 @@ struct NodeOptions {
   // waits D us before it sends ControlCommand(k) for each listed k.
   std::vector<std::int64_t> test_delay_steps;
   std::int64_t test_delay_us = 0;
+  std::string scope;  // run scope (partitions fjr.lane.<lane>.<scope>, fjr.status.<scope>)
+  std::string owner;  // GUID prefix (hex) of the only client obeyed; empty: free-standing
 };
 
 // The node programs' main loops: serve episode after episode on one participant until
@@ -57,6 +59,9 @@ int run_node(NodeRole role, const NodeOptions& opt);
 //   --drop-data-percent P    fault injection: the lossy UDP test transport dropping P % of DATA
 //   --verbose                log episodes and matching on stderr
 //   --test-delay-steps K1,K2 --test-delay-us D   (controller) test hook: reply D us late at Ki
+//   --scope ID               run scope: the partitions of one launcher's run (set by launchers)
+//   --owner GUIDPREFIX       obey only this participant (24 hex digits; set by launchers);
+//                            without it the node is free-standing and serves whoever claims it
 // then runs the node; bad flags: one line on stderr and exit code 2.
 int node_main(NodeRole role, int argc, char** argv);
 

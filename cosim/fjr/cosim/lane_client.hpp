@@ -28,20 +28,66 @@ struct ClientRunOptions {
   std::ostream* progress = nullptr;
 };
 
+// A node of the lane as its claim answered: role, where it runs, its participant.
+struct LanePeer {
+  std::uint8_t role = 0;  // wire::ROLE_PLANT, ROLE_REFERENCE, ROLE_CONTROLLER
+  std::string role_name;  // "plant", ...
+  std::string host;
+  std::int32_t pid = 0;
+  std::string guid_prefix;  // 24 hex digits
+};
+
+struct ClaimResult {
+  // ok; rejected: a node is owned by another client (error names the owner: nonce, host, pid)
+  // or two nodes of one role answered (both named); timeout: a role did not answer.
+  Status status = Status::ok;
+  std::string error;
+  std::vector<LanePeer> peers;  // plant, reference, controller
+  bool ok() const { return status == Status::ok; }
+};
+
+// What one episode showed of each node (the counters are the node's, since it started).
+struct NodeReport {
+  LanePeer peer;
+  double ready_s = -1;  // from the first EpisodeSpec to its Ack(ready); -1: not ready
+  wire::CounterSet counters{};
+  std::uint64_t forged = 0;  // forged samples the node refused
+};
+struct NodeReports {
+  std::vector<NodeReport> nodes;  // plant, reference, controller
+  std::uint64_t client_forged = 0;
+};
+
 struct ClientRunStats {
   double ready_s = 0;      // spec to all ready
   double loop_wall_s = 0;  // controller: first state to result
   std::int64_t steps_done = 0;
   std::uint64_t trace_rows = 0;
-  wire::CounterSet controller_counters;
+  wire::CounterSet controller_counters;  // the controller's, for this episode
+  NodeReports nodes;                     // filled when the episode ran to its result
 };
 
 // Owns its endpoints on a participant; runs episodes one after the other. The run nonce is
-// random per LaneClient.
+// random per LaneClient. `scope` picks the partitions (lane_partition): the launcher's run
+// scope, or "" for nodes started without one.
+//
+// Ownership: before its first episode the client claims the lane's nodes (claim(), also done
+// by run()): every role must answer, none may be owned by another client, and no role may
+// answer from two participants. The claimed participants are pinned for every episode:
+// Control(start) names them, and samples of the episode from any other writer are forged
+// (the episode ends `rejected` naming that writer).
 class LaneClient {
  public:
-  LaneClient(Participant& p, std::uint32_t lane);
+  LaneClient(Participant& p, std::uint32_t lane, const std::string& scope = "");
   ~LaneClient();
+  // Claims the nodes (waits up to t.ready_s; `check` as in ClientRunOptions). Idempotent once
+  // claimed. A failed claim releases whatever it got.
+  ClaimResult claim(const Timeouts& t = {}, const std::function<std::string(Status&)>& check = {});
+  // Frees the claimed nodes for other clients (they keep running).
+  void release();
+  bool claimed() const;
+  std::vector<LanePeer> peers() const;  // the claimed nodes
+  const std::string& scope() const;
   EpisodeOutcome run(const EpisodeSpec& spec, const TraceSink& sink, const ClientRunOptions& o,
                      ClientRunStats* stats = nullptr);
   // Asks the lane's nodes to exit.

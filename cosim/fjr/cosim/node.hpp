@@ -6,6 +6,12 @@
 // tick while an episode steps. The role adapters (plant_node.cpp, reference_node.cpp,
 // controller_node.cpp) add their per-step endpoints and the role's logic.
 //
+// Trust (lane.hpp, "Ownership and pinned peers"): EpisodeSpec and every Control, SHUTDOWN
+// included, are obeyed only when their writer's participant is the owner (--owner, or the
+// client whose claim made it the owner); per-step samples only when their writer is the
+// participant pinned for its role by Control(start). A sample with a matching header from any
+// other writer is forged: counted, and the episode ends `rejected` naming that writer.
+//
 // Threads: the reader callbacks (Fast DDS receive threads) and the node's loop share the
 // state below under mu_; the adapters' callbacks lock it too.
 #include <cstdint>
@@ -18,6 +24,7 @@
 #include "fjr/core/spec.hpp"
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/lane_identity.hpp"
 #include "fjr/cosim/timeouts.hpp"
 #include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
@@ -46,6 +53,16 @@ class Node {
   virtual void on_start(std::int64_t now) = 0;
   virtual void tick(std::int64_t now) = 0;  // every ms while the episode steps
   virtual void on_abort() {}
+  // A forged sample (message names it): by default Ack(aborted, code 1) to the client, which
+  // ends the episode `rejected`, and the node drops the episode.
+  virtual void on_forged(const std::string& message);
+
+  // A per-step sample of this episode (header already accepted) from `info`'s writer: true
+  // when that writer is the participant pinned for `role`. Before Control(start) brings the
+  // pins, the writer is noted and checked then. Otherwise the sample is forged (on_forged).
+  // topic and step name the sample in the message ("ControlCommand", 12).
+  bool from_peer(std::uint8_t role, const dds::SampleInfo& info, const char* topic,
+                 std::int64_t step);
 
   void log(const std::string& m) const;
   // Common checks of a per-episode sample; counts and returns false when it is not ours.
@@ -75,9 +92,26 @@ class Node {
 
  private:
   void try_ready();
-  void on_spec(const wire::EpisodeSpec& w);
-  void on_control(const wire::Control& c);
+  void on_spec(const wire::EpisodeSpec& w, const dds::SampleInfo& info);
+  void on_control(const wire::Control& c, const dds::SampleInfo& info);
+  void on_claim(const wire::Control& c, const dds::SampleInfo& info);
+  void on_owner_unmatched(const std::string& prefix);
   void publish_status(std::uint8_t forced);
+  const std::string& pin_of(std::uint8_t role) const;
+
+  // Ownership.
+  std::string owner_;         // GUID prefix (hex) of the owning client; empty: free
+  bool owner_fixed_ = false;  // --owner: never freed, never changes
+  std::string owner_text_;    // "client nonce N (host H, pid P, GUID prefix X)"
+  // Pinned peers of the running episode (from Control(start)).
+  LanePins pins_;
+  bool pinned_ = false;
+  struct Unverified {
+    std::uint8_t role;
+    std::string prefix, guid, what;
+  };
+  std::vector<Unverified> unverified_;  // per-step writers seen before the pins
+  std::uint64_t forged_ = 0;
 
   std::unique_ptr<Reader<wire::EpisodeSpecPubSubType>> spec_r_;
   std::unique_ptr<Reader<wire::ControlPubSubType>> ctl_r_;

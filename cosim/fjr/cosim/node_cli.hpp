@@ -13,6 +13,11 @@ namespace fjr {
 // --data-sharing/--no-data-sharing, --reliable-loop, --drop-data-percent P, bound to `dds`.
 void add_dds_flags(CLI::App& app, DdsOptions& dds);
 
+// --scope ID (lane_identity.hpp's valid_scope), bound to `scope`.
+void add_scope_flag(CLI::App& app, std::string& scope);
+// Checks a GUID prefix flag: 24 hex digits.
+CLI::Validator guid_prefix_validator();
+
 // Parses argv into `app`. Returns -1 when the program goes on, else its exit code: 0 after
 // --help (usage on stdout), 2 after "PROG: command line: WHAT" on stderr.
 int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog);

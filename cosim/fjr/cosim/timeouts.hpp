@@ -20,6 +20,8 @@ struct Timeouts {
   double reference_idle_margin_s = 5.0;  // reference: idle after 2 step_s + this without progress
   double spec_resend_s = 0.1;            // client: EpisodeSpec again until every node is ready
   double start_resend_s = 0.2;           // client: Control(start) again until the first progress
+  // client: after every role answered the claim, wait this long for a second node of a role.
+  double claim_settle_s = 0.25;
 
   // The client's limit without progress on the lane: the nodes' own step timeout comes first.
   double client_step_s() const { return step_s + client_step_margin_s; }

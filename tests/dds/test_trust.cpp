@@ -1,0 +1,141 @@
+// The lane's trust boundary through the real node binaries (lane.hpp, "Ownership and pinned
+// peers"): a foreign participant that copies headers off the wire cannot stop a run nor change
+// its result; two nodes of one role on a free lane are refused, both named; two runs on one
+// domain and lane do not see each other. Each test on its own DDS domain.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "dds_runs.hpp"
+#include "fjr/cosim/children.hpp"
+#include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/launcher.hpp"
+
+using namespace fjr;
+using namespace fjr::testing;
+
+namespace {
+
+constexpr int kDomainBase = 210;
+
+// fjr-forger as a child; its first line names its GUID prefix.
+struct Forger {
+  pid_t pid = -1;
+  std::string prefix;
+  Forger(int domain, const std::string& mode, double seconds) {
+    int fd[2];
+    if (pipe(fd) != 0) return;
+    pid = fork();
+    if (pid == 0) {
+      dup2(fd[1], 1);
+      close(fd[0]);
+      close(fd[1]);
+      const std::string exe = find_node("fjr-forger");
+      const std::string d = std::to_string(domain), s = std::to_string(seconds);
+      execl(exe.c_str(), exe.c_str(), "--domain", d.c_str(), "--mode", mode.c_str(), "--seconds",
+            s.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(fd[1]);
+    std::string line;
+    char c;
+    while (read(fd[0], &c, 1) == 1 && c != '\n') line += c;
+    close(fd[0]);
+    const std::string tag = "GUID prefix ";
+    if (auto i = line.find(tag); i != std::string::npos) prefix = line.substr(i + tag.size());
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let it be discovered
+  }
+  ~Forger() {
+    if (pid > 0) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+}  // namespace
+
+TEST(Trust, ForeignShutdownDoesNotStopTheRun) {
+  Scenario s = paper(kDomainBase + 0);
+  Forger f(s.dds.domain_id, "shutdown", 60);
+  ASSERT_EQ(f.prefix.size(), 24u);
+  expect_identical(in_process(s), distributed(s));
+}
+
+TEST(Trust, ForgedControlCommandEndsTheEpisodeRejectedNamingTheWriter) {
+  Scenario s = paper(kDomainBase + 1);
+  Forger f(s.dds.domain_id, "command", 60);
+  ASSERT_EQ(f.prefix.size(), 24u);
+  const RunResult d = distributed(s);
+  ASSERT_FALSE(d.out.members.empty());
+  for (const auto& m : d.out.members) {
+    EXPECT_EQ(m.status, Status::rejected) << m.reason;
+    EXPECT_NE(m.reason.find("forged ControlCommand"), std::string::npos) << m.reason;
+    EXPECT_NE(m.reason.find(f.prefix), std::string::npos) << m.reason;
+  }
+}
+
+TEST(Trust, ForgedPlantStateEndsTheEpisodeRejectedNamingTheWriter) {
+  Scenario s = paper(kDomainBase + 2);
+  Forger f(s.dds.domain_id, "state", 60);
+  ASSERT_EQ(f.prefix.size(), 24u);
+  const RunResult d = distributed(s);
+  ASSERT_FALSE(d.out.members.empty());
+  for (const auto& m : d.out.members) {
+    EXPECT_EQ(m.status, Status::rejected) << m.reason;
+    EXPECT_NE(m.reason.find("forged PlantState"), std::string::npos) << m.reason;
+    EXPECT_NE(m.reason.find(f.prefix), std::string::npos) << m.reason;
+  }
+}
+
+TEST(Trust, SecondPlantOnAFreeLaneIsRefusedNamingBoth) {
+  const int domain = kDomainBase + 3;
+  const std::vector<std::string> args = {"--lane", "0", "--domain", std::to_string(domain)};
+  std::vector<Child> cs;
+  pid_t pgid = 0;
+  for (const char* role : {"plant", "plant", "reference", "controller"}) {
+    Child c;
+    c.node = role;
+    c.pid = spawn_child(find_node(std::string("fjr-") + role), args, pgid);
+    if (pgid == 0) pgid = c.pid;
+    cs.push_back(c);
+  }
+  std::string error;
+  Status st = Status::ok;
+  {
+    DdsOptions dds;
+    dds.domain_id = domain;
+    Participant p(dds, "test-client", true);
+    LaneClient client(p, 0);
+    p.enable();
+    ClaimResult r = client.claim(Timeouts{});
+    st = r.status;
+    error = r.error;
+  }
+  stop_children(cs, pgid, 0.0);
+  EXPECT_EQ(st, Status::rejected) << error;
+  EXPECT_NE(error.find("2 plant nodes"), std::string::npos) << error;
+  EXPECT_NE(error.find("pid " + std::to_string(cs[0].pid)), std::string::npos) << error;
+  EXPECT_NE(error.find("pid " + std::to_string(cs[1].pid)), std::string::npos) << error;
+}
+
+TEST(Trust, TwoRunsOnOneDomainAndLaneGiveTheirSoloBits) {
+  Scenario s0 = paper(kDomainBase + 4);
+  Scenario s1 = s0;
+  s1.episode.hold = Hold::affine;
+  s1.episode.members[0].gains = Gains{3.0, -650.0, 1400.0, 24.0};
+  RunResult d0, d1;
+  std::thread t0([&] { d0 = distributed(s0, LaunchOptions{0, "", false, {}}); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::thread t1([&] { d1 = distributed(s1, LaunchOptions{0, "", false, {}}); });
+  t0.join();
+  t1.join();
+  expect_identical(in_process(s0), d0);
+  expect_identical(in_process(s1), d1);
+}
