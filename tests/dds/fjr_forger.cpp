@@ -17,18 +17,18 @@
 using namespace fjr;
 
 int main(int argc, char** argv) {
-  DdsOptions dds;
+  DdsOptions opts;
   std::string mode = "command";
   double seconds = 10;
   CLI::App app{"fjr-forger: a hostile participant for the trust tests", "fjr-forger"};
-  app.add_option("--domain", dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--domain", opts.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--mode", mode, "shutdown | command | state")
       ->check(CLI::IsMember({"shutdown", "command", "state"}));
   app.add_option("--seconds", seconds, "how long to run")->check(CLI::Range(0.1, 600.0));
   if (const int code = parse_command_line(app, argc, argv, "fjr-forger"); code >= 0) return code;
   install_stop_handlers();
   const std::string part = "fjr.lane.*";
-  Participant p(dds, "fjr-forger", true);
+  Participant p(opts, "fjr-forger", true);
   const std::string self = p.prefix_hex();
   std::mutex mu;
   std::uint64_t sent = 0;
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   };
   Reader<wire::PlantStatePubSubType> state_r(
       p, topics::state, part, TopicClass::step,
-      [&](const wire::PlantState& s, const dds::SampleInfo& i) {
+      [&](const wire::PlantState& s, const eprosima::fastdds::dds::SampleInfo& i) {
         if (writer_prefix(i) == self) return;
         std::lock_guard<std::mutex> g(mu);
         if (mode == "shutdown") return shutdown_with(s.header());
@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
       });
   Reader<wire::ControlCommandPubSubType> cmd_r(
       p, topics::command, part, TopicClass::step,
-      [&](const wire::ControlCommand& c, const dds::SampleInfo& i) {
+      [&](const wire::ControlCommand& c, const eprosima::fastdds::dds::SampleInfo& i) {
         if (writer_prefix(i) == self) return;
         std::lock_guard<std::mutex> g(mu);
         if (mode == "shutdown") return shutdown_with(c.header());
@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       });
   Reader<wire::EpisodeSpecPubSubType> spec_r(
       p, topics::spec, part, TopicClass::control,
-      [&](const wire::EpisodeSpec& s, const dds::SampleInfo&) {
+      [&](const wire::EpisodeSpec& s, const eprosima::fastdds::dds::SampleInfo&) {
         std::lock_guard<std::mutex> g(mu);
         if (mode == "shutdown") shutdown_with(s.header());
       });

@@ -262,8 +262,9 @@ std::string text(const wire::CounterSet& c) {
 // A foreign participant in this process, on the lane's domain and partition (loopback only,
 // like every participant), floods the step topics while a distributed episode runs: commands
 // and states with another run nonce, another episode id, another lane, another protocol
-// version, NaN / Inf payloads, stale and far-future steps, out of order. The episode's J and
-// trace stay bit-identical to in-process, and the nodes count what they rejected.
+// version, NaN / Inf payloads, stale and far-future steps, out of order. (A sample of this
+// episode's own header from a foreign writer is forged and ends the episode: test_trust.cpp.) The
+// episode's J and trace stay bit-identical to in-process, and the nodes count what they rejected.
 TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
   Scenario s = paper(kDomainBase + 5);
   s.episode.steps = 3000;
@@ -381,10 +382,10 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
           command("other lane", other_lane, k, 1e300);
           break;
         case 3:
-          command("stale", kk, stale, nan);
+          command("stale", other_nonce, stale, nan);
           break;
         case 4:
-          command("future", kk, future, -inf);
+          command("future", other_episode, future, -inf);
           break;
         case 5:
           command("bad version", kk, k, 0.0, 99);
@@ -396,10 +397,10 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
           state("other episode", other_episode, k + 1, inf);
           break;
         case 8:
-          state("stale", kk, stale, nan);
+          state("stale", other_nonce, stale, nan);
           break;
         case 9:
-          state("future", kk, future, -inf);
+          state("future", other_episode, future, -inf);
           break;
       }
     }
@@ -438,14 +439,13 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
   // Counted, never applied (best effort over loopback: allow some to be missed or to arrive
   // after the episode, where they are still rejected).
   auto n = [&](const char* w) { return sent[w]; };
-  EXPECT_GE(dp.foreign(),
-            (n("command other nonce") + n("command other episode") + n("command other lane")) / 2);
-  EXPECT_GE(dp.stale(), (n("command stale") + n("command future")) / 2);
+  EXPECT_GE(dp.foreign(), (n("command other nonce") + n("command other episode") +
+                           n("command other lane") + n("command stale") + n("command future")) /
+                              2);
   EXPECT_GE(dp.bad_version(), n("command bad version") / 2);
-  EXPECT_GE(dc.foreign(), (n("state other nonce") + n("state other episode")) / 2);
-  EXPECT_GE(dc.duplicate() + dc.stale(), (n("state stale") + n("state future")) / 2);
-  EXPECT_GE(st.controller_counters.stale(), 1u);      // the far-future states of this episode
-  EXPECT_GE(st.controller_counters.duplicate(), 1u);  // the stale states of this episode
+  EXPECT_GE(dc.foreign(), (n("state other nonce") + n("state other episode") + n("state stale") +
+                           n("state future")) /
+                              2);
   // The plant applied exactly the genuine commands: one per step.
   EXPECT_EQ(dp.accepted(), static_cast<std::uint64_t>(s.episode.steps) + 1 /*spec*/);
 }
