@@ -65,8 +65,14 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
   // GUID Fast DDS fixes before it is enabled (lane.hpp, "Ownership and pinned peers").
   const std::string scope = random_scope();
   Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane), true);
-  std::vector<std::string> args = {
-      "--lane", std::to_string(opt.lane), "--scope", scope, "--owner", p.prefix_hex()};
+  // With DDS-Security the plugins adjust the GUID prefix when the participant is enabled, so
+  // the nodes are not told an owner: they are free-standing in the run's scope and the client
+  // claims them (authentication already keeps other participants out).
+  std::vector<std::string> args = {"--lane", std::to_string(opt.lane), "--scope", scope};
+  if (dds.security.empty()) {
+    args.push_back("--owner");
+    args.push_back(p.prefix_hex());
+  }
   for (auto& f : node_flags(dds, opt.verbose_nodes)) args.push_back(f);
 
   SignalScope signals;

@@ -68,7 +68,8 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
   // The run's own partitions, and the lanes' owner: fjr-optimizer, with a GUID prefix chosen
   // here so that the lanes, started first, can be told it (lane.hpp, "Ownership").
   const std::string scope = random_scope();
-  const std::string opt_prefix = make_guid_prefix(dds);
+  // (Not with DDS-Security, whose plugins adjust the prefix: the lanes are then claimed.)
+  const std::string opt_prefix = dds.security.empty() ? make_guid_prefix(dds) : "";
 
   SignalScope signals;
   std::vector<Child> lanes_c;  // lane nodes: one process group
@@ -82,8 +83,11 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
   int code = 3;
   try {
     for (int l = 0; l < nlanes; ++l) {
-      std::vector<std::string> args = {"--lane", std::to_string(l), "--scope",
-                                       scope,    "--owner",         opt_prefix};
+      std::vector<std::string> args = {"--lane", std::to_string(l), "--scope", scope};
+      if (!opt_prefix.empty()) {
+        args.push_back("--owner");
+        args.push_back(opt_prefix);
+      }
       args.insert(args.end(), flags.begin(), flags.end());
       std::string pids;
       for (std::size_t r = 0; r < roles.size(); ++r) {
@@ -100,8 +104,11 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
                << "): started " << pids << "; partition " << lane_partition(l, scope) << "\n";
     }
     std::vector<std::string> oargs = {
-        "--scenario", scenario_file.path(), "--out",   job.dir, "--scope",
-        scope,        "--guid-prefix",      opt_prefix};
+        "--scenario", scenario_file.path(), "--out", job.dir, "--scope", scope};
+    if (!opt_prefix.empty()) {
+      oargs.push_back("--guid-prefix");
+      oargs.push_back(opt_prefix);
+    }
     if (!s.path.empty()) {
       oargs.push_back("--origin");
       oargs.push_back(s.path);
