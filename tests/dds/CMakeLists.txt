@@ -85,11 +85,4 @@ target_link_libraries(test_trust PRIVATE fjr_cosim GTest::gtest GTest::gtest_mai
 target_include_directories(test_trust PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
 target_compile_definitions(test_trust PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 add_dependencies(test_trust fjr-plant fjr-reference fjr-controller fjr-forger)
-fjr_target_warnings(test_trust)
-set(FJR_TRUST_CASES
-  "Trust.ForeignShutdownDoesNotStopTheRun\;120"
-  "Trust.ForgedControlCommandEndsTheEpisodeRejectedNamingTheWriter\;120"
-  "Trust.ForgedPlantStateEndsTheEpisodeRejectedNamingTheWriter\;120"
-  "Trust.SecondPlantOnAFreeLaneIsRefusedNamingBoth\;60"
-  "Trust.TwoRunsOnOneDomainAndLaneGiveTheirSoloBits\;120")
-fjr_add_gtest_cases(test_trust dds "dds;integration" "" FJR_TRUST_CASES)
+fjr_dds_test(test_trust dds "dds;integration" 120 SANITIZE "Trust.Forged*")
