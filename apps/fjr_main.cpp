@@ -15,12 +15,15 @@
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
+#include "fjr/runtime/network_flags.hpp"
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
 #include "paper_command.hpp"
 #ifdef FJR_WITH_DDS
+#include "fjr/cosim/children.hpp"
 #include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/network.hpp"
 #include "fjr/cosim/optimize_launcher.hpp"
 #include "fjr/cosim/security.hpp"
 #endif
@@ -29,6 +32,60 @@ namespace fs = std::filesystem;
 using namespace fjr;
 
 namespace {
+
+// The DDS flags of `fjr run`, `fjr optimize` and `fjr profile`, over the scenario's dds section.
+struct DdsFlags {
+  std::optional<std::string> profile, transport;
+  std::vector<std::string> external;
+  NetworkFlags network;
+};
+
+void add_dds_flags(CLI::App* app, DdsFlags& f, bool with_external) {
+  app->add_option("--profile", f.profile,
+                  "Fast DDS XML profile FILE[#NAME] instead of the built-in settings");
+  app->add_option("--transport", f.transport, "shm+udp | udp | shm (built-in settings only)");
+  add_network_flags(app, f.network);
+  if (with_external)
+    app->add_option("--external", f.external,
+                    "roles that run elsewhere (plant, reference, controller): attach to them")
+        ->delimiter(',');
+}
+
+// Applies the flags; a flag that the profile makes meaningless is an error (exit code 2).
+void apply_dds_flags(Scenario& s, const DdsFlags& f) {
+  if (f.profile) {
+    std::error_code ec;
+    const std::string& p = *f.profile;
+    const auto hash = p.rfind('#');
+    const std::string file = p.substr(0, hash);
+    s.dds.profile = file.empty() ? p
+                                 : fs::absolute(file, ec).lexically_normal().string() +
+                                       (hash == std::string::npos ? "" : p.substr(hash));
+    if (!fs::is_regular_file(file, ec))
+      throw InputError("command line", "--profile", "an existing Fast DDS XML profile file", p);
+  }
+  const bool profile = !s.dds.profile.empty();
+  if (f.transport && profile)
+    throw InputError(
+        "command line", "--transport",
+        "no --transport with a profile (the profile " + s.dds.profile + " sets the transports)",
+        *f.transport);
+  if (f.network.given() && profile)
+    throw InputError(
+        "command line", "--interface/--peer/--discovery-server/--no-multicast",
+        "no network flags with a profile (the profile " + s.dds.profile + " sets them)");
+  if (f.transport) {
+    if (*f.transport != "shm+udp" && *f.transport != "udp" && *f.transport != "shm")
+      throw InputError("command line", "--transport", "shm+udp, udp or shm", *f.transport);
+    s.dds.transport = *f.transport;
+  }
+  apply_network_flags(f.network, s.dds.network);
+  if (!f.external.empty()) s.dds.external = f.external;
+  for (const auto& r : s.dds.external)
+    if (r != "plant" && r != "reference" && r != "controller")
+      throw InputError("command line", "--external", "roles among plant, reference, controller", r);
+  validate(s);
+}
 
 struct RunArgs {
   std::string scenario, out = "out";
@@ -40,6 +97,7 @@ struct RunArgs {
   std::optional<int> trace_every;
   bool realtime = false;     // --realtime [RTF]
   std::string realtime_rtf;  // its value; empty: 1
+  DdsFlags dds;
 };
 
 // --seed: a decimal integer 0..2^64-1, all of the text.
@@ -82,6 +140,7 @@ int cmd_run(const RunArgs& a) {
   Scenario s = load_scenario(a.scenario, Use::run);
   apply_overrides(s, overrides_of(a), Use::run);
   if (a.trace_all) check_trace_size(s, s.episode.members.size(), "command line", "--trace-all");
+  apply_dds_flags(s, a.dds);
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec || !fs::is_directory(a.out))
@@ -102,6 +161,7 @@ int cmd_run(const RunArgs& a) {
   EpisodeOutcome out;
   // SIGINT/SIGTERM end the run with a summary (status timeout, exit 3), in every mode.
   install_stop_handlers();
+  std::optional<nlohmann::json> transport;
   if (a.continuous) {
     mode = "continuous";
     out = run_continuous(s.episode, s.continuous, sink, traced, s.trace_every);
@@ -111,7 +171,9 @@ int cmd_run(const RunArgs& a) {
   } else {
     mode = "distributed";
 #ifdef FJR_WITH_DDS
-    out = run_distributed(s, sink, traced, s.trace_every, std::cerr);
+    LaunchStats stats;
+    out = run_distributed(s, sink, traced, s.trace_every, std::cerr, {}, &stats);
+    transport = nlohmann::json{{"lanes", nlohmann::json::array({stats.transport})}};
 #else
     throw InputError("command line", "mode",
                      "--in-process or --continuous (this fjr was built without Fast DDS)");
@@ -152,6 +214,7 @@ int cmd_run(const RunArgs& a) {
         {"J", jc},
         {"J_rel_diff", rd}};
   }
+  info.transport = transport;
   write_text_file((fs::path(a.out) / "scenario.resolved.yaml").string(), resolved_yaml(s));
 
   std::cout << "fjr run " << s.name << " (" << mode << ", ";
@@ -201,6 +264,7 @@ struct OptArgs {
   int max_members = 0;
   std::optional<int> lanes, max_evals, domain;
   std::optional<double> R;
+  DdsFlags dds;
 };
 
 int cmd_optimize(const OptArgs& a) {
@@ -211,6 +275,7 @@ int cmd_optimize(const OptArgs& a) {
   o.lanes = a.lanes;
   o.domain_id = a.domain;
   apply_overrides(s, o, Use::optimize);
+  apply_dds_flags(s, a.dds);
   if (!a.algorithm.empty()) {
     s.optimizer.algorithm = a.algorithm;
     try {
@@ -246,6 +311,45 @@ int cmd_optimize(const OptArgs& a) {
 #endif
 }
 
+#ifdef FJR_WITH_DDS
+struct ProfileArgs {
+  std::string scenario, out;
+  std::optional<int> domain, lanes;
+  DdsFlags dds;
+};
+
+// `fjr profile`: the Fast DDS XML equivalent to the built-in participant settings.
+int cmd_profile(const ProfileArgs& a) {
+  Scenario s;
+  if (!a.scenario.empty()) s = load_scenario(a.scenario);
+  Overrides o;
+  o.domain_id = a.domain;
+  o.lanes = a.lanes;
+  apply_overrides(s, o);
+  apply_dds_flags(s, a.dds);
+  if (!s.dds.profile.empty())
+    throw InputError(a.scenario.empty() ? "command line" : a.scenario, "dds.profile",
+                     "the built-in settings (a profile is what this command writes)",
+                     s.dds.profile);
+  DdsOptions d = dds_options_of(s);
+  if (a.lanes && d.network.any() && d.network.max_participants_per_host == 0)
+    d.network.max_participants_per_host =
+        std::max(kDefaultParticipantsPerHost, participants_for_lanes(s.dds.lanes));
+  const std::string xml = profile_xml(d, "fjr");
+  std::cerr << "fjr profile: " << describe_network(d) << "\n";
+  if (a.out.empty()) {
+    std::cout << xml;
+  } else {
+    std::ofstream f(a.out, std::ios::trunc);
+    f << xml;
+    if (!f.flush()) throw InputError("command line", "--out", "a writable file", a.out);
+    std::cerr << "fjr profile: wrote " << a.out
+              << " (use it with FASTRTPS_DEFAULT_PROFILES_FILE=" << a.out << ")\n";
+  }
+  return 0;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -272,6 +376,7 @@ int main(int argc, char** argv) {
   run->add_option("--realtime", ra.realtime_rtf,
                   "pace the loop in real time at real-time factor RTF (default 1)")
       ->expected(0, 1);
+  add_dds_flags(run, ra.dds, true);
 
   OptArgs oa;
   auto* optc = app.add_subcommand("optimize", "tune the gains by minimising J (NLopt)");
@@ -290,6 +395,25 @@ int main(int argc, char** argv) {
   optc->add_option("--max-members", oa.max_members,
                    "at most N members per episode (1: B = 1, for benchmarks)")
       ->check(CLI::Range(0, 64));
+  add_dds_flags(optc, oa.dds, true);
+
+#ifdef FJR_WITH_DDS
+  ProfileArgs pfa;
+  auto* prof = app.add_subcommand(
+      "profile", "write the Fast DDS XML profile equivalent to the built-in DDS settings");
+  prof->add_option("scenario", pfa.scenario, "scenario YAML file (its dds section)");
+  prof->add_option("--out", pfa.out, "write to this file (default: standard output)");
+  prof->add_option("--domain", pfa.domain, "DDS domain id");
+  prof->add_option("--lanes", pfa.lanes, "lanes per host (sizes the initial peers)");
+  add_dds_flags(prof, pfa.dds, false);
+
+  DiscoveryServerOptions dso;
+  auto* dsc = app.add_subcommand("discovery-server",
+                                 "run a Fast DDS Discovery Server until SIGINT/SIGTERM");
+  dsc->add_option("--listen", dso.listen, "IP:PORT to listen on, e.g. 10.77.0.1:11811")->required();
+  dsc->add_option("--domain", dso.domain_id, "DDS domain id (default 42)");
+  dsc->add_option("--id", dso.server_id, "server id 0..255 (GUID prefix; clients use 0)");
+#endif
 
   PaperArgs pa;
   auto* paper = add_paper_command(app, pa);
@@ -348,6 +472,8 @@ int main(int argc, char** argv) {
       security_init(sec, std::cout);
       return 0;
     }
+    if (*prof) return cmd_profile(pfa);
+    if (*dsc) return run_discovery_server(dso, std::cerr);
 #endif
     if (*val) {
       const Use use = vfor == "run" ? Use::run : vfor == "optimize" ? Use::optimize : Use::all;

@@ -12,6 +12,8 @@ fjr_target_warnings(fjr_lane_logic)
 
 add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/dds.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/network.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/wire_convert.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/node_cli.cpp
@@ -20,6 +22,7 @@ add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/controller_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/lane_client.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/lane_watch.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/children.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distributed_evaluator.cpp

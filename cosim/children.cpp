@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "fjr/cosim/network.hpp"
+
 namespace fjr {
 
 namespace fs = std::filesystem;
@@ -152,6 +154,11 @@ DdsOptions dds_options_of(const Scenario& s) {
     if (!fs::is_regular_file(file, ec))
       throw InputError(where, "dds.profile", "an existing Fast DDS XML profile file", dds.profile);
   }
+  dds.network = s.dds.network;
+  if (const auto p = network_problem(dds.network))
+    throw InputError(where, "dds.network." + p->key, p->expected, p->got);
+  if (const std::string p = network_options_problem(dds); !p.empty())
+    throw InputError(where, "dds.network", "settings that fit dds.transport and dds.profile", p);
   if (s.dds.domain_id < 0 || s.dds.domain_id > 232)
     throw InputError(where, "dds.domain_id", "an integer in [0, 232]",
                      std::to_string(s.dds.domain_id));
@@ -159,16 +166,27 @@ DdsOptions dds_options_of(const Scenario& s) {
 }
 
 std::vector<std::string> node_flags(const DdsOptions& dds, bool verbose) {
-  std::vector<std::string> args = {"--domain", std::to_string(dds.domain_id), "--transport",
-                                   to_string(dds.transport)};
-  if (!dds.profile.empty()) {
+  std::vector<std::string> args = {"--domain", std::to_string(dds.domain_id)};
+  if (!dds.profile.empty()) {  // the profile sets the transports: --transport would be an error
     args.push_back("--profile");
     args.push_back(fs::absolute(dds.profile).string());
+  } else {
+    args.push_back("--transport");
+    args.push_back(to_string(dds.transport));
   }
   if (!dds.security.empty()) {
     args.push_back("--security");
     args.push_back(fs::absolute(dds.security).string());
   }
+  const NetworkOptions& n = dds.network;
+  for (const auto& a : n.interfaces) args.insert(args.end(), {"--interface", a});
+  for (const auto& a : n.peers) args.insert(args.end(), {"--peer", a});
+  if (!n.discovery_server.empty())
+    args.insert(args.end(), {"--discovery-server", n.discovery_server});
+  if (!n.multicast) args.push_back("--no-multicast");
+  if (n.max_participants_per_host > 0)
+    args.insert(args.end(),
+                {"--max-participants-per-host", std::to_string(n.max_participants_per_host)});
   args.push_back(dds.data_sharing ? "--data-sharing" : "--no-data-sharing");
   if (dds.drop_data_percent > 0) {
     std::ostringstream p;

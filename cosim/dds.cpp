@@ -12,6 +12,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
 
+#include "fjr/cosim/network.hpp"
 #include "fjr/cosim/security.hpp"
 
 namespace fjr {
@@ -98,8 +99,10 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
   if (!(opt.drop_data_percent >= 0 && opt.drop_data_percent <= 100))
     throw DdsError("drop_data_percent: expected a number in [0, 100], got " +
                    std::to_string(opt.drop_data_percent));
+  if (const std::string np = network_options_problem(opt); !np.empty()) throw DdsError(np);
   if (opt.profile.empty()) {
     q = loopback_participant_qos(opt.transport, name, opt.drop_data_percent);
+    apply_network(q, opt);  // interfaces, peers, Discovery Server (network.cpp)
   } else if (opt.drop_data_percent > 0) {
     throw DdsError("drop_data_percent needs the built-in loopback profile, not '" + opt.profile +
                    "'");

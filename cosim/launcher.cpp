@@ -5,19 +5,25 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
 #include "fjr/cosim/children.hpp"
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/lane_watch.hpp"
+#include "fjr/cosim/network.hpp"
 #include "fjr/cosim/security.hpp"
 #include "fjr/cosim/shm_cleanup.hpp"
+#include "fjr/cosim/wire_convert.hpp"
 
 #ifndef FJR_NODE_BUILD_DIR
 #define FJR_NODE_BUILD_DIR ""
@@ -45,6 +51,33 @@ std::string find_node(const std::string& name, const std::string& hint_dir) {
                            "; set FJR_NODE_DIR)");
 }
 
+namespace {
+
+constexpr const char* kRoles[] = {"plant", "reference", "controller"};
+
+nlohmann::json counters_json(const wire::CounterSet& c) {
+  return {{"received", c.received()},   {"accepted", c.accepted()},
+          {"resends", c.resends()},     {"duplicate", c.duplicate()},
+          {"stale", c.stale()},         {"foreign", c.foreign()},
+          {"nonfinite", c.nonfinite()}, {"bad_version", c.bad_version()},
+          {"malformed", c.malformed()}};
+}
+
+nlohmann::json transports_json(const DdsOptions& d) {
+  nlohmann::json t = nlohmann::json::array();
+  if (!d.profile.empty()) {
+    t.push_back("profile " + d.profile);
+  } else if (d.drop_data_percent > 0) {
+    t.push_back("udpv4 (lossy test transport)");
+  } else {
+    if (d.transport != Transport::udp) t.push_back("shm");
+    if (d.transport != Transport::shm) t.push_back("udpv4");
+  }
+  return t;
+}
+
+}  // namespace
+
 EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                                const std::vector<std::uint32_t>& trace_members, int trace_every,
                                std::ostream& progress, const LaunchOptions& opt,
@@ -57,7 +90,11 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       check_security_files(dds.security, role);
   clean_stale_shm();  // leftovers of killed processes never break this run
 
-  const std::vector<std::string> names = {"plant", "reference", "controller"};
+  auto is_external = [&](const std::string& r) {
+    return std::find(s.dds.external.begin(), s.dds.external.end(), r) != s.dds.external.end();
+  };
+  std::vector<std::string> names, external;
+  for (const char* r : kRoles) (is_external(r) ? external : names).push_back(r);
   std::vector<std::string> exes;
   for (const auto& n : names) exes.push_back(find_node("fjr-" + n, opt.node_dir));
 
@@ -69,7 +106,12 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
   pid_t pgid = 0;
   EpisodeOutcome out;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::string lane_s = "lane " + std::to_string(opt.lane);
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   try {
+    std::string started;
     for (std::size_t i = 0; i < names.size(); ++i) {
       Child c;
       c.node = names[i];
@@ -80,21 +122,31 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       if (pgid == 0) pgid = c.pid;
       children.push_back(c);
       if (opt.on_spawn) opt.on_spawn(c.node, c.pid);
+      started += (i ? ", " : "") + c.node + " " + std::to_string(c.pid);
     }
-    progress << "fjr: lane " << opt.lane << " on domain " << dds.domain_id << " ("
+    progress << "fjr: " << lane_s << " on domain " << dds.domain_id << " ("
              << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
-             << "): started plant " << children[0].pid << ", reference " << children[1].pid
-             << ", controller " << children[2].pid << "\n";
+             << "): started " << (started.empty() ? "nothing" : started);
+    for (const auto& e : external) progress << "; external " << e;
+    progress << "\n";
+    if (dds.network.any() || !external.empty())
+      progress << "fjr: DDS: " << describe_network(dds) << "\n";
     {
       Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane), true);
       LaneClient client(p, opt.lane);
+      LaneWatch watch(p, opt.lane);
+      watch.track_nonce(client.nonce());
       p.enable();
       ClientRunOptions co;
       co.timeouts = timeouts_of(s.dds);
       co.trace_members = trace_members;
       co.trace_every = trace_every;
       co.progress = &progress;
-      co.check = [&](Status& st) -> std::string {
+      // The launcher notices a silent external node a little before the lane client does
+      // (status_loss_s), so that the reason names its host.
+      const double external_loss_s = co.timeouts.status_loss_s - 0.1;
+      std::map<std::string, SeenNode> attached;
+      auto own_check = [&](Status& st) -> std::string {
         if (stop_requested()) {
           st = Status::timeout;
           const int sig = stop_signal();
@@ -110,9 +162,84 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
           }
         return "";
       };
+      // Ready: every external role announces itself (not stopping) within dds.ready_timeout.
+      // TODO(lane): claim the external nodes through the lane client's claim API once it is
+      // on main (issue 8's lane ownership); until then they are attached without a claim.
+      std::string missing;
+      const auto wait_until = t0 + std::chrono::duration<double>(s.dds.ready_timeout_s);
+      for (;;) {
+        missing.clear();
+        for (const auto& e : external) {
+          const auto n = watch.node(e);
+          if (n && n->state != wire::LANE_STOPPING &&
+              static_cast<double>(monotonic_ns() - n->last_ns) * 1e-9 < co.timeouts.status_loss_s)
+            attached[e] = *n;
+          else
+            missing += (missing.empty() ? "" : ", ") + e;
+        }
+        Status st = Status::peer_lost;
+        if (std::string r = own_check(st); !r.empty()) {
+          out = failed_outcome(s.episode.members.size(), st, r);
+          break;
+        }
+        if (missing.empty() || std::chrono::steady_clock::now() > wait_until) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!missing.empty() && out.members.empty()) {
+        out = failed_outcome(s.episode.members.size(), Status::timeout,
+                             "no external " + missing + " announced itself on " + lane_s +
+                                 " within " + std::to_string(s.dds.ready_timeout_s) +
+                                 " s (is it running with --lane " + std::to_string(opt.lane) +
+                                 " --domain " + std::to_string(dds.domain_id) + " and reachable? " +
+                                 describe_network(dds) + ")");
+      }
+      for (const auto& [role, n] : attached)
+        progress << "fjr: " << lane_s << ": using external " << describe_node(n, opt.lane)
+                 << ", fjr " << n.version << "\n";
+      co.check = [&](Status& st) -> std::string {
+        if (std::string r = own_check(st); !r.empty()) return r;
+        const std::int64_t now = monotonic_ns();
+        for (const auto& e : external) {
+          const auto n = watch.node(e);
+          if (!n) continue;
+          st = Status::peer_lost;
+          if (n->state == wire::LANE_STOPPING)
+            return "external " + describe_node(*n, opt.lane) +
+                   " announced that it is stopping during the episode";
+          if (static_cast<double>(now - n->last_ns) * 1e-9 > external_loss_s)
+            return "external " + describe_node(*n, opt.lane) + " lost: no lane status for " +
+                   std::to_string(external_loss_s).substr(0, 3) + " s";
+        }
+        return "";
+      };
       ClientRunStats cs;
-      out = client.run(s.episode, sink, co, &cs);
-      client.shutdown_lane();
+      const double attach_s = elapsed();
+      if (out.members.empty()) {
+        out = client.run(s.episode, sink, co, &cs);
+        for (const auto& m : out.members)
+          if (m.status != Status::ok && !m.reason.empty()) {
+            progress << "fjr: " << lane_s << ": " << to_string(m.status) << ": " << m.reason
+                     << " (after " << elapsed() << " s)\n"
+                     << std::flush;
+            break;
+          }
+      }
+      // Every node's counters after the episode: wait (up to 0.6 s) for one more status
+      // announcement of each live node (they come every 0.25 s).
+      std::map<std::string, std::uint64_t> heard_before;
+      for (const char* r : kRoles)
+        if (auto n = watch.node(r)) heard_before[r] = n->heard;
+      const auto cdead = std::chrono::steady_clock::now() + std::chrono::milliseconds(600);
+      for (;;) {
+        bool all = true;
+        for (const char* r : kRoles) {
+          auto n = watch.node(r);
+          if (n && n->state != wire::LANE_STOPPING && n->heard <= heard_before[r]) all = false;
+        }
+        if (all || std::chrono::steady_clock::now() > cdead) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      if (external.empty()) client.shutdown_lane();  // external nodes are never stopped
       if (stats) {
         stats->ready_s = cs.ready_s;
         stats->loop_wall_s = cs.loop_wall_s;
@@ -121,18 +248,54 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         stats->controller_resends = cs.controller_counters.resends();
         stats->controller_stale = cs.controller_counters.stale();
         stats->controller_duplicates = cs.controller_counters.duplicate();
+        const StepTimes st = watch.step_times();
+        nlohmann::json nodes = nlohmann::json::array();
+        std::set<std::string> hosts;
+        for (const char* r : kRoles) {
+          nlohmann::json j = {{"role", r}, {"external", is_external(r)}};
+          if (auto n = watch.node(r)) {
+            j["host"] = n->host;
+            j["pid"] = n->pid;
+            j["version"] = n->version;
+            j["counters_since_start"] = counters_json(n->counters);
+            hosts.insert(n->host);
+          } else {
+            j["host"] = nullptr;
+          }
+          if (std::string(r) == "controller" && cs.steps_done > 0)
+            j["counters_episode"] = counters_json(cs.controller_counters);
+          nodes.push_back(std::move(j));
+        }
+        stats->transport = {
+            {"lane", opt.lane},
+            {"hosts", nlohmann::json(std::vector<std::string>(hosts.begin(), hosts.end()))},
+            {"transports", transports_json(dds)},
+            {"network", describe_network(dds)},
+            {"attach_s", attach_s},
+            {"ready_s", cs.ready_s},
+            {"steps", cs.steps_done},
+            {"step_time_us", st.blocks
+                                 ? nlohmann::json{{"median", st.median_us},
+                                                  {"p99", st.p99_us},
+                                                  {"blocks", st.blocks},
+                                                  {"what",
+                                                   "per step, over blocks of 32 steps between the "
+                                                   "controller's progress acks"}}
+                                 : nlohmann::json(nullptr)},
+            {"nodes", std::move(nodes)}};
       }
-      // Children exit on the shutdown; give them a moment while our participant still lives
+      // Own children exit on the shutdown; give them a moment while our participant still lives
       // (so the shutdown sample is delivered), then the participant goes.
-      wait_all(children, 2.0);
+      if (external.empty()) wait_all(children, 2.0);
     }
     stop_children(children, pgid, 0.0);
   } catch (...) {
     stop_children(children, pgid, 0.0);
     throw;
   }
-  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  progress << "fjr: lane " << opt.lane << " done in " << out.wall_s << " s\n";
+  out.wall_s = elapsed();
+  progress << "fjr: " << lane_s << " done in " << out.wall_s << " s"
+           << (external.empty() ? "" : " (external nodes left running)") << "\n";
   return out;
 }
 

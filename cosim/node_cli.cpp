@@ -1,8 +1,11 @@
 #include "fjr/cosim/node_cli.hpp"
 
+#include <unistd.h>
+
 #include <iostream>
 
 #include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/network.hpp"
 #include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
@@ -26,6 +29,27 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
   app.add_option("--drop-data-percent", dds.drop_data_percent,
                  "fault injection: lossy UDP test transport dropping P % of DATA")
       ->check(CLI::Range(0.0, 100.0));
+  // Network settings (cosim/network.hpp); the default is loopback only.
+  NetworkOptions& n = dds.network;
+  app.add_option("--interface", n.interfaces,
+                 "IPv4 address of a local interface DDS may use besides loopback (repeatable)")
+      ->delimiter(',');
+  app.add_option("--peer", n.peers, "IPv4 address of another host to discover (repeatable)")
+      ->delimiter(',');
+  app.add_option("--discovery-server", n.discovery_server,
+                 "IP:PORT of a Discovery Server to discover through");
+  app.add_flag_callback(
+      "--no-multicast", [&n] { n.multicast = false; },
+      "no multicast discovery: unicast to the peers and loopback only");
+  app.add_option("--max-participants-per-host", n.max_participants_per_host,
+                 "participants per host that initial peers must reach (default 16)")
+      ->check(CLI::Range(1, 120));
+}
+
+std::string dds_flags_problem(const CLI::App& app, const DdsOptions& dds) {
+  if (app.count("--transport") > 0 && !dds.profile.empty())
+    return "--transport cannot be combined with --profile (the profile sets the transports)";
+  return network_options_problem(dds);
 }
 
 int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog) {
@@ -55,6 +79,16 @@ int node_main(NodeRole role, int argc, char** argv) {
         ->check(CLI::Range(0, 10'000'000));
   }
   if (const int code = parse_command_line(app, argc, argv, prog); code >= 0) return code;
+  if (const std::string p = dds_flags_problem(app, o.dds); !p.empty()) {
+    std::cerr << prog << ": command line: " << p << "\n";
+    return 2;
+  }
+  if (o.verbose || o.dds.network.any()) {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) != 0) host[0] = '?';
+    std::cerr << prog << "[lane " << o.lane << "]: pid " << getpid() << " on host " << host << ": "
+              << describe_network(o.dds) << "\n";
+  }
   try {
     return run_node(role, o);
   } catch (const DdsError& e) {

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 
 #include "fjr/cosim/children.hpp"
 #include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/network.hpp"
 #include "fjr/cosim/security.hpp"
 #include "fjr/cosim/timeouts.hpp"
 
@@ -48,8 +50,14 @@ class ScenarioFile {
 
 }  // namespace
 
-int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ostream& progress,
-                             const OptimizeLaunchOptions& lo) {
+int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
+                             std::ostream& progress, const OptimizeLaunchOptions& lo) {
+  Scenario s = scenario;
+  // Initial peers must reach every participant of a host: 3 per lane plus the optimiser.
+  NetworkOptions& net = s.dds.network;
+  if (net.any() && net.max_participants_per_host == 0 &&
+      participants_for_lanes(s.dds.lanes) > kDefaultParticipantsPerHost)
+    net.max_participants_per_host = std::min(120, participants_for_lanes(s.dds.lanes));
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
   if (!dds.security.empty())
@@ -59,7 +67,14 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
   if (nlanes < 1 || nlanes > 64)
     throw InputError(s.path.empty() ? "scenario" : s.path, "dds.lanes", "an integer in [1, 64]",
                      std::to_string(nlanes));
-  const std::vector<std::string> roles = {"plant", "reference", "controller"};
+  // External roles (dds.external) run elsewhere: only the others are started, the optimiser
+  // finds the lanes once the external nodes announce themselves, and nobody stops them
+  // (fjr-optimizer --keep-lanes; the launcher stops its own children by signal).
+  std::vector<std::string> roles, external;
+  for (const char* r : {"plant", "reference", "controller"})
+    (std::find(s.dds.external.begin(), s.dds.external.end(), r) != s.dds.external.end() ? external
+                                                                                        : roles)
+        .push_back(r);
   std::vector<std::string> exes;
   for (const auto& r : roles) exes.push_back(find_node("fjr-" + r));
   const std::string opt_exe = find_node("fjr-optimizer");
@@ -92,14 +107,19 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
       }
       progress << "fjr: lane " << l << " on domain " << dds.domain_id << " ("
                << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
-               << "): started " << pids << "\n";
+               << "): started " << (pids.empty() ? "nothing" : pids);
+      for (const auto& e : external) progress << "; external " << e;
+      progress << "\n";
     }
+    if (dds.network.any() || !external.empty())
+      progress << "fjr: DDS: " << describe_network(dds) << "\n";
     std::vector<std::string> oargs = {"--scenario", scenario_file.path(), "--out", job.dir};
     if (!s.path.empty()) {
       oargs.push_back("--origin");
       oargs.push_back(s.path);
     }
     if (job.resume) oargs.push_back("--resume");
+    if (!external.empty()) oargs.push_back("--keep-lanes");  // never stop external nodes
     if (!job.plots) oargs.push_back("--no-plot");
     if (lo.split) oargs.push_back("--split");
     if (lo.max_members > 0) {
@@ -146,6 +166,7 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
             whole = whole && !lanes_c[l * roles.size() + r].exited;
           any = whole;
         }
+        if (roles.empty()) any = true;  // every role external: the optimiser judges the lanes
         if (!any) {
           all_lanes_dead = true;
           lanes_dead_at = std::chrono::steady_clock::now();
@@ -185,7 +206,7 @@ int run_optimize_distributed(const Scenario& s, const OptimizeJob& job, std::ost
       }
     }
     // The optimiser asked the lanes to shut down; give them a moment, then stop them.
-    stop_children(lanes_c, lane_pgid, forwarded ? 0.5 : 2.0);
+    stop_children(lanes_c, lane_pgid, !external.empty() ? 0.0 : (forwarded ? 0.5 : 2.0));
   } catch (...) {
     stop_all();
     throw;

@@ -104,6 +104,7 @@ Json summary_json(const SummaryInfo& info) {
   if (info.continuous_reference) j["continuous_reference"] = Json(*info.continuous_reference);
   if (info.timing) j["timing"] = timing_json(*info.timing);
   if (!info.plots.empty()) j["plots"] = info.plots;
+  if (info.transport) j["transport"] = Json(*info.transport);
   return j;
 }
 

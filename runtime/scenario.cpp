@@ -36,6 +36,10 @@
 //         step_timeout: 3, lanes: 1}
 //        # profile: a Fast DDS XML file; a relative path is taken relative to the scenario file
 //        # security: DIR of `fjr security init` (DDS-Security on), relative like profile
+//        # (stored absolute)
+//   dds.network: {interfaces: [10.77.0.2], peers: [10.77.0.1], discovery_server: "10.77.0.1:11811",
+//                 multicast: true, max_participants_per_host: 0}   # default: loopback only
+//   dds.external: [plant]    # roles that run elsewhere: the launchers attach to them
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
 //               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
 //               finish: continuous}
@@ -300,6 +304,19 @@ std::string read_string(const Ctx& c, const YAML::Node& n, const std::string& ke
   if (n.IsNull()) return "";
   if (!n.IsScalar()) c.fail(key, "a string", describe(n));
   return n.Scalar();
+}
+
+// A list of strings ([] or null: empty).
+std::vector<std::string> read_string_list(const Ctx& c, const YAML::Node& n,
+                                          const std::string& key) {
+  std::vector<std::string> v;
+  if (n.IsNull()) return v;
+  if (!n.IsSequence()) c.fail(key, "a list of strings", describe(n));
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) c.fail(key, "a list of strings", describe(n[i]));
+    v.push_back(n[i].Scalar());
+  }
+  return v;
 }
 
 std::size_t read_choice(const Ctx& c, const YAML::Node& n, const std::string& key,
@@ -613,7 +630,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
     if (m.has("dds")) {
       MapReader dm(c, m.get("dds"), "dds",
                    {"domain", "profile", "transport", "data_sharing", "ready_timeout",
-                    "step_timeout", "lanes", "security"});
+                    "step_timeout", "lanes", "security", "network", "external"});
       DdsConfig& d = s.dds;
       if (dm.has("domain"))
         d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
@@ -625,6 +642,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
         if (!d.profile.empty() && fs::path(d.profile).is_relative() &&
             fs::is_regular_file(fs::path(where), ec))
           d.profile = (fs::path(where).parent_path() / d.profile).lexically_normal().string();
+        // Absolute, so that scenario.resolved.yaml reruns from any directory.
+        if (!d.profile.empty() && fs::path(d.profile).is_relative())
+          d.profile = fs::absolute(d.profile, ec).lexically_normal().string();
       }
       if (dm.has("security")) {
         d.security = read_string(c, dm.get("security"), "dds.security");
@@ -635,6 +655,24 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
           d.security = (fs::path(where).parent_path() / d.security).string();
         if (!d.security.empty()) d.security = fs::absolute(d.security).lexically_normal().string();
       }
+      if (dm.has("network")) {
+        MapReader nm(
+            c, dm.get("network"), "dds.network",
+            {"interfaces", "peers", "discovery_server", "multicast", "max_participants_per_host"});
+        NetworkOptions& n = d.network;
+        if (nm.has("interfaces"))
+          n.interfaces = read_string_list(c, nm.get("interfaces"), nm.key("interfaces"));
+        if (nm.has("peers")) n.peers = read_string_list(c, nm.get("peers"), nm.key("peers"));
+        if (nm.has("discovery_server"))
+          n.discovery_server =
+              read_string(c, nm.get("discovery_server"), nm.key("discovery_server"));
+        if (nm.has("multicast"))
+          n.multicast = read_bool(c, nm.get("multicast"), nm.key("multicast"));
+        if (nm.has("max_participants_per_host"))
+          n.max_participants_per_host = static_cast<int>(read_integer(
+              c, nm.get("max_participants_per_host"), nm.key("max_participants_per_host"), 0, 120));
+      }
+      if (dm.has("external")) d.external = read_string_list(c, dm.get("external"), "dds.external");
       if (dm.has("transport")) d.transport = read_string(c, dm.get("transport"), "dds.transport");
       if (dm.has("data_sharing"))
         d.data_sharing = read_bool(c, dm.get("data_sharing"), "dds.data_sharing");
@@ -867,6 +905,21 @@ void validate(const Scenario& s, Use use) {
   if (!dds.security.empty() && !std::filesystem::is_directory(dds.security))
     c.fail("dds.security", "a directory made by `fjr security init DIR` (or \"\")",
            "\"" + dds.security + "\", which is not a directory");
+  if (const auto p = network_problem(dds.network))
+    c.fail("dds.network." + p->key, p->expected, p->got);
+  if (!dds.profile.empty() && dds.transport != "shm+udp")
+    c.fail("dds.transport", "no transport with dds.profile (the profile sets the transports)",
+           "\"" + dds.transport + "\"");
+  if (!dds.profile.empty() && dds.network.any())
+    c.fail("dds.network", "no network settings with dds.profile (the profile sets them)", "both");
+  for (std::size_t i = 0; i < dds.external.size(); ++i) {
+    const std::string& r = dds.external[i];
+    if (r != "plant" && r != "reference" && r != "controller")
+      c.fail("dds.external", "a list of roles (plant, reference, controller)", "\"" + r + "\"");
+    for (std::size_t j = 0; j < i; ++j)
+      if (dds.external[j] == r)
+        c.fail("dds.external", "each role at most once", "\"" + r + "\" twice");
+  }
   if (!(std::isfinite(dds.ready_timeout_s) && dds.ready_timeout_s > 0))
     c.fail("dds.ready_timeout", "a positive number of seconds", num(dds.ready_timeout_s));
   if (!(std::isfinite(dds.step_timeout_s) && dds.step_timeout_s > 0))
@@ -1090,6 +1143,17 @@ std::string resolved_yaml(const Scenario& s) {
     << "\n  ready_timeout: " << num17(dds.ready_timeout_s)
     << "\n  step_timeout: " << num17(dds.step_timeout_s) << "\n  lanes: " << dds.lanes << "\n";
   if (!dds.security.empty()) y << "  security: " << yaml_quote(dds.security) << "\n";
+  auto list = [](const std::vector<std::string>& v) {
+    std::string t = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + yaml_quote(v[i]);
+    return t + "]";
+  };
+  const NetworkOptions& n = dds.network;
+  y << "  network:\n    interfaces: " << list(n.interfaces) << "\n    peers: " << list(n.peers)
+    << "\n    discovery_server: " << yaml_quote(n.discovery_server)
+    << "\n    multicast: " << (n.multicast ? "true" : "false")
+    << "\n    max_participants_per_host: " << n.max_participants_per_host << "\n";
+  y << "  external: " << list(dds.external) << "\n";
   const OptimizerConfig& o = s.optimizer;
   y << "optimizer:\n  algorithm: " << yaml_quote(o.algorithm)
     << "\n  gradient: " << yaml_quote(o.gradient) << "\n  fd_step: " << num17(o.fd_step)

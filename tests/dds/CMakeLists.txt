@@ -74,3 +74,28 @@ add_executable(test_lane_logic test_lane_logic.cpp)
 target_link_libraries(test_lane_logic PRIVATE fjr_lane_logic GTest::gtest GTest::gtest_main)
 fjr_target_warnings(test_lane_logic)
 gtest_discover_tests(test_lane_logic DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS unit)
+
+# Lanes across hosts made of network namespaces (issue 10): network QoS and XML, remote plant
+# over a veth with multicast, unicast peers, a Discovery Server, loss, kills, two-host optimize.
+if(TARGET fjr)
+  add_executable(test_network test_network.cpp)
+  target_link_libraries(test_network PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_network PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                             FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}")
+  add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer)
+  fjr_target_warnings(test_network)
+  set(FJR_NETWORK_CASES
+    "NetworkQos.DefaultIsLoopbackOnly\;30"
+    "NetworkQos.InterfacesPeersAndServerBecomeQos\;30"
+    "NetworkQos.ImpossibleCombinationsAreErrors\;30"
+    "NetworkQos.ProfileXmlLoadsToTheSameQos\;30"
+    "Network.RemotePlantMulticastBitIdenticalAndServesAgain\;150"
+    "Network.UnicastPeersOnlyBitIdenticalWithoutAnyMulticastFrame\;120"
+    "Network.DiscoveryServerBitIdenticalAndStopsByItsPid\;120"
+    "Network.FivePercentLossBothWaysBitIdentical\;240"
+    "Network.ThirtyPercentLossBothWaysBitIdentical\;240"
+    "Network.SigkillOfRemotePlantIsPeerLostNamingHostThenRestartBitIdentical\;150"
+    "Network.SigtermOfRemotePlantIsPeerLostNamingHostThenRestartBitIdentical\;150"
+    "Network.OptimizeTwoLanesWithPlantsInTwoHostsSameOptimumAsInProcess\;300")
+  fjr_add_gtest_cases(test_network network "dds;integration;network" "Sig" FJR_NETWORK_CASES)
+endif()

@@ -22,6 +22,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "fjr/core/network_options.hpp"
 #include "fjr/core/stop.hpp"  // the stop flag every node loop polls
 
 namespace fjr {
@@ -52,6 +53,8 @@ struct DdsOptions {
   // loopback-only participant (SHM + UDPv4 whitelisted to 127.0.0.1, builtin transports off).
   // Given: the file must exist and load, else DdsError (Fast DDS itself only logs a bad path).
   std::string profile;
+  // Interfaces, peers, Discovery Server (cosim/network.hpp); default loopback only.
+  NetworkOptions network;
   LoopReliability loop = LoopReliability::best_effort;
   // Fault injection (tests, measurements): > 0 replaces the transports by Fast DDS's
   // test_UDPv4Transport, UDP only (no SHM, no data-sharing), whitelisted to 127.0.0.1, which

@@ -3,12 +3,19 @@
 // child processes (one lane), runs the episode over DDS through a LaneClient, collects the
 // result and the trace (over the trace topic), and stops the children.
 //
+// External roles (dds.external, `--external plant`): not started; the launcher waits up to
+// dds.ready_timeout for them to announce themselves on the lane status topic, names their host
+// and pid, ends the episode as peer_lost when one announces it is stopping or is silent for
+// status_loss_s, and never stops them (no Control(shutdown): only its own children get
+// SIGTERM).
+//
 // No child outlives the launcher: each child gets PR_SET_PDEATHSIG (SIGTERM) and the three
 // share a process group that the launcher kills at the end; SIGINT/SIGTERM during the run stop
 // everything (the outcome's members then say "interrupted"). A dead child or a timeout gives
 // members with Status::peer_lost / Status::timeout and a reason that names the node.
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -34,6 +41,9 @@ struct LaunchStats {
   std::int64_t steps_done = 0;
   std::uint64_t trace_rows = 0;
   std::uint64_t controller_resends = 0, controller_stale = 0, controller_duplicates = 0;
+  // The lane's `transport` entry of summary.json: hosts, transports, ready time, step time
+  // median / p99, every node's counters (README, "Output files").
+  nlohmann::json transport;
 };
 
 // Throws InputError for a bad dds.transport or dds.profile (exit code 2), std::runtime_error

@@ -11,7 +11,12 @@ namespace fjr {
 
 // --domain D, --profile FILE[#NAME], --transport shm+udp|udp|shm,
 // --data-sharing/--no-data-sharing, --reliable-loop, --drop-data-percent P, bound to `dds`.
+// Also the network flags --interface IP, --peer IP (repeatable or comma-separated),
+// --discovery-server IP:PORT, --no-multicast, --max-participants-per-host N (dds.network).
 void add_dds_flags(CLI::App& app, DdsOptions& dds);
+// After parsing: a flag the profile makes meaningless (--transport with --profile) or network
+// settings that cannot work (network_options_problem); "" if none. Callers exit with code 2.
+std::string dds_flags_problem(const CLI::App& app, const DdsOptions& dds);
 
 // Parses argv into `app`. Returns -1 when the program goes on, else its exit code: 0 after
 // --help (usage on stdout), 2 after "PROG: command line: WHAT" on stderr.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/network_options.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/plant/cvode_solver.hpp"
 
@@ -34,6 +35,11 @@ struct DdsConfig {
   // DDS-Security directory made by `fjr security init` (absolute; a relative path in the file
   // is taken relative to the scenario file); empty: unsecured.
   std::string security;
+  // Interfaces, peers, Discovery Server (`dds.network`); default loopback only.
+  NetworkOptions network;
+  // Roles (plant, reference, controller) that run elsewhere: the launchers start only the
+  // others and attach to these (`dds.external`, `--external`).
+  std::vector<std::string> external;
   // Fault injection: > 0 runs every node over Fast DDS's lossy test transport (UDP only,
   // loopback), dropping this percentage of DATA messages (DdsOptions::drop_data_percent).
   // Not read from YAML; set by tests and benches.
