@@ -6,7 +6,6 @@
 // started in a namespace also get their own UTS namespace with the host's name (so lane status
 // names "robot" / "workstation"), PR_SET_PDEATHSIG (SIGKILL) and a log file.
 #include <fcntl.h>
-#include <gtest/gtest.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -18,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
