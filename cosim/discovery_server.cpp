@@ -60,7 +60,7 @@ int run_discovery_server(const DiscoveryServerOptions& opt, std::ostream& log) {
   try {
     q = discovery_server_qos(opt);
   } catch (const DdsError& e) {
-    log << "fjr discovery-server: " << e.what() << "\n";
+    log << "fjr: command line: " << e.what() << "\n";
     return 2;
   }
   install_stop_handlers();

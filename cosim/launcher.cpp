@@ -54,6 +54,7 @@ std::string find_node(const std::string& name, const std::string& hint_dir) {
 namespace {
 
 constexpr const char* kRoles[] = {"plant", "reference", "controller"};
+constexpr std::uint64_t kResendWarnPerSecond = 20;  // re-sent step messages per second
 
 nlohmann::json counters_json(const wire::CounterSet& c) {
   return {{"received", c.received()},   {"accepted", c.accepted()},
@@ -196,9 +197,32 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       for (const auto& [role, n] : attached)
         progress << "fjr: " << lane_s << ": using external " << describe_node(n, opt.lane)
                  << ", fjr " << n.version << "\n";
+      // Resends climbing (loss, a slow peer): a warning once a second while they do.
+      std::int64_t next_resend_check = monotonic_ns() + 1'000'000'000;
+      std::uint64_t resends_before = 0;
+      bool resends_known = false;
       co.check = [&](Status& st) -> std::string {
         if (std::string r = own_check(st); !r.empty()) return r;
         const std::int64_t now = monotonic_ns();
+        if (now >= next_resend_check) {
+          next_resend_check = now + 1'000'000'000;
+          std::uint64_t total = 0;
+          std::string who;
+          for (const char* r : kRoles)
+            if (auto n = watch.node(r)) {
+              total += n->counters.resends();
+              if (n->counters.resends() > 0)
+                who += (who.empty() ? "" : ", ") + std::string(r) + " " +
+                       std::to_string(n->counters.resends());
+            }
+          if (resends_known && total >= resends_before + kResendWarnPerSecond)
+            progress << "fjr: " << lane_s << ": warning: " << total - resends_before
+                     << " step messages re-sent in the last second (since start: " << who
+                     << "): packet loss or a slow peer\n"
+                     << std::flush;
+          resends_before = total;
+          resends_known = true;
+        }
         for (const auto& e : external) {
           const auto n = watch.node(e);
           if (!n) continue;

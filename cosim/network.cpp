@@ -262,11 +262,13 @@ std::string profile_xml(const DdsOptions& o, const std::string& profile_name) {
 dds::DomainParticipantQos discovery_server_qos(const DiscoveryServerOptions& opt) {
   const auto ep = parse_ip_port(opt.listen);
   if (!ep)
-    throw DdsError("--listen: expected IP:PORT (e.g. 10.77.0.1:11811), got '" + opt.listen + "'");
+    throw DdsError("key '--listen': expected IP:PORT (e.g. 10.77.0.1:11811), got \"" + opt.listen +
+                   "\"");
   if (opt.server_id < 0 || opt.server_id > 255)
-    throw DdsError("--id: expected an integer from 0 to 255, got " + std::to_string(opt.server_id));
+    throw DdsError("key '--id': expected an integer from 0 to 255, got " +
+                   std::to_string(opt.server_id));
   if (opt.domain_id < 0 || opt.domain_id > 232)
-    throw DdsError("--domain: expected an integer from 0 to 232, got " +
+    throw DdsError("key '--domain': expected an integer from 0 to 232, got " +
                    std::to_string(opt.domain_id));
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
   q.name("fjr-discovery-server");

@@ -178,6 +178,16 @@ bad_cases() {
   bad_file dds_lanes "'dds.lanes'" 'dds: {lanes: 65}'
   bad_file dds_transport "'dds.transport'" 'dds: {transport: tcp}'
   bad_file dds_step_timeout "'dds.step_timeout'" 'dds: {step_timeout: 0}'
+  bad_file dds_network_interface "'dds.network.interfaces'" 'dds: {network: {interfaces: [eth0]}}'
+  bad_file dds_network_unknown_key "'dds.network.foo'" 'dds: {network: {foo: 1}}'
+  bad_file dds_network_peer_unreachable "'dds.network.peers'" 'dds: {network: {peers: [10.77.0.1]}}'
+  bad_file dds_network_server "'dds.network.discovery_server'" \
+    'dds: {network: {interfaces: [10.77.0.2], discovery_server: "10.77.0.1"}}'
+  bad_file dds_external_role "'dds.external'" 'dds: {external: [robot]}'
+  bad_file dds_profile_and_transport "'dds.transport'" \
+    "dds: {profile: $SRC/docker/fastdds_compose.xml, transport: udp}"
+  bad_file dds_profile_and_network "'dds.network'" \
+    "dds: {profile: $SRC/docker/fastdds_compose.xml, network: {interfaces: [10.77.0.2]}}"
   bad_file cost_R "'cost.R'" 'cost: {R: 0}'
   bad_file cost_Q "'cost.Q'" 'cost: {Q: [1, -0.01, 0.01, 0.01]}'
   bad_file tube_radius "'metrics.tube_radius'" 'metrics: {tube_radius: -1}'
@@ -246,6 +256,19 @@ bad_cases() {
   bad_flag trace_every_zero "--trace-every" --trace-every 0
   bad_flag trace_every_negative "--trace-every" --trace-every -3
   bad_flag unknown_flag "--frobnicate" --frobnicate
+  bad_flag interface_bad "--interface" --interface 10.77.0.300
+  bad_flag peer_without_interface "--peer" --peer 10.77.0.1
+  bad_flag discovery_server_no_port "--discovery-server" --interface 10.77.0.2 --discovery-server 10.77.0.1
+  bad_flag external_unknown "--external" --external robot
+  bad_flag transport_with_profile "--transport" --profile "$SRC/docker/fastdds_compose.xml" --transport udp
+  bad_flag network_with_profile "--interface" --profile "$SRC/docker/fastdds_compose.xml" --interface 10.77.0.2
+  bad_flag transport_word "--transport" --transport tcp
+  expect_bad "profile:with_profile" "command line" "--interface" -- \
+    profile --profile "$SRC/docker/fastdds_compose.xml" --interface 10.77.0.2
+  expect_bad "discovery-server:listen_no_port" "command line" "--listen" -- \
+    discovery-server --listen 10.77.0.1
+  expect_bad "discovery-server:listen_name" "command line" "--listen" -- \
+    discovery-server --listen robot:11811
   bad_flag continuous_and_in_process "--continuous" --continuous
   bad_flag option_without_value "--gains" --gains
   printf 'x' >"$TMP/regular_file"
