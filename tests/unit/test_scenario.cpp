@@ -229,7 +229,7 @@ disturbances:
 continuous: {rtol: 1.0e-9, atol: 1.0e-11, max_steps: 5000}
 dds: {domain: 7, profile: ")" +
       profile +
-      R"(", transport: udp, data_sharing: false, ready_timeout: 2.5, step_timeout: 0.75, lanes: 3}
+      R"(", transport: shm+udp, data_sharing: false, ready_timeout: 2.5, step_timeout: 0.75, lanes: 3}
 optimizer: {algorithm: LN_BOBYQA, gradient: forward, fd_step: 1e-7, max_evals: 10, ftol_rel: 0, xtol_rel: 1e-8, restarts: 0, lower: [0, -2000, 0, 0], upper: [10, 0, 3000, 300], finish: in-process}
 trace_every: 10
 )";
