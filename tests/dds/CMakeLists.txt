@@ -83,19 +83,5 @@ if(TARGET fjr)
   target_compile_definitions(test_network PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                              FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}")
   add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer)
-  fjr_target_warnings(test_network)
-  set(FJR_NETWORK_CASES
-    "NetworkQos.DefaultIsLoopbackOnly\;30"
-    "NetworkQos.InterfacesPeersAndServerBecomeQos\;30"
-    "NetworkQos.ImpossibleCombinationsAreErrors\;30"
-    "NetworkQos.ProfileXmlLoadsToTheSameQos\;30"
-    "Network.RemotePlantMulticastBitIdenticalAndServesAgain\;150"
-    "Network.UnicastPeersOnlyBitIdenticalWithoutAnyMulticastFrame\;120"
-    "Network.DiscoveryServerBitIdenticalAndStopsByItsPid\;120"
-    "Network.FivePercentLossBothWaysBitIdentical\;240"
-    "Network.ThirtyPercentLossBothWaysBitIdentical\;240"
-    "Network.SigkillOfRemotePlantIsPeerLostNamingHostThenRestartBitIdentical\;150"
-    "Network.SigtermOfRemotePlantIsPeerLostNamingHostThenRestartBitIdentical\;150"
-    "Network.OptimizeTwoLanesWithPlantsInTwoHostsSameOptimumAsInProcess\;300")
-  fjr_add_gtest_cases(test_network network "dds;integration;network" "Sig" FJR_NETWORK_CASES)
+  fjr_dds_test(test_network network "dds;integration;network" 300)
 endif()
