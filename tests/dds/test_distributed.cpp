@@ -179,8 +179,8 @@ TEST(Distributed, TwoLanesOnOneDomainConcurrently) {
   s1.episode.hold = Hold::affine;
   s1.episode.members[0].gains = Gains{3.0, -650.0, 1400.0, 24.0};
   RunResult d0, d1;
-  std::thread t0([&] { d0 = distributed(s0, LaunchOptions{0, "", false, {}}); });
-  std::thread t1([&] { d1 = distributed(s1, LaunchOptions{1, "", false, {}}); });
+  std::thread t0([&] { d0 = distributed(s0, LaunchOptions{0, "", false, {}, {}}); });
+  std::thread t1([&] { d1 = distributed(s1, LaunchOptions{1, "", false, {}, {}}); });
   t0.join();
   t1.join();
   const RunResult a0 = in_process(s0);
