@@ -76,3 +76,10 @@ endif()
 if(FJR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Install layout (`cmake --install build --prefix P`): P/bin/ holds fjr and the node programs
+# (the launcher finds the nodes beside its own executable), P/share/fjr/ the plot script
+# (found as ../share/fjr/plot_run.py from bin/), the scenarios and the Fast DDS profiles, laid
+# out as in the source tree so a scenario's relative `dds.profile` still resolves.
+install(DIRECTORY scenarios/ DESTINATION share/fjr/scenarios FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")
+install(DIRECTORY profiles/ DESTINATION share/fjr/profiles FILES_MATCHING PATTERN "*.xml")

@@ -8,4 +8,4 @@ endif()
 fjr_target_warnings(fjr)
 install(TARGETS fjr RUNTIME DESTINATION bin)
 install(FILES ${FJR_SOURCE_ROOT}/scripts/plot_run.py ${FJR_SOURCE_ROOT}/scripts/paper_report.py
-        DESTINATION share/fjr OPTIONAL)
+        DESTINATION share/fjr)

@@ -21,10 +21,19 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
-# The compose file of docker/ is valid (docker-compose validates offline; no engine needed).
+# The install layout (bin/, share/fjr/) that the launcher and docker/Dockerfile rely on.
+add_test(NAME InstallPutsProgramsInBinAndDataInShareFjr
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+                 -DPREFIX=${CMAKE_BINARY_DIR}/install-layout-test
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install_layout.cmake)
+set_tests_properties(InstallPutsProgramsInBinAndDataInShareFjr PROPERTIES TIMEOUT 120 LABELS unit)
+# The compose files of docker/ are valid (docker-compose validates offline; no engine needed).
 find_program(FJR_DOCKER_COMPOSE docker-compose)
 if(FJR_DOCKER_COMPOSE)
-  add_test(NAME DockerComposeConfigIsValid
-           COMMAND ${FJR_DOCKER_COMPOSE} -f ${FJR_SOURCE_ROOT}/docker/compose.yaml config -q)
-  set_tests_properties(DockerComposeConfigIsValid PROPERTIES TIMEOUT 60)
+  file(GLOB FJR_COMPOSE_FILES CONFIGURE_DEPENDS ${FJR_SOURCE_ROOT}/docker/*.yaml)
+  foreach(f ${FJR_COMPOSE_FILES})
+    get_filename_component(demo ${f} NAME_WE)
+    add_test(NAME DockerComposeFileIsValid.${demo} COMMAND ${FJR_DOCKER_COMPOSE} -f ${f} config -q)
+    set_tests_properties(DockerComposeFileIsValid.${demo} PROPERTIES TIMEOUT 60)
+  endforeach()
 endif()
