@@ -3,6 +3,9 @@
 #            (no tests, no benchmarks) and `cmake --install`s into /opt/fjr;
 #   runtime: only the shared libraries the installed programs link (found with ldd in the build
 #            stage), Python with matplotlib for the plots, iproute2 and nftables for the demos,
+#            (python3-munkres and python3-ufolib2 are named so that apt takes them for the
+#            alternatives of python3-fonttools instead of SciPy, whose Pythran would bring a
+#            compiler and Boost),
 #            and /opt/fjr: bin/ (fjr, fjr-plant, fjr-reference, fjr-controller, fjr-optimizer)
 #            and share/fjr/ (plot_run.py, scenarios/, profiles/).
 # Build from the repository root (the engine here runs without iptables, hence host network):
@@ -26,7 +29,7 @@ ENV DEBIAN_FRONTEND=noninteractive
 COPY --from=build /opt/runtime-packages.txt /opt/runtime-packages.txt
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends $(cat /opt/runtime-packages.txt) \
-      python3 python3-matplotlib iproute2 nftables \
+      python3 python3-matplotlib python3-munkres python3-ufolib2 iproute2 nftables \
  && apt-get clean && rm -rf /var/lib/apt/lists/* /usr/share/doc/* /usr/share/man/*
 COPY --from=build /opt/fjr /opt/fjr
 ENV PATH=/opt/fjr/bin:$PATH MPLBACKEND=Agg MPLCONFIGDIR=/tmp/matplotlib
