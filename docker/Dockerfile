@@ -2,12 +2,13 @@
 #   build:   the project's scripts/setup installs the toolchain and every -dev package, builds
 #            (no tests, no benchmarks) and `cmake --install`s into /opt/fjr;
 #   runtime: only the shared libraries the installed programs link (found with ldd in the build
-#            stage), Python with matplotlib for the plots, iproute2 and nftables for the demos,
+#            stage), Python with matplotlib for the plots, iproute2 and nftables for the demos
 #            (python3-munkres and python3-ufolib2 are named so that apt takes them for the
 #            alternatives of python3-fonttools instead of SciPy, whose Pythran would bring a
-#            compiler and Boost),
+#            compiler and Boost; SymPy, mpmath and unicode-data, which fonttools depends on but
+#            matplotlib's PNG output never loads, are removed after the install: 160 MB),
 #            and /opt/fjr: bin/ (fjr, fjr-plant, fjr-reference, fjr-controller, fjr-optimizer)
-#            and share/fjr/ (plot_run.py, scenarios/, profiles/).
+#            and share/fjr/ (plot_run.py, paper_report.py, scenarios/, profiles/).
 # Build from the repository root (the engine here runs without iptables, hence host network):
 #   docker build --network host -t fjr:latest -f docker/Dockerfile .
 FROM debian:12 AS build
@@ -30,7 +31,8 @@ COPY --from=build /opt/runtime-packages.txt /opt/runtime-packages.txt
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends $(cat /opt/runtime-packages.txt) \
       python3 python3-matplotlib python3-munkres python3-ufolib2 iproute2 nftables \
- && apt-get clean && rm -rf /var/lib/apt/lists/* /usr/share/doc/* /usr/share/man/*
+ && dpkg --remove --force-depends python3-sympy python3-mpmath unicode-data \
+ && apt-get clean && rm -rf /var/lib/apt/lists/* /usr/share/doc/* /usr/share/man/* /usr/share/locale/*
 COPY --from=build /opt/fjr /opt/fjr
 ENV PATH=/opt/fjr/bin:$PATH MPLBACKEND=Agg MPLCONFIGDIR=/tmp/matplotlib
 WORKDIR /opt/fjr/share/fjr

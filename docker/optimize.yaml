@@ -14,8 +14,8 @@ x-fjr: &fjr
   networks: [fjrnet]
   init: true
   stop_grace_period: 5s
-x-lane0: &lane0 [--lane, "0", --domain, "42", --profile, profiles/fastdds_compose.xml]
-x-lane1: &lane1 [--lane, "1", --domain, "42", --profile, profiles/fastdds_compose.xml]
+x-lane0: &lane0 [--lane, "0", --domain, "42", --profile, "profiles/fastdds_compose.xml#fjr_compose"]
+x-lane1: &lane1 [--lane, "1", --domain, "42", --profile, "profiles/fastdds_compose.xml#fjr_compose"]
 services:
   plant0: {<<: *fjr, entrypoint: [fjr-plant], command: *lane0}
   reference0: {<<: *fjr, entrypoint: [fjr-reference], command: *lane0}

@@ -1,21 +1,22 @@
 # Demo `remote-plant`: the plant on a network of its own (plantnet, 10.77.12.0/24) reached only
-# through a router container; reference, controller and the client on the controller side
+# through a router container; reference, controller and the optimiser on the controller side
 # (control, 10.77.11.0/24). The router forwards between the two and drops a share of the UDP
 # datagrams it forwards (nftables, FJR_LOSS_PERCENT, default 5 %); multicast discovery does not
 # cross it, so every participant announces itself to the fixed addresses of
-# profiles/fastdds_remote_plant.xml (unicast initial peers). One episode of the paper's R = 10
-# case; the loop's resends keep J bit-identical to the in-process run. Results:
-# $FJR_OUT/remote-plant/ (summary.json, trace.csv, plots, router.txt: the router's counters).
+# profiles/fastdds_remote_plant.xml (unicast initial peers). fjr-optimizer on the controller
+# side runs the R = 10 gain optimisation over that one lane; the loop's resends keep every J
+# bit-identical to the in-process run. Results: $FJR_OUT/remote-plant/ (summary.json,
+# history.csv, trace.csv, plots, router.txt: the router's counters).
 # Both networks are internal; the containers that set routes or firewall rules have NET_ADMIN.
 #   scripts/demo remote-plant   # or: docker-compose -f docker/remote-plant.yaml
-#                               #       -p fjr-remote-plant up --exit-code-from client
+#                               #       -p fjr-remote-plant up --exit-code-from optimizer
 version: "3.8"
 x-fjr: &fjr
   image: ${FJR_IMAGE:-fjr:latest}
   build: {context: .., dockerfile: docker/Dockerfile, network: host}
   init: true
   stop_grace_period: 5s
-x-node: &node [--lane, "0", --domain, "42", --profile, profiles/fastdds_remote_plant.xml]
+x-node: &node [--lane, "0", --domain, "42", --profile, "profiles/fastdds_remote_plant.xml#fjr_remote_plant"]
 services:
   router:
     <<: *fjr
@@ -70,7 +71,7 @@ services:
       control: {ipv4_address: 10.77.11.12}
     entrypoint: [sh, -c, 'ip route add 10.77.12.0/24 via 10.77.11.254 && exec fjr-controller "$$@"', fjr-controller]
     command: *node
-  client:
+  optimizer:
     <<: *fjr
     cap_add: [NET_ADMIN]
     depends_on: [router, plant, reference, controller]
@@ -79,11 +80,15 @@ services:
     volumes: ["${FJR_OUT:-../out/docker}:/out"]
     environment: {OWNER: "${FJR_UID:-0}:${FJR_GID:-0}"}
     entrypoint: [sh, -c]
+    # The optimiser's own participant needs the remote profile too: the resolved R = 10
+    # scenario (absolute paths) with profiles/fastdds_remote_plant.xml in place of the compose one.
     command:
       - |
         ip route add 10.77.12.0/24 via 10.77.11.254 || exit 2
-        fjr run scenarios/compose_r10.yaml --external plant,reference,controller \
-          --profile profiles/fastdds_remote_plant.xml --out /out/remote-plant
+        fjr validate /opt/fjr/share/fjr/scenarios/compose_r10.yaml |
+          sed 's#/profiles/fastdds_compose.xml#/profiles/fastdds_remote_plant.xml\#fjr_remote_plant#' > /tmp/remote_plant.yaml
+        fjr-optimizer --scenario /tmp/remote_plant.yaml --origin scenarios/compose_r10.yaml \
+          --lanes 1 --out /out/remote-plant
         rc=$$?
         chown -R "$$OWNER" /out/remote-plant
         exit $$rc

@@ -5,4 +5,4 @@ T: 7.0
 h: 0.001
 gains: [3.28, -703.66, 1416.4, 25.2]
 cost: {Q: [1, 0.01, 0.01, 0.01], R: 10}
-dds: {domain: 42, profile: ../profiles/fastdds_compose.xml, lanes: 1}   # the profile sets the transports
+dds: {domain: 42, profile: "../profiles/fastdds_compose.xml#fjr_compose", lanes: 1}   # the profile sets the transports

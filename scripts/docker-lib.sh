@@ -30,14 +30,14 @@ fjr_compose() {
   if docker compose version >/dev/null 2>&1; then docker compose "$@"; else docker-compose "$@"; fi
 }
 
-# Starts dockerd when no engine answers. It runs without iptables (no NAT, no route out of the
-# machine for containers); its log goes to $1. Sets FJR_DOCKERD_PID.
+# Starts dockerd when no engine answers, without iptables, NAT or IP forwarding (no route out of
+# the machine for containers, internal networks or not); its log goes to $1. Sets FJR_DOCKERD_PID.
 fjr_engine_start() {
   local log="$1"
   docker info >/dev/null 2>&1 && return 0
   command -v dockerd >/dev/null 2>&1 || { echo "no dockerd: install docker.io" >&2; return 1; }
-  fjr_log "starting dockerd --iptables=false --ip-masq=false (log: $log)"
-  dockerd --iptables=false --ip-masq=false >"$log" 2>&1 &
+  fjr_log "starting dockerd --iptables=false --ip-masq=false --ip-forward=false (log: $log)"
+  dockerd --iptables=false --ip-masq=false --ip-forward=false >"$log" 2>&1 &
   FJR_DOCKERD_PID=$!
   local i
   for i in $(seq 1 60); do
