@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared by scripts/demo and scripts/test-docker (sourced, not run): the Docker engine, the
 # debian:12 base image, the fjr image and the compose command. Everything is bash; every
 # function prints what it does on stderr and returns non-zero on failure.
@@ -39,8 +40,7 @@ fjr_engine_start() {
   fjr_log "starting dockerd --iptables=false --ip-masq=false --ip-forward=false (log: $log)"
   dockerd --iptables=false --ip-masq=false --ip-forward=false >"$log" 2>&1 &
   FJR_DOCKERD_PID=$!
-  local i
-  for i in $(seq 1 60); do
+  for _ in $(seq 1 60); do
     docker info >/dev/null 2>&1 && return 0
     kill -0 "$FJR_DOCKERD_PID" 2>/dev/null || break
     sleep 0.5
@@ -54,8 +54,7 @@ fjr_engine_stop() {
   [ -n "$FJR_DOCKERD_PID" ] || return 0
   fjr_log "stopping dockerd (pid $FJR_DOCKERD_PID)"
   kill -TERM "$FJR_DOCKERD_PID" 2>/dev/null || true
-  local i
-  for i in $(seq 1 40); do
+  for _ in $(seq 1 40); do
     kill -0 "$FJR_DOCKERD_PID" 2>/dev/null || { FJR_DOCKERD_PID=""; return 0; }
     sleep 0.5
   done
