@@ -17,6 +17,7 @@
 #include "fjr/optimizer/optimize_job.hpp"
 #include "fjr/runtime/network_flags.hpp"
 #include "fjr/runtime/output.hpp"
+#include "fjr/runtime/robust.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
 #include "paper_command.hpp"
@@ -146,6 +147,11 @@ int cmd_run(const RunArgs& a) {
   if (ec || !fs::is_directory(a.out))
     throw InputError("command line", "--out", "a directory that can be created", a.out);
 
+  // A scenario with `uncertainty:` runs its gains on every sampled plant (one member each, the
+  // nominal model in the controller); the resolved scenario keeps the one member it had.
+  const Scenario given = s;
+  if (s.uncertainty.enabled)
+    s.episode = sampled_episode(s, s.uncertainty.seed, s.uncertainty.samples);
   const std::size_t B = s.episode.members.size();
   std::vector<std::uint32_t> traced{0};
   if (a.trace_all)
@@ -215,7 +221,12 @@ int cmd_run(const RunArgs& a) {
         {"J_rel_diff", rd}};
   }
   info.transport = transport;
-  write_text_file((fs::path(a.out) / "scenario.resolved.yaml").string(), resolved_yaml(s));
+  if (s.uncertainty.enabled) {
+    nlohmann::json u = sample_stats_json(out.members);
+    u["seed"] = s.uncertainty.seed;
+    info.uncertainty = u;
+  }
+  write_text_file((fs::path(a.out) / "scenario.resolved.yaml").string(), resolved_yaml(given));
 
   std::cout << "fjr run " << s.name << " (" << mode << ", ";
   if (a.continuous)
@@ -250,6 +261,11 @@ int cmd_run(const RunArgs& a) {
         t.lockstep_identical() ? "" : " (the result is not lock-step-identical)");
     std::cout << line;
   }
+  if (s.uncertainty.enabled)
+    print_sample_stats(std::cout,
+                       "over the " + std::to_string(B) + " sampled plants (uncertainty.seed " +
+                           std::to_string(s.uncertainty.seed) + ")",
+                       out.members);
   const bool plotted = plot_and_record(a.out, !a.no_plot, info);
   std::cout << "wrote " << a.out << "/summary.json, scenario.resolved.yaml, trace.csv"
             << (info.timing ? ", latency.csv" : "")
@@ -298,7 +314,7 @@ int cmd_optimize(const OptArgs& a) {
   job.resume = !a.resume.empty();
   job.plots = !a.no_plot;
   if (a.in_process) {
-    InProcessEvaluator ev;
+    InProcessEvaluator ev(s.dds.lanes);  // --lanes N: N in-process lanes (threads)
     return run_optimize_job(s, ev, job, std::cerr);
   }
 #ifdef FJR_WITH_DDS

@@ -70,4 +70,44 @@ GaussLegendre GaussLegendre::make(int n) {
 TimeGrid::TimeGrid(std::int64_t h_ns, int nodes)
     : h_ns_(h_ns), h_(static_cast<double>(h_ns) * 1e-9), gl_(GaussLegendre::make(nodes)) {}
 
+std::string ns_text(std::int64_t ns) {
+  const bool neg = ns < 0;
+  const std::uint64_t a =
+      neg ? static_cast<std::uint64_t>(-(ns + 1)) + 1u : static_cast<std::uint64_t>(ns);
+  std::string s = std::to_string(a / 1'000'000'000u);
+  if (std::uint64_t frac = a % 1'000'000'000u) {
+    std::string f = std::to_string(frac);
+    f.insert(f.begin(), 9 - f.size(), '0');
+    while (f.back() == '0') f.pop_back();
+    s += "." + f;
+  }
+  if (neg) s.insert(s.begin(), '-');
+  return s;
+}
+
+std::string regrid_problem(const EpisodeSpec& e, std::int64_t h_ns) {
+  if (h_ns <= 0) return "a positive step";
+  const std::int64_t T_ns = e.steps * e.h_ns;
+  if (T_ns % h_ns != 0) return "a step that divides T = " + ns_text(T_ns) + " s into whole steps";
+  const Disturbances& d = e.disturbances;
+  const auto holds = [&](const NoiseSpec& n) { return n.sigma > 0 && n.hold_ns % h_ns != 0; };
+  if (holds(d.motor))
+    return "a step that divides disturbances.motor_noise.hold = " + ns_text(d.motor.hold_ns) + " s";
+  if (holds(d.link))
+    return "a step that divides disturbances.link_noise.hold = " + ns_text(d.link.hold_ns) + " s";
+  if (d.step.enabled && d.step.start_ns % h_ns != 0)
+    return "a step that divides disturbances.step_torque.time = " + ns_text(d.step.start_ns) + " s";
+  return "";
+}
+
+EpisodeSpec regridded(const EpisodeSpec& e, std::int64_t h_ns) {
+  const std::string problem = regrid_problem(e, h_ns);
+  if (!problem.empty())
+    throw std::invalid_argument("h = " + ns_text(h_ns) + " s: expected " + problem);
+  EpisodeSpec r = e;
+  r.steps = e.steps * e.h_ns / h_ns;  // T = N h = N' h'
+  r.h_ns = h_ns;
+  return r;
+}
+
 }  // namespace fjr

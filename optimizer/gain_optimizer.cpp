@@ -1,5 +1,6 @@
 #include "fjr/optimizer/gain_optimizer.hpp"
 
+#include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "fjr/controller/backstepping.hpp"
+#include "fjr/core/time_grid.hpp"
 #include "fjr/runtime/output.hpp"
 
 namespace fjr {
@@ -32,6 +34,9 @@ bool uses_constraints(const std::string& a) {
 
 // Barrier threshold on the normalised Routh-Hurwitz margins r_i = c_i(l) / c_i(l_0).
 constexpr double kBarrierDelta = 1e-6;
+// FJR_NEWTON's Hessian step in scaled gains: truncation O(D^2) ~ 1e-8 relative, rounding
+// ~ 1e-16 |J| / D^2 ~ 5e-8 absolute.
+constexpr double kHessStep = 1e-4;
 // phi(r) = (delta/r - 1)^2 for 0 < r < delta, else 0: C^1 at r = delta, infinite at r = 0.
 double phi(double r) {
   return r < kBarrierDelta ? std::pow(kBarrierDelta / r - 1.0, 2) : 0.0;
@@ -44,7 +49,19 @@ bool is_gradient_based(const std::string& algorithm) {
 }
 
 GainOptimizer::GainOptimizer(const Scenario& s, EpisodeEvaluator& eval)
-    : s_(s), eval_(eval), nu3_(Nu::of(s.episode.model).nu3) {
+    : s_(s),
+      eval_(eval),
+      nu3_(Nu::of(s.episode.model).nu3),
+      h_ns_(s.optimizer.h_ns),
+      nodes_(s.optimizer.nodes) {
+  objective_kind_ = objective_of(s_.optimizer.objective).value_or(ObjectiveKind{});
+  robust_ = objective_kind_.kind != ObjectiveKind::nominal;
+  if (robust_) {
+    // The N sampled plants of `uncertainty:` (the controller keeps the nominal model).
+    plants_ = sampled_episode(s_, s_.uncertainty.seed, s_.uncertainty.samples).members;
+  } else {
+    plants_ = {s_.episode.members.at(0)};
+  }
   const Gains& g0 = s_.episode.members.at(0).gains;
   for (std::size_t i = 0; i < 4; ++i) scale_[i] = std::max(std::abs(g0[i]), 1.0);
   margin0_ = routh_hurwitz_margins(nu3_, g0);
@@ -58,14 +75,17 @@ Gains GainOptimizer::gains_of(const std::vector<double>& z) const {
   return g;
 }
 
-EpisodeSpec GainOptimizer::episode_for(const std::vector<Gains>& members) const {
-  EpisodeSpec e = s_.episode;
-  const std::int64_t T_ns = e.steps * e.h_ns;
+EpisodeSpec GainOptimizer::grid_episode() const {
+  // T, the noise holds and the step-torque time stay what they are (validated at load).
+  EpisodeSpec e = regridded(s_.episode, h_ns_);
   e.hold = s_.optimizer.hold;
-  e.h_ns = s_.optimizer.h_ns;
-  e.steps = T_ns / e.h_ns;
-  e.nodes = s_.optimizer.nodes;
-  const MemberSpec proto = e.members.at(0);
+  e.nodes = nodes_;
+  return e;
+}
+
+EpisodeSpec GainOptimizer::episode_for(const std::vector<Gains>& members) const {
+  EpisodeSpec e = grid_episode();
+  const MemberSpec proto = plants_.at(0);
   e.members.clear();
   for (const Gains& g : members) {
     MemberSpec m = proto;  // same plant, model and seed: common random numbers
@@ -75,45 +95,107 @@ EpisodeSpec GainOptimizer::episode_for(const std::vector<Gains>& members) const 
   return e;
 }
 
-void GainOptimizer::preload(const std::vector<HistoryRow>& rows) {
-  for (const auto& r : rows) cache_[bits_of(r.gains)] = Eval{r.J, r.status};
+GainOptimizer::CacheKey GainOptimizer::key_of(std::size_t plant, const Gains& g) const {
+  return {{stage_, static_cast<int>(plant)}, bits_of(g)};
 }
 
-std::vector<GainOptimizer::Eval> GainOptimizer::evaluate(const std::vector<Gains>& members,
-                                                         const std::vector<std::string>& kinds) {
-  std::vector<Eval> out(members.size());
-  std::vector<Gains> todo;
-  std::vector<std::size_t> where;
-  for (std::size_t i = 0; i < members.size(); ++i) {
-    auto it = cache_.find(bits_of(members[i]));
-    if (it != cache_.end()) {
-      out[i] = it->second;
-      ++cached_hits_;  // cached: no episode
-    } else {
-      todo.push_back(members[i]);
-      where.push_back(i);
-    }
+void GainOptimizer::preload(const std::vector<HistoryRow>& rows) {
+  for (const auto& r : rows) {
+    // kind: <prefix>[finish-]<what>[@<plant>]
+    const bool ours = r.kind.rfind(kind_prefix_, 0) == 0 &&
+                      (!kind_prefix_.empty() || r.kind.rfind("nominal-", 0) != 0);
+    if (!ours) continue;
+    const std::string kind = r.kind.substr(kind_prefix_.size());
+    const int stage = kind.rfind("finish-", 0) == 0 ? 1 : 0;
+    const auto at = kind.rfind('@');
+    const int plant = at == std::string::npos ? 0 : std::atoi(kind.c_str() + at + 1);
+    cache_[{{stage, plant}, bits_of(r.gains)}] = Eval{r.J, r.status};
   }
-  if (!todo.empty()) {
-    const auto res = eval_.run({episode_for(todo)});
-    ++prog_.episodes;
-    for (std::size_t j = 0; j < todo.size(); ++j) {
-      const MemberResult& r = res.at(0).members.at(j);
-      const Eval e{r.status == Status::ok ? r.J : std::numeric_limits<double>::quiet_NaN(),
-                   r.status};
-      // A lost lane is not a property of the gains: never cache it.
-      if (r.status == Status::ok || r.status == Status::diverged) cache_[bits_of(todo[j])] = e;
-      if ((r.status == Status::timeout || r.status == Status::peer_lost ||
-           r.status == Status::rejected) &&
-          fatal_status_ == Status::ok) {
-        fatal_status_ = r.status;
-        fatal_reason_ =
-            r.reason.empty() ? std::string("episode failed: ") + to_string(r.status) : r.reason;
+}
+
+std::vector<GainOptimizer::Eval> GainOptimizer::evaluate(const std::vector<Gains>& cands,
+                                                         const std::vector<std::string>& kinds) {
+  const std::size_t P = plants_.size();
+  // Every (candidate, plant) member: from the cache, or to be run.
+  std::vector<Eval> per(cands.size() * P);
+  std::vector<std::size_t> todo;  // indices c P + p
+  for (std::size_t c = 0; c < cands.size(); ++c)
+    for (std::size_t p = 0; p < P; ++p) {
+      auto it = cache_.find(key_of(p, cands[c]));
+      if (it != cache_.end()) {
+        per[c * P + p] = it->second;
+        ++cached_hits_;  // cached: no episode
+      } else {
+        todo.push_back(c * P + p);
       }
-      out[where[j]] = e;
-      if (history_)
-        history_(HistoryRow{prog_.evaluation, kinds[where[j]], todo[j], e.J, e.status, false});
     }
+  if (!todo.empty()) {
+    // The members go into E = max(ceil(M / 64), min(lanes, M)) episodes of nearly equal size,
+    // one batch that the evaluator spreads over its live lanes. A member's bits do not depend
+    // on its episode, so the split (and the number of lanes) never changes a result.
+    const std::size_t M = todo.size();
+    const std::size_t lanes = static_cast<std::size_t>(std::max(1, eval_.lanes()));
+    const std::size_t E = std::max((M + kMaxMembers - 1) / kMaxMembers, std::min(lanes, M));
+    const EpisodeSpec base = grid_episode();
+    std::vector<EpisodeSpec> eps;
+    std::vector<std::vector<std::size_t>> owner;
+    for (std::size_t e = 0, next = 0; e < E; ++e) {
+      const std::size_t n = M / E + (e < M % E ? 1 : 0);
+      EpisodeSpec ep = base;
+      ep.members.clear();
+      owner.emplace_back();
+      for (std::size_t j = 0; j < n; ++j, ++next) {
+        const std::size_t idx = todo[next];
+        MemberSpec m = plants_[idx % P];
+        m.gains = cands[idx / P];
+        ep.members.push_back(m);
+        owner.back().push_back(idx);
+      }
+      eps.push_back(std::move(ep));
+    }
+    const auto res = eval_.run(eps);
+    prog_.episodes += static_cast<int>(E);
+    for (std::size_t e = 0; e < E; ++e)
+      for (std::size_t j = 0; j < owner[e].size(); ++j) {
+        const std::size_t idx = owner[e][j];
+        const MemberResult& r = res.at(e).members.at(j);
+        const Eval ev{r.status == Status::ok ? r.J : std::numeric_limits<double>::quiet_NaN(),
+                      r.status};
+        // A lost lane is not a property of the gains: never cache it.
+        if (r.status == Status::ok || r.status == Status::diverged)
+          cache_[key_of(idx % P, cands[idx / P])] = ev;
+        if ((r.status == Status::timeout || r.status == Status::peer_lost ||
+             r.status == Status::rejected) &&
+            fatal_status_ == Status::ok) {
+          fatal_status_ = r.status;
+          fatal_reason_ =
+              r.reason.empty() ? std::string("episode failed: ") + to_string(r.status) : r.reason;
+        }
+        per[idx] = ev;
+        if (history_)
+          history_(HistoryRow{prog_.evaluation,
+                              kind_prefix_ + (stage_ == 1 ? "finish-" : "") + kinds[idx / P] +
+                                  (robust_ ? "@" + std::to_string(idx % P) : ""),
+                              cands[idx / P], ev.J, ev.status, false});
+      }
+  }
+  // The objective per candidate: J of the one plant, or the aggregate over the sampled plants
+  // (NaN as soon as one plant's member failed).
+  std::vector<Eval> out(cands.size());
+  for (std::size_t c = 0; c < cands.size(); ++c) {
+    if (P == 1) {
+      out[c] = per[c];
+      continue;
+    }
+    std::vector<double> J(P);
+    Status st = Status::ok;
+    for (std::size_t p = 0; p < P; ++p) {
+      J[p] = per[c * P + p].J;
+      if (per[c * P + p].status != Status::ok && st == Status::ok) st = per[c * P + p].status;
+    }
+    out[c] = Eval{st == Status::ok ? aggregate_J(objective_kind_, J)
+                                   : std::numeric_limits<double>::quiet_NaN(),
+                  st};
   }
   return out;
 }
@@ -219,43 +301,175 @@ double GainOptimizer::objective(const std::vector<double>& z, std::vector<double
   return J;
 }
 
-OptimizeOutcome GainOptimizer::run() {
-  t0_ = now_s();
-  OptimizeOutcome out;
-  out.algorithm = s_.optimizer.algorithm;
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "J of the sampled loop (%s hold, h = %g ms, %d Gauss-Legendre nodes per step)",
-                hold_word(s_.optimizer.hold), static_cast<double>(s_.optimizer.h_ns) * 1e-6,
-                s_.optimizer.nodes);
-  out.objective = buf;
-  out.start = s_.episode.members.at(0).gains;
-  if (!is_hurwitz(nu3_, out.start)) {
-    out.status = Status::invalid_input;
-    out.reason = "the starting gains fail the Hurwitz test of eq. (8)";
-    return out;
+GainOptimizer::Model GainOptimizer::stencil_at(const std::vector<double>& z) {
+  // Members, in scaled gains (d = fd_step, D = kHessStep, e_i the unit vectors):
+  //   z; z +- d e_i; z +- D e_i; z + D (s e_i + t e_j) for i < j, s, t = +-1   (1 + 8 + 8 + 24)
+  // f_i = J + barrier; then
+  //   g_i  = (f(z + d e_i) - f(z - d e_i)) / 2d
+  //   H_ii = (f(z + D e_i) - 2 f(z) + f(z - D e_i)) / D^2
+  //   H_ij = (f(++) - f(+-) - f(-+) + f(--)) / 4 D^2
+  // A stencil member that fails the Hurwitz test is not simulated (NaN); a gradient falls back
+  // to one side, a Hessian with a NaN to a multiple of the identity (in newton()).
+  ++prog_.evaluation;
+  const double d = s_.optimizer.fd_step, D = kHessStep;
+  std::vector<std::vector<double>> pts{z};
+  std::vector<std::string> kinds{"point"};
+  auto add = [&](std::vector<double> x, std::string kind) {
+    pts.push_back(std::move(x));
+    kinds.push_back(std::move(kind));
+  };
+  for (std::size_t i = 0; i < 4; ++i)
+    for (int sg : {1, -1}) {
+      std::vector<double> x = z;
+      x[i] += sg * d;
+      add(x, (sg > 0 ? "fd+" : "fd-") + std::to_string(i + 1));
+    }
+  for (std::size_t i = 0; i < 4; ++i)
+    for (int sg : {1, -1}) {
+      std::vector<double> x = z;
+      x[i] += sg * D;
+      add(x, (sg > 0 ? "hd+" : "hd-") + std::to_string(i + 1));
+    }
+  for (std::size_t i = 0; i < 4; ++i)
+    for (std::size_t j = i + 1; j < 4; ++j)
+      for (int si : {1, -1})
+        for (int sj : {1, -1}) {
+          std::vector<double> x = z;
+          x[i] += si * D;
+          x[j] += sj * D;
+          add(x, std::string("h") + (si > 0 ? "+" : "-") + std::to_string(i + 1) +
+                     (sj > 0 ? "+" : "-") + std::to_string(j + 1));
+        }
+  std::vector<Gains> sim;
+  std::vector<std::string> sim_kinds;
+  std::vector<std::size_t> idx(pts.size(), SIZE_MAX);
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const Gains g = gains_of(pts[k]);
+    if (is_hurwitz(nu3_, g)) {
+      idx[k] = sim.size();
+      sim.push_back(g);
+      sim_kinds.push_back(kinds[k]);
+    }
   }
-  // The start: its J sets the scale of the penalty for never-simulated candidates.
-  const auto e0 = evaluate({out.start}, {"start"});
-  if (e0[0].status != Status::ok) {
-    out.status = e0[0].status == Status::diverged ? Status::diverged : e0[0].status;
-    out.reason = fatal_status_ != Status::ok
-                     ? fatal_reason_
-                     : "the starting gains give no finite J in the optimiser's episodes";
-    out.best_gains = out.start;
-    out.evaluations = prog_.evaluation;
-    out.episodes = prog_.episodes;
-    out.wall_s = now_s() - t0_;
-    return out;
+  const auto ev = evaluate(sim, sim_kinds);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> f(pts.size(), nan);
+  for (std::size_t k = 0; k < pts.size(); ++k)
+    if (idx[k] != SIZE_MAX && ev[idx[k]].status == Status::ok)
+      f[k] = ev[idx[k]].J + barrier(sim[idx[k]]);
+  Model m;
+  m.f = f[0];
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double fp = f[1 + 2 * i], fm = f[2 + 2 * i];
+    m.g[i] = std::isfinite(fp) && std::isfinite(fm) ? (fp - fm) / (2 * d)
+             : std::isfinite(fp)                    ? (fp - m.f) / d
+             : std::isfinite(fm)                    ? (m.f - fm) / d
+                                                    : nan;
+    m.H[i][i] = (f[9 + 2 * i] - 2 * m.f + f[10 + 2 * i]) / (D * D);
   }
-  best_J_ = out.start_J = e0[0].J;
-  best_ = out.start;
-  penalty_ = 10.0 * std::abs(best_J_) + 1.0;
+  for (std::size_t i = 0, k = 17; i < 4; ++i)
+    for (std::size_t j = i + 1; j < 4; ++j, k += 4)
+      m.H[i][j] = m.H[j][i] = (f[k] - f[k + 1] - f[k + 2] + f[k + 3]) / (4 * D * D);
+  if (idx[0] != SIZE_MAX && ev[idx[0]].status == Status::ok && ev[idx[0]].J < best_J_) {
+    best_J_ = ev[idx[0]].J;
+    best_ = gains_of(z);
+    ++prog_.iteration;
+  }
+  prog_.J = m.f;
+  prog_.best_J = best_J_;
+  prog_.elapsed_s = now_s() - t0_;
+  const int left = s_.optimizer.max_evals - prog_.evaluation;
+  prog_.eta_s = prog_.elapsed_s / prog_.evaluation * left;
+  if (progress_) progress_(prog_);
+  return m;
+}
 
+namespace {
+
+// The Newton direction with the Hessian made positive definite: from H = V diag(l) V^T,
+// p = -V diag(1 / max(|l_i|, 1e-10 max_j |l_j|)) V^T g (negative curvature is followed with its
+// magnitude, Nocedal & Wright, Sec. 3.4).
+Eigen::Vector4d newton_direction(const Eigen::Vector4d& g, const Eigen::Matrix4d& H) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(H);
+  const Eigen::Vector4d l = es.eigenvalues();
+  const Eigen::Matrix4d V = es.eigenvectors();
+  const double floor = std::max(1e-10 * l.cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::Vector4d q = V.transpose() * g;
+  for (int i = 0; i < 4; ++i) q[i] = -q[i] / std::max(std::abs(l[i]), floor);
+  return V * q;
+}
+
+}  // namespace
+
+bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
+  // Newton with a batched line search, two batches per iterate:
+  //   1. the stencil at z (stencil_at: f, g, H);
+  //   2. the candidates z + a_k p, a_k = 2^-k (k = 0..kLineSearch-1), p the Newton direction
+  //      (newton_direction) cut to |p| <= max_step, as ONE batch: the best of them that lowers f
+  //      is the next iterate. Near the optimum a_0 = 1 wins and the convergence is quadratic.
+  // Stops when the predicted decrease -g.p / 2 is below ftol_rel |f|, or no candidate lowers f.
+  constexpr int kLineSearch = 8;
+  auto stop = [&] {
+    return fatal_status_ != Status::ok || prog_.evaluation >= s_.optimizer.max_evals;
+  };
+  Model m = stencil_at(z);
+  if (!std::isfinite(m.f)) return !stop();
+  while (!stop()) {
+    Eigen::Vector4d g;
+    Eigen::Matrix4d H;
+    bool h_ok = true;
+    for (int i = 0; i < 4; ++i) {
+      g[i] = std::isfinite(m.g[i]) ? m.g[i] : 0.0;
+      for (int j = 0; j < 4; ++j) {
+        H(i, j) = m.H[i][j];
+        h_ok = h_ok && std::isfinite(m.H[i][j]);
+      }
+    }
+    Eigen::Vector4d p = h_ok ? newton_direction(g, H) : Eigen::Vector4d(-g);
+    if (p.norm() > max_step) p *= max_step / p.norm();
+    const double pred = -0.5 * g.dot(p);
+    if (!(pred > s_.optimizer.ftol_rel * std::abs(m.f))) break;  // converged
+    // The line search, one batch (candidates that fail the Hurwitz test are never simulated).
+    ++prog_.evaluation;
+    std::vector<std::vector<double>> cz;
+    std::vector<Gains> sim;
+    std::vector<std::string> kinds;
+    double a = 1.0;
+    for (int k = 0; k < kLineSearch; ++k, a *= 0.5) {
+      std::vector<double> x = z;
+      for (int i = 0; i < 4; ++i) x[i] += a * p[i];
+      if (!is_hurwitz(nu3_, gains_of(x))) continue;
+      cz.push_back(x);
+      sim.push_back(gains_of(x));
+      kinds.push_back("ls" + std::to_string(k));
+    }
+    const auto ev = evaluate(sim, kinds);
+    if (stop()) break;
+    std::size_t best = SIZE_MAX;
+    double fbest = m.f;
+    for (std::size_t k = 0; k < sim.size(); ++k) {
+      if (ev[k].status != Status::ok) continue;
+      const double f = ev[k].J + barrier(sim[k]);
+      if (f < fbest) {
+        fbest = f;
+        best = k;
+      }
+    }
+    if (best == SIZE_MAX) break;  // no candidate lowers f: as far as the grid's J allows
+    z = cz[best];
+    m = stencil_at(z);
+    if (!std::isfinite(m.f)) break;
+  }
+  for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
+  return !stop();
+}
+
+bool GainOptimizer::search(std::vector<double>& z, OptimizeOutcome& out) {
+  // The polish starts next to the optimum, where J is convex: Newton's method gets there in a
+  // few batches whatever the search's algorithm.
+  if (stage_ == 1) return newton(z, 0.05);
   const auto alg =
       static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(out.algorithm.c_str()));
-  std::vector<double> z(4);
-  for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
   for (int r = 0; r <= s_.optimizer.restarts; ++r) {
     prog_.restart = r;
     const double before = best_J_;
@@ -302,16 +516,80 @@ OptimizeOutcome GainOptimizer::run() {
       }
     }
     double f = 0.0;
+    bool stop = false;
     try {
       opt.optimize(z, f);
     } catch (const nlopt::forced_stop&) {
-      break;  // evaluation budget used up
+      stop = true;  // evaluation budget used up, or a run failure
     } catch (const std::exception&) {
       // roundoff-limited or a failed line search: restart from the best point below
     }
-    out.restarts = r;
-    if (r > 0 && !(best_J_ < before - 1e-13 * std::abs(before))) break;  // a restart gained nothing
+    out.restarts += r > 0 ? 1 : 0;
     for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
+    if (stop) return false;
+    if (r > 0 && !(best_J_ < before - 1e-13 * std::abs(before))) break;  // a restart gained nothing
+  }
+  return fatal_status_ == Status::ok;
+}
+
+OptimizeOutcome GainOptimizer::run() {
+  t0_ = now_s();
+  OptimizeOutcome out;
+  out.algorithm = s_.optimizer.algorithm;
+  const auto describe = [&](std::int64_t h_ns, int nodes) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "J of the sampled loop (%s hold, h = %g ms, %d Gauss-Legendre nodes per step)",
+                  hold_word(s_.optimizer.hold), static_cast<double>(h_ns) * 1e-6, nodes);
+    return std::string(buf);
+  };
+  out.objective = describe(h_ns_, nodes_);
+  out.start = s_.episode.members.at(0).gains;
+  if (!is_hurwitz(nu3_, out.start)) {
+    out.status = Status::invalid_input;
+    out.reason = "the starting gains fail the Hurwitz test of eq. (8)";
+    return out;
+  }
+  // The start: its J sets the scale of the penalty for never-simulated candidates.
+  const auto e0 = evaluate({out.start}, {"start"});
+  if (e0[0].status != Status::ok) {
+    out.status = e0[0].status == Status::diverged ? Status::diverged : e0[0].status;
+    out.reason = fatal_status_ != Status::ok
+                     ? fatal_reason_
+                     : "the starting gains give no finite J in the optimiser's episodes";
+    out.best_gains = out.start;
+    out.evaluations = prog_.evaluation;
+    out.episodes = prog_.episodes;
+    out.wall_s = now_s() - t0_;
+    return out;
+  }
+  best_J_ = out.start_J = e0[0].J;
+  best_ = out.start;
+  penalty_ = 10.0 * std::abs(best_J_) + 1.0;
+
+  std::vector<double> z(4);
+  for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
+  bool go_on = search(z, out);
+  out.search_gains = best_;
+  out.search_J = best_J_;
+  // The finish: the same search once more from the best gains, on the finer grid.
+  if (go_on && s_.optimizer.finish == "polish" &&
+      (s_.optimizer.finish_h_ns != h_ns_ || s_.optimizer.finish_nodes != nodes_)) {
+    stage_ = 1;
+    h_ns_ = s_.optimizer.finish_h_ns;
+    nodes_ = s_.optimizer.finish_nodes;
+    const auto p0 = evaluate({best_}, {"start"});
+    if (p0[0].status == Status::ok) {
+      best_J_ = p0[0].J;
+      penalty_ = 10.0 * std::abs(best_J_) + 1.0;
+      search(z, out);
+      out.polished = true;
+      out.objective = describe(h_ns_, nodes_) + ", polished from the optimum of the " +
+                      describe(s_.optimizer.h_ns, s_.optimizer.nodes);
+    } else if (fatal_status_ == Status::ok) {
+      out.status = p0[0].status;
+      out.reason = "the search's best gains give no finite J on the polish grid (finish_h)";
+    }
   }
   if (fatal_status_ != Status::ok) {
     out.status = fatal_status_;

@@ -1,11 +1,14 @@
 #include "fjr/optimizer/optimize_job.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include "fjr/runtime/output.hpp"
+#include "fjr/runtime/robust.hpp"
 
 namespace fs = std::filesystem;
 
@@ -67,17 +70,42 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   if (!hf) throw InputError("command line", "--out", "a writable directory", dir);
   if (!job.resume) hf << history_header() << "\n";
 
-  GainOptimizer opt(s, evaluator);
-  opt.preload(previous);
-  opt.on_history([&](const HistoryRow& r) { hf << history_line(r) << "\n" << std::flush; });
   const int max_evals = s.optimizer.max_evals;
-  opt.on_progress([&](const OptimizeProgress& p) { print_progress(progress, p, max_evals); });
-  progress << "[optimize] " << s.name << ": " << s.optimizer.algorithm << " from gains "
-           << fmt_gains(s.episode.members[0].gains) << " (" << evaluator.mode() << ", "
-           << evaluator.lanes() << " lane(s)"
-           << (previous.empty() ? "" : ", resuming through the cache") << ")\n";
-  const OptimizeOutcome r = opt.run();
-  progress << "\n";
+  const auto search = [&](const Scenario& sc, const std::string& prefix) {
+    GainOptimizer opt(sc, evaluator);
+    opt.set_kind_prefix(prefix);
+    opt.preload(previous);
+    opt.on_history([&](const HistoryRow& r) { hf << history_line(r) << "\n" << std::flush; });
+    opt.on_progress([&](const OptimizeProgress& p) { print_progress(progress, p, max_evals); });
+    progress << "[optimize] " << sc.name << ": " << sc.optimizer.algorithm << ", objective "
+             << sc.optimizer.objective << ", from gains " << fmt_gains(sc.episode.members[0].gains)
+             << " (" << evaluator.mode() << ", " << evaluator.lanes() << " lane(s)"
+             << (previous.empty() ? "" : ", resuming through the cache") << ")\n";
+    OptimizeOutcome r = opt.run();
+    progress << "\n";
+    return r;
+  };
+  // A robust objective: first the nominal optimum (history kinds "nominal-..."), then the robust
+  // search from it; both are compared on the held-out plants below.
+  const bool robust = s.optimizer.objective != "nominal";
+  OptimizeOutcome nominal;
+  Scenario sr = s;
+  if (robust) {
+    Scenario sn = s;
+    sn.optimizer.objective = "nominal";
+    nominal = search(sn, "nominal-");
+    if (nominal.status == Status::ok) sr.episode.members[0].gains = nominal.best_gains;
+  }
+  OptimizeOutcome r = robust && nominal.status != Status::ok ? nominal : search(sr, "");
+  if (robust) {
+    r.start =
+        nominal.start;  // the scenario's start; the robust search began at the nominal optimum
+    r.start_J_continuous = nominal.start_J_continuous;
+    r.evaluations += nominal.evaluations;
+    r.episodes += nominal.episodes;
+    r.cached += nominal.cached;
+    r.wall_s += nominal.wall_s;
+  }
   hf.close();
 
   // The answer, run in continuous mode for the trace and plots.
@@ -90,10 +118,12 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
       s.trace_every);
   tw.close();
 
+  std::string robust_table;
   SummaryInfo info;
   info.mode = evaluator.mode();
-  info.h_s = static_cast<double>(s.optimizer.h_ns) * 1e-9;
-  info.steps = s.episode.steps * s.episode.h_ns / s.optimizer.h_ns;
+  const std::int64_t h_ns = r.polished ? s.optimizer.finish_h_ns : s.optimizer.h_ns;
+  info.h_s = static_cast<double>(h_ns) * 1e-9;  // the grid of best_J
+  info.steps = s.episode.steps * s.episode.h_ns / h_ns;
   info.hold = s.optimizer.hold;
   info.status = r.status;
   info.wall_s = r.wall_s;
@@ -115,8 +145,52 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   oj["best_J"] = r.best_J;
   oj["best_J_which"] = r.objective;
   oj["best_J_continuous"] = r.best_J_continuous;
+  oj["finish"] = s.optimizer.finish;
+  oj["polished"] = r.polished;
+  oj["search_gains"] = r.search_gains;
+  oj["search_J"] = r.search_J;
   oj["wall_s"] = r.wall_s;
   if (!r.reason.empty()) oj["reason"] = r.reason;
+  if (robust && nominal.status == Status::ok) {
+    // The held-out comparison: both optima on fresh plants (uncertainty.holdout_seed), the
+    // paper's J (continuous mode).
+    const UncertaintySpec& u = s.uncertainty;
+    EpisodeSpec h = sampled_episode(s, u.holdout_seed, u.holdout_samples);
+    const auto run_on = [&](const Gains& g) {
+      for (auto& m : h.members) m.gains = g;
+      return run_continuous(h, s.continuous).members;
+    };
+    const auto on_nominal = run_on(nominal.best_gains);
+    const auto on_robust = run_on(r.best_gains);
+    nlohmann::json rj;
+    rj["objective"] = s.optimizer.objective;
+    rj["samples"] = u.samples;
+    rj["seed"] = u.seed;
+    rj["holdout_seed"] = u.holdout_seed;
+    rj["holdout_samples"] = u.holdout_samples;
+    rj["nominal_gains"] = nominal.best_gains;
+    rj["robust_gains"] = r.best_gains;
+    rj["nominal_best_J"] = nominal.best_J;
+    rj["holdout_nominal"] = sample_stats_json(on_nominal);
+    rj["holdout_robust"] = sample_stats_json(on_robust);
+    oj["robust"] = rj;
+    std::ofstream rc((fs::path(dir) / "robust.csv").string());
+    rc << "plant,k,Mgl,Jm,I,J_nominal_optimum,J_robust_optimum\n";
+    for (std::size_t j = 0; j < h.members.size(); ++j) {
+      const PlantParams p = h.plant_of(j);
+      char line[320];
+      std::snprintf(line, sizeof line, "%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", j, p.k, p.Mgl,
+                    p.Jm, p.I, on_nominal[j].status == Status::ok ? on_nominal[j].J : NAN,
+                    on_robust[j].status == Status::ok ? on_robust[j].J : NAN);
+      rc << line;
+    }
+    std::ostringstream tab;
+    tab << "held-out plants (uncertainty.holdout_seed " << u.holdout_seed << "), continuous J\n";
+    print_sample_stats(tab, "  nominal optimum " + fmt_gains(nominal.best_gains), on_nominal);
+    print_sample_stats(tab, "  " + s.optimizer.objective + " optimum " + fmt_gains(r.best_gains),
+                       on_robust);
+    robust_table = tab.str();
+  }
   info.optimizer = oj;
   std::printf("fjr optimize %s (%s, %s): %s in %.1f s, %d evaluations, %d episodes\n",
               s.name.c_str(), evaluator.mode().c_str(), r.algorithm.c_str(), to_string(r.status),
@@ -124,14 +198,22 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   std::printf("  %-10s %-58s %-16s %s\n", "", "gains", "J (optimised)", "J (continuous)");
   std::printf("  %-10s %-58s %-16.10g %.10g\n", "start", fmt_gains(r.start).c_str(), r.start_J,
               r.start_J_continuous);
+  if (r.polished)
+    std::printf("  %-10s %-58s %-16.10g\n", "search", fmt_gains(r.search_gains).c_str(),
+                r.search_J);
   std::printf("  %-10s %-58s %-16.10g %.10g\n", "best", fmt_gains(r.best_gains).c_str(), r.best_J,
               r.best_J_continuous);
   std::printf("  optimised J: %s\n", r.objective.c_str());
   if (!r.reason.empty()) std::printf("  stopped: %s\n", r.reason.c_str());
+  std::fputs(robust_table.c_str(), stdout);
   std::fflush(stdout);
   const bool plotted = plot_and_record(dir, job.plots, info);
-  std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s\n",
-              dir.c_str(), plotted ? ", states.png, errors.png, input.png, convergence.png" : "");
+  std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s%s\n",
+              dir.c_str(), robust_table.empty() ? "" : ", robust.csv",
+              plotted ? (robust_table.empty()
+                             ? ", states.png, errors.png, input.png, convergence.png"
+                             : ", states.png, errors.png, input.png, convergence.png, robust.png")
+                      : "");
   return r.status == Status::ok ? 0 : exit_code_for(r.status);
 }
 

@@ -105,6 +105,7 @@ Json summary_json(const SummaryInfo& info) {
   if (info.timing) j["timing"] = timing_json(*info.timing);
   if (!info.plots.empty()) j["plots"] = info.plots;
   if (info.transport) j["transport"] = Json(*info.transport);
+  if (info.uncertainty) j["uncertainty"] = Json(*info.uncertainty);
   return j;
 }
 

@@ -70,6 +70,7 @@
 #include <system_error>
 #include <utility>
 
+#include "fjr/core/time_grid.hpp"
 #include "fjr/runtime/output.hpp"  // hold_word
 
 namespace fjr {
@@ -81,7 +82,8 @@ const std::vector<std::string> kTransports{"shm+udp", "udp", "shm"};
 const std::vector<std::string> kAlgorithms{"LD_LBFGS", "LD_SLSQP",      "LD_MMA",   "LN_BOBYQA",
                                            "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA"};
 const std::vector<std::string> kGradients{"forward", "central"};
-const std::vector<std::string> kFinish{"continuous", "in-process", "distributed"};
+const std::vector<std::string> kFinish{"polish", "none"};
+const std::vector<std::string> kSpreads{"uniform", "normal"};
 constexpr int kMaxDomain = 232;
 constexpr int kMaxLanes = 64;
 
@@ -447,6 +449,16 @@ void check_choice(const Ctx& c, const std::string& v, const std::vector<T>& word
     c.fail(key, one_of(words), "\"" + v + "\"");
 }
 
+// The largest step h' <= target that the episode can be re-gridded to (regrid_problem): the
+// target itself, else the largest multiple m h of the episode's own h below it (m = 1 fits
+// whenever the episode is valid); the episode's h when it is above the target.
+std::int64_t fitting_step(const EpisodeSpec& ep, std::int64_t target_ns) {
+  if (ep.h_ns <= 0 || regrid_problem(ep, target_ns).empty()) return target_ns;
+  for (std::int64_t m = target_ns / ep.h_ns; m > 1; --m)
+    if (regrid_problem(ep, m * ep.h_ns).empty()) return m * ep.h_ns;
+  return ep.h_ns;
+}
+
 Ctx ctx_of(const Scenario& s) {
   return Ctx{s.path.empty() ? std::string("scenario") : s.path};
 }
@@ -530,12 +542,18 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
   s.path = where;
   EpisodeSpec& ep = s.episode;
   try {
-    MapReader m(
-        c, root, "",
-        {"name",      "T",           "h",      "hold",           "nodes",      "max_substep",
-         "x0",        "plant",       "model",  "reference",      "cost",       "metrics",
-         "gains",     "members",     "seed",   "disturbances",   "continuous", "dds",
-         "optimizer", "trace_every", "pacing", "trace_max_bytes"});
+    MapReader m(c, root, "", {"name",       "T",
+                              "h",          "hold",
+                              "nodes",      "max_substep",
+                              "x0",         "plant",
+                              "model",      "reference",
+                              "cost",       "metrics",
+                              "gains",      "members",
+                              "seed",       "disturbances",
+                              "continuous", "dds",
+                              "optimizer",  "trace_every",
+                              "pacing",     "trace_max_bytes",
+                              "uncertainty"});
 
     s.name = m.has("name") ? read_string(c, m.get("name"), "name")
                            : std::filesystem::path(where).stem().string();
@@ -710,10 +728,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
         p.safe_torque = read_number(c, pm.get("safe_torque"), "pacing.safe_torque");
     }
 
+    bool optimizer_h_given = false, finish_h_given = false;
     if (m.has("optimizer")) {
       MapReader om(c, m.get("optimizer"), "optimizer",
                    {"algorithm", "gradient", "fd_step", "max_evals", "ftol_rel", "xtol_rel",
-                    "restarts", "lower", "upper", "finish", "hold", "h", "nodes"});
+                    "restarts", "lower", "upper", "finish", "finish_h", "finish_nodes", "hold", "h",
+                    "nodes", "objective"});
       OptimizerConfig& o = s.optimizer;
       auto k = [&](const char* name) { return om.key(name); };
       if (om.has("algorithm")) o.algorithm = read_string(c, om.get("algorithm"), k("algorithm"));
@@ -737,6 +757,53 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
         o.h_ns = std::llround(h * 1e9);
       }
       if (om.has("nodes")) o.nodes = static_cast<int>(read_integer(c, om.get("nodes"), k("nodes")));
+      if (om.has("finish_h")) {
+        const double h = read_number(c, om.get("finish_h"), k("finish_h"));
+        if (!(std::isfinite(h) && h > 0 && h < 1e3))
+          c.fail(k("finish_h"), "a positive number of seconds", num(h));
+        o.finish_h_ns = std::llround(h * 1e9);
+      }
+      if (om.has("finish_nodes"))
+        o.finish_nodes =
+            static_cast<int>(read_integer(c, om.get("finish_nodes"), k("finish_nodes")));
+      if (om.has("objective")) o.objective = read_string(c, om.get("objective"), k("objective"));
+      optimizer_h_given = om.has("h");
+      finish_h_given = om.has("finish_h");
+    }
+    // The documented defaults of optimizer.h and optimizer.finish_h: the target step when the
+    // episode can be re-gridded to it, else the largest multiple of h below it that can.
+    if (!optimizer_h_given) s.optimizer.h_ns = fitting_step(s.episode, s.optimizer.h_ns);
+    if (!finish_h_given) s.optimizer.finish_h_ns = fitting_step(s.episode, s.optimizer.finish_h_ns);
+
+    if (m.has("uncertainty")) {
+      UncertaintySpec& u = s.uncertainty;
+      u.enabled = true;
+      MapReader um(c, m.get("uncertainty"), "uncertainty",
+                   {"k", "Mgl", "Jm", "I", "samples", "seed", "holdout_seed", "holdout_samples",
+                    "noise_seeds"});
+      const auto spread = [&](const char* name, ParamSpread& p) {
+        if (!um.has(name)) return;
+        MapReader pm(c, um.get(name), um.key(name), {"rel", "dist"});
+        if (pm.has("rel")) p.rel = read_number(c, pm.get("rel"), pm.key("rel"));
+        if (pm.has("dist"))
+          p.dist =
+              static_cast<SpreadKind>(read_choice(c, pm.get("dist"), pm.key("dist"), kSpreads));
+      };
+      spread("k", u.k);
+      spread("Mgl", u.Mgl);
+      spread("Jm", u.Jm);
+      spread("I", u.I);
+      if (um.has("samples"))
+        u.samples = static_cast<int>(read_integer(c, um.get("samples"), um.key("samples")));
+      if (um.has("seed")) u.seed = read_seed(c, um.get("seed"), um.key("seed"));
+      u.holdout_seed = um.has("holdout_seed")
+                           ? read_seed(c, um.get("holdout_seed"), um.key("holdout_seed"))
+                           : u.seed + 1;
+      if (um.has("holdout_samples"))
+        u.holdout_samples =
+            static_cast<int>(read_integer(c, um.get("holdout_samples"), um.key("holdout_samples")));
+      if (um.has("noise_seeds"))
+        u.noise_seeds = read_bool(c, um.get("noise_seeds"), um.key("noise_seeds"));
     }
 
     if (m.has("trace_every"))
@@ -939,6 +1006,32 @@ void validate(const Scenario& s, Use use) {
   if (!std::isfinite(pc.safe_torque))
     c.fail("pacing.safe_torque", "a finite torque in N m", num(pc.safe_torque));
 
+  const UncertaintySpec& u = s.uncertainty;
+  if (u.enabled) {
+    const auto spread = [&](const char* name, const ParamSpread& p) {
+      // uniform: 1 + rel xi >= 1 - rel > 0; normal (|xi| <= 3): 1 - 3 rel > 0
+      const double max_rel = p.dist == SpreadKind::uniform ? 1.0 : 1.0 / 3.0;
+      if (!(std::isfinite(p.rel) && p.rel >= 0 && p.rel < max_rel))
+        c.fail(std::string("uncertainty.") + name + ".rel",
+               std::string("a relative spread >= 0 and below ") +
+                   (p.dist == SpreadKind::uniform ? "1 (uniform)" : "1/3 (normal, |xi| <= 3)"),
+               num(p.rel));
+    };
+    spread("k", u.k);
+    spread("Mgl", u.Mgl);
+    spread("Jm", u.Jm);
+    spread("I", u.I);
+    if (u.samples < 1 || u.samples > kMaxMembers)
+      c.fail("uncertainty.samples", "an integer from 1 to " + std::to_string(kMaxMembers),
+             std::to_string(u.samples));
+    if (u.holdout_samples < 1 || u.holdout_samples > kMaxMembers)
+      c.fail("uncertainty.holdout_samples", "an integer from 1 to " + std::to_string(kMaxMembers),
+             std::to_string(u.holdout_samples));
+    if (ep.members.size() != 1)
+      c.fail("uncertainty", "a scenario with one member (its gains are run on every sampled plant)",
+             std::to_string(ep.members.size()) + " members");
+  }
+
   if (s.trace_every < 1) c.fail("trace_every", "a positive integer", std::to_string(s.trace_every));
   if (s.trace_max_bytes < 1)
     c.fail("trace_max_bytes", "a positive number of bytes", std::to_string(s.trace_max_bytes));
@@ -962,9 +1055,23 @@ void validate(const Scenario& s, Use use) {
       c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
     if (o.nodes < 1 || o.nodes > kMaxNodes)
       c.fail("optimizer.nodes", "an integer from 1 to 8", std::to_string(o.nodes));
-    if (o.h_ns <= 0 || (s.episode.steps * s.episode.h_ns) % o.h_ns != 0)
-      c.fail("optimizer.h", "a positive step that divides T",
-             num(static_cast<double>(o.h_ns) * 1e-9));
+    // The optimiser's episodes are the scenario's on its grid: the same disturbance (see
+    // regrid_problem).
+    if (const std::string p = regrid_problem(s.episode, o.h_ns); !p.empty())
+      c.fail("optimizer.h", p, num(static_cast<double>(o.h_ns) * 1e-9));
+    if (o.finish_nodes < 1 || o.finish_nodes > kMaxNodes)
+      c.fail("optimizer.finish_nodes", "an integer from 1 to 8", std::to_string(o.finish_nodes));
+    if (const std::string p = regrid_problem(s.episode, o.finish_h_ns);
+        o.finish == "polish" && !p.empty())
+      c.fail("optimizer.finish_h", p, num(static_cast<double>(o.finish_h_ns) * 1e-9));
+    if (!objective_of(o.objective))
+      c.fail("optimizer.objective", "one of nominal, mean, worst, cvar:ALPHA (0 < ALPHA <= 1)",
+             "\"" + o.objective + "\"");
+    if (o.objective != "nominal" && !s.uncertainty.enabled)
+      c.fail("optimizer.objective",
+             "nominal without an uncertainty: section (the plants to take the " + o.objective +
+                 " over)",
+             "\"" + o.objective + "\"");
     if (o.lower) check_gains(c, *o.lower, "optimizer.lower");
     if (o.upper) check_gains(c, *o.upper, "optimizer.upper");
     if (o.lower && o.upper)
@@ -1024,23 +1131,10 @@ void apply_overrides(Scenario& s, const Overrides& o, Use use) {
     auto h_ns = to_ns(*o.h);
     if (!h_ns || *h_ns <= 0)
       c.fail("--h", "a positive step in seconds that is a whole number of nanoseconds", num(*o.h));
-    const std::int64_t T_ns = ep.steps * ep.h_ns;  // T stays what it was
-    if (T_ns % *h_ns != 0)
-      c.fail("--h", "a step that divides T = " + ns_to_s(T_ns) + " s into whole steps", num(*o.h));
-    const auto divides = [&](const NoiseSpec& n, const char* key) {
-      if (n.sigma > 0 && n.hold_ns % *h_ns != 0)
-        c.fail("--h", std::string("a step that divides ") + key + " = " + ns_to_s(n.hold_ns) + " s",
-               num(*o.h));
-    };
-    divides(ep.disturbances.motor, "disturbances.motor_noise.hold");
-    divides(ep.disturbances.link, "disturbances.link_noise.hold");
-    if (ep.disturbances.step.enabled && ep.disturbances.step.start_ns % *h_ns != 0)
-      c.fail("--h",
-             "a step that divides disturbances.step_torque.time = " +
-                 ns_to_s(ep.disturbances.step.start_ns) + " s",
-             num(*o.h));
-    ep.h_ns = *h_ns;
-    ep.steps = T_ns / *h_ns;
+    // T stays what it was; the noise holds and the step-torque time must stay whole steps.
+    const std::string problem = regrid_problem(ep, *h_ns);
+    if (!problem.empty()) c.fail("--h", problem, num(*o.h));
+    ep = regridded(ep, *h_ns);
   }
   if (o.hold) ep.hold = *o.hold;
   if (o.seed)
@@ -1161,9 +1255,26 @@ std::string resolved_yaml(const Scenario& s) {
     << "\n  xtol_rel: " << num17(o.xtol_rel) << "\n  restarts: " << o.restarts << "\n";
   if (o.lower) y << "  lower: " << vec_text(*o.lower, num17) << "\n";
   if (o.upper) y << "  upper: " << vec_text(*o.upper, num17) << "\n";
-  y << "  finish: " << yaml_quote(o.finish) << "\n";
   y << "  hold: " << hold_word(o.hold) << "\n  h: " << num17(static_cast<double>(o.h_ns) * 1e-9)
     << "\n  nodes: " << o.nodes << "\n";
+  y << "  finish: " << yaml_quote(o.finish)
+    << "\n  finish_h: " << num17(static_cast<double>(o.finish_h_ns) * 1e-9)
+    << "\n  finish_nodes: " << o.finish_nodes << "\n";
+  y << "  objective: " << yaml_quote(o.objective) << "\n";
+  if (const UncertaintySpec& u = s.uncertainty; u.enabled) {
+    const auto spread = [&](const char* name, const ParamSpread& p) {
+      y << "  " << name << ": {rel: " << num17(p.rel)
+        << ", dist: " << (p.dist == SpreadKind::normal ? "normal" : "uniform") << "}\n";
+    };
+    y << "uncertainty:\n";
+    spread("k", u.k);
+    spread("Mgl", u.Mgl);
+    spread("Jm", u.Jm);
+    spread("I", u.I);
+    y << "  samples: " << u.samples << "\n  seed: " << u.seed
+      << "\n  holdout_seed: " << u.holdout_seed << "\n  holdout_samples: " << u.holdout_samples
+      << "\n  noise_seeds: " << (u.noise_seeds ? "true" : "false") << "\n";
+  }
   y << "trace_every: " << s.trace_every << "\n";
   y << "trace_max_bytes: " << s.trace_max_bytes << "\n";
   const PacingSpec& pc = ep.pacing;
@@ -1173,6 +1284,53 @@ std::string resolved_yaml(const Scenario& s) {
   if (pc.watchdog_ns > 0) y << ", watchdog: " << ns_to_s(pc.watchdog_ns);
   y << ", safe_torque: " << num17(pc.safe_torque) << "}\n";
   return y.str();
+}
+
+std::optional<ObjectiveKind> objective_of(const std::string& text) {
+  if (text == "nominal") return ObjectiveKind{ObjectiveKind::nominal, 1.0};
+  if (text == "mean") return ObjectiveKind{ObjectiveKind::mean, 1.0};
+  if (text == "worst") return ObjectiveKind{ObjectiveKind::worst, 0.0};
+  if (text.rfind("cvar:", 0) == 0) {
+    const auto a = scalar_to_double(text.substr(5));
+    if (a && std::isfinite(*a) && *a > 0 && *a <= 1) return ObjectiveKind{ObjectiveKind::cvar, *a};
+  }
+  return std::nullopt;
+}
+
+double aggregate_J(const ObjectiveKind& k, const std::vector<double>& J) {
+  if (J.empty()) return std::numeric_limits<double>::quiet_NaN();
+  for (double v : J)
+    if (!std::isfinite(v)) return std::numeric_limits<double>::quiet_NaN();
+  if (k.kind == ObjectiveKind::nominal || k.kind == ObjectiveKind::mean) {
+    double sum = 0.0;  // (1/N) sum_j J_j, in sample order
+    for (double v : J) sum += v;
+    return sum / static_cast<double>(J.size());
+  }
+  std::vector<double> sorted = J;
+  std::sort(sorted.begin(), sorted.end());
+  if (k.kind == ObjectiveKind::worst) return sorted.back();  // max_j J_j
+  // CVaR: the mean of the m = ceil(alpha N) largest, summed in ascending order.
+  const auto n = sorted.size();
+  const auto m = std::min<std::size_t>(
+      n, std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(k.alpha * n - 1e-12))));
+  double sum = 0.0;
+  for (std::size_t i = n - m; i < n; ++i) sum += sorted[i];
+  return sum / static_cast<double>(m);
+}
+
+EpisodeSpec sampled_episode(const Scenario& s, std::uint64_t seed, int n) {
+  EpisodeSpec e = s.episode;
+  const MemberSpec proto = e.members.at(0);
+  const PlantParams nominal = e.plant_of(0);
+  e.members.clear();
+  for (int j = 0; j < n; ++j) {
+    MemberSpec m = proto;
+    m.plant = sample_plant(s.uncertainty, nominal, seed, static_cast<std::uint32_t>(j));
+    m.model = proto.model.value_or(e.model);  // the controller keeps the nominal model
+    if (s.uncertainty.noise_seeds) m.seed = sample_noise_seed(seed, static_cast<std::uint32_t>(j));
+    e.members.push_back(m);
+  }
+  return e;
 }
 
 }  // namespace fjr

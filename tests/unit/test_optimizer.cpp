@@ -49,6 +49,17 @@ TEST(Optimizer, LbfgsFindsTheTrueR10OptimumFromThePapersGains) {
   EXPECT_EQ(r.status, Status::ok);
   EXPECT_LT(rel(r.best_J_continuous, J_true), 1e-5);
   EXPECT_EQ(ev.non_hurwitz, 0);
+  // optimizer.finish = polish (the default): the Newton polish on the 2 ms grid ends closer to
+  // the continuous optimum than the 10 ms grid's optimum (measured: 2.8e-8 against 4.2e-7 above
+  // J_true = 5.2220668861).
+  ASSERT_TRUE(r.polished);
+  EpisodeSpec c = s.episode;
+  c.members[0].gains = r.search_gains;
+  const double J_search = run_continuous(c, s.continuous).members[0].J;
+  std::printf("R10: continuous J at the 10 ms optimum %.10f, after the polish %.10f\n", J_search,
+              r.best_J_continuous);
+  EXPECT_LT(r.best_J_continuous, J_search);
+  EXPECT_LT(std::abs(r.best_J_continuous - J_true), 3e-7);
   // central differences: the point and its 8 perturbations form one episode
   EXPECT_GE(ev.members, 8 * ev.episodes);
 }
@@ -171,4 +182,32 @@ TEST(Optimizer, ResumedRunEndsWithTheSameAnswer) {
   EXPECT_EQ(a.evaluations, b.evaluations);
   EXPECT_LT(b.episodes, a.episodes);  // the replayed part ran no episodes
   EXPECT_GT(b.cached, 0);
+}
+
+TEST(Optimizer, FinishNoneStopsAtTheOptimumOfTheSearchGrid) {
+  Scenario s = paper("paper_r0.1.yaml");
+  s.optimizer.finish = "none";
+  InProcessEvaluator ev;
+  const OptimizeOutcome r = GainOptimizer(s, ev).run();
+  EXPECT_FALSE(r.polished);
+  EXPECT_EQ(std::memcmp(r.best_gains.data(), r.search_gains.data(), sizeof(Gains)), 0);
+  EXPECT_EQ(r.best_J, r.search_J);
+}
+
+// The optimiser's episodes of the noise scenario are the scenario's disturbance (noise held
+// 1 ms) on the optimiser's grid (1 ms there, see Regrid.*): the optimised J at the start gains
+// is the continuous J of the same noise, not that of another disturbance (6.268 against 5.842
+// when the grid was 10 ms).
+TEST(Optimizer, EpisodesOfTheNoiseScenarioKeepItsDisturbance) {
+  const Scenario s = paper("paper_r10_noise.yaml");
+  InProcessEvaluator ev;
+  GainOptimizer opt(s, ev);
+  const EpisodeSpec e = opt.episode_for({s.episode.members[0].gains});
+  EXPECT_EQ(e.h_ns, 1'000'000);
+  EXPECT_EQ(e.steps * e.h_ns, s.episode.steps * s.episode.h_ns);
+  EXPECT_EQ(e.disturbances, s.episode.disturbances);
+  const double J = run_in_process(e).members[0].J;
+  const double Jc = run_continuous(s.episode, s.continuous).members[0].J;
+  std::printf("noise scenario at the start gains: optimised J %.10f, continuous J %.10f\n", J, Jc);
+  EXPECT_LT(rel(J, Jc), 1e-4);
 }

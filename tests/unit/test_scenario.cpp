@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 
+#include "fjr/core/time_grid.hpp"
 #include "fjr/runtime/scenario.hpp"
 
 namespace fs = std::filesystem;
@@ -230,7 +231,7 @@ continuous: {rtol: 1.0e-9, atol: 1.0e-11, max_steps: 5000}
 dds: {domain: 7, profile: ")" +
       profile +
       R"(", transport: shm+udp, data_sharing: false, ready_timeout: 2.5, step_timeout: 0.75, lanes: 3}
-optimizer: {algorithm: LN_BOBYQA, gradient: forward, fd_step: 1e-7, max_evals: 10, ftol_rel: 0, xtol_rel: 1e-8, restarts: 0, lower: [0, -2000, 0, 0], upper: [10, 0, 3000, 300], finish: in-process}
+optimizer: {algorithm: LN_BOBYQA, gradient: forward, fd_step: 1e-7, max_evals: 10, ftol_rel: 0, xtol_rel: 1e-8, restarts: 0, lower: [0, -2000, 0, 0], upper: [10, 0, 3000, 300], finish: none}
 trace_every: 10
 )";
   const Scenario a = parse_scenario(text, "every.yaml");
@@ -665,4 +666,67 @@ TEST(ScenarioUse, RunDoesNotCheckTheOptimizerSection) {
   apply_overrides(r, o, Use::run);
   EXPECT_EQ(r.episode.R, 1.0);
   EXPECT_THROW(apply_overrides(r, o, Use::optimize), InputError);
-}
+
+  // ---- One re-grid function (core/time_grid.hpp) for --h, the optimiser and the tests ----
+
+  TEST(Regrid, KeepsTheHorizonAndTheDisturbanceTimes) {
+    const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
+    const EpisodeSpec e = regridded(s.episode, 10'000'000);
+    EXPECT_EQ(e.h_ns, 10'000'000);
+    EXPECT_EQ(e.steps * e.h_ns, s.episode.steps * s.episode.h_ns);  // T = 7 s stays
+    EXPECT_EQ(e.steps, 700);
+    EXPECT_EQ(e.disturbances, s.episode.disturbances);
+    EXPECT_EQ(e.members, s.episode.members);
+    EXPECT_EQ(regrid_problem(s.episode, 3'000'000), "a step that divides T = 7 s into whole steps");
+  }
+
+  TEST(Regrid, RefusesAStepThatSplitsANoiseHoldOrTheStepTorqueTime) {
+    const Scenario n = load_scenario(kScenarios + "paper_r10_noise.yaml");
+    EXPECT_EQ(regrid_problem(n.episode, 10'000'000),
+              "a step that divides disturbances.motor_noise.hold = 0.001 s");
+    EXPECT_THROW(regridded(n.episode, 10'000'000), std::invalid_argument);
+    EpisodeSpec e = load_scenario(kScenarios + "paper_r10.yaml").episode;
+    e.disturbances.step = StepTorqueSpec{true, TorqueChannel::link, 0.5, 2'005'000'000};
+    EXPECT_EQ(regrid_problem(e, 10'000'000),
+              "a step that divides disturbances.step_torque.time = 2.005 s");
+    EXPECT_EQ(regrid_problem(e, 5'000'000), "");
+    // --h uses the same function and names itself.
+    Scenario s = n;
+    Overrides o;
+    o.h = 0.01;
+    EXPECT_EQ(message_of([&] { apply_overrides(s, o); }),
+              "command line: key '--h': expected a step that divides "
+              "disturbances.motor_noise.hold = 0.001 s, got 0.01");
+  }
+
+  // The optimiser's grid: 10 ms by default, but never a grid that changes the disturbance. The
+  // noise scenario (noise held 1 ms) gets the largest step that keeps it: 1 ms (documented).
+  TEST(Regrid, OptimiserGridDefaultsToTheCoarsestStepThatKeepsTheNoise) {
+    EXPECT_EQ(load_scenario(kScenarios + "paper_r10.yaml").optimizer.h_ns, 10'000'000);
+    EXPECT_EQ(load_scenario(kScenarios + "paper_r10.yaml").optimizer.finish_h_ns, 2'000'000);
+    const Scenario n = load_scenario(kScenarios + "paper_r10_noise.yaml");
+    EXPECT_EQ(n.optimizer.h_ns, 1'000'000);
+    EXPECT_EQ(n.optimizer.finish_h_ns, 1'000'000);
+    // A noise hold of 4 ms: the largest multiple of h = 1 ms up to 10 ms that divides T = 8 s and
+    // the hold is 4 ms.
+    const std::string p = write_file("noise4.yaml",
+                                     "T: 8.0\nh: 0.001\ndisturbances:\n"
+                                     "  motor_noise: {sigma: 0.1, hold: 0.004}\n");
+    EXPECT_EQ(load_scenario(p).optimizer.h_ns, 4'000'000);
+  }
+
+  TEST(Regrid, ExplicitOptimiserGridThatSplitsTheNoiseIsAnInputError) {
+    const std::string p = write_file("noise_opt10.yaml",
+                                     "T: 7.0\nh: 0.001\ndisturbances:\n"
+                                     "  motor_noise: {sigma: 0.1, hold: 0.001}\n"
+                                     "optimizer: {h: 0.01}\n");
+    EXPECT_EQ(message_of([&] { load_scenario(p); }),
+              p + ": key 'optimizer.h': expected a step that divides "
+                  "disturbances.motor_noise.hold = 0.001 s, got 0.01");
+    const std::string q = write_file("noise_fin10.yaml",
+                                     "T: 7.0\nh: 0.001\ndisturbances:\n"
+                                     "  motor_noise: {sigma: 0.1, hold: 0.001}\n"
+                                     "optimizer: {finish_h: 0.002}\n");
+    EXPECT_NE(message_of([&] { load_scenario(q); }).find("key 'optimizer.finish_h'"),
+              std::string::npos);
+  }

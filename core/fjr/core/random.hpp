@@ -10,7 +10,8 @@ namespace fjr {
 enum class NoiseChannel : std::uint32_t {
   motor_torque = 1,
   link_torque = 2,
-  sensor_x1 = 10,  // sensor_x1 + i for state component i
+  sensor_x1 = 10,      // sensor_x1 + i for state component i
+  plant_sample = 100,  // parametric uncertainty: the sampled plants (core/uncertainty)
 };
 
 // A 64-bit uniform integer from the key (a SplitMix64-style finaliser over the mixed key).

@@ -3,6 +3,7 @@
 // computes node times with these functions so the bits agree across processes.
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "fjr/core/spec.hpp"
 
@@ -32,5 +33,18 @@ class TimeGrid {
   double h_;
   GaussLegendre gl_;
 };
+
+// Re-gridding an episode to the communication step h' (fjr run --h, the optimiser's grid
+// optimizer.h, tests): T = N h stays what it is, N' = T / h', and the disturbances stay the same
+// functions of time, which needs h' | T, h' | every noise hold (sigma > 0: the noise sample of
+// interval i = floor(t / hold) changes only at step boundaries) and h' | the step-torque time.
+// Returns what h' must be in words ("a step that divides disturbances.motor_noise.hold =
+// 0.001 s"), or "" when h' fits.
+std::string regrid_problem(const EpisodeSpec& e, std::int64_t h_ns);
+// The episode on the grid h' (steps = T / h'); throws std::invalid_argument with
+// regrid_problem() when h' does not fit. Nothing else changes (hold, nodes, members).
+EpisodeSpec regridded(const EpisodeSpec& e, std::int64_t h_ns);
+// Seconds as text from integer nanoseconds, exactly ("0.001", "7").
+std::string ns_text(std::int64_t ns);
 
 }  // namespace fjr

@@ -1,7 +1,10 @@
 #pragma once
 // Something that runs episodes: in this process, or on lanes of node processes over DDS. The
 // optimiser only sees this interface, so both modes run the same optimisation code.
+#include <algorithm>
+#include <atomic>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fjr/core/spec.hpp"
@@ -21,14 +24,35 @@ class EpisodeEvaluator {
   virtual int lanes() const { return 1; }
 };
 
+// In this process, on `lanes` threads (in-process lanes): the episodes of a batch are handed out
+// to the threads in order; each episode's mathematics is the same, so the bits are the same
+// whatever the number of threads.
 class InProcessEvaluator final : public EpisodeEvaluator {
  public:
+  explicit InProcessEvaluator(int lanes = 1) : lanes_(lanes < 1 ? 1 : lanes) {}
   std::vector<EpisodeOutcome> run(const std::vector<EpisodeSpec>& episodes) override {
-    std::vector<EpisodeOutcome> out;
-    for (const auto& e : episodes) out.push_back(run_in_process(e));
+    std::vector<EpisodeOutcome> out(episodes.size());
+    const std::size_t threads = std::min<std::size_t>(lanes_, episodes.size());
+    if (threads <= 1) {
+      for (std::size_t i = 0; i < episodes.size(); ++i) out[i] = run_in_process(episodes[i]);
+      return out;
+    }
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t i; (i = next.fetch_add(1)) < episodes.size();)
+        out[i] = run_in_process(episodes[i]);
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
     return out;
   }
   std::string mode() const override { return "in-process"; }
+  int lanes() const override { return lanes_; }
+
+ private:
+  int lanes_;
 };
 
 }  // namespace fjr

@@ -9,9 +9,11 @@
 //   large finite value outside it (an infinite J would break a quasi-Newton line search).
 // * A diverged member is a failed point, never a crash.
 // * A stalled local search restarts from its best point until a restart gains nothing.
-// * Every evaluated member is cached by the exact bits of its gains alone (one optimiser run has
-//   one episode setting; `--resume` refuses a different resolved scenario), so that `--resume`
-//   replays an interrupted run through the cache and ends identically.
+// * Every evaluated member is cached by the exact bits of its gains and the stage (search or
+//   polish: the grid), so that `--resume` replays an interrupted run through the cache and ends
+//   identically.
+// * optimizer.finish = polish: the restarted search runs once more from the best gains on the
+//   finer grid finish_h / finish_nodes; its history rows have kinds prefixed "finish-".
 #include <functional>
 #include <map>
 #include <optional>
@@ -36,7 +38,7 @@ struct OptimizeProgress {
 // One member evaluated (a row of history.csv).
 struct HistoryRow {
   int evaluation = 0;
-  std::string kind;  // point | fd+<i> | fd-<i>
+  std::string kind;  // start | point | fd+<i> | fd-<i>, prefixed "finish-" in the polish
   Gains gains{};
   double J = 0.0;
   Status status = Status::ok;
@@ -49,8 +51,11 @@ struct OptimizeOutcome {
   std::string algorithm;
   std::string objective;  // which J was minimised, in words
   Gains start{}, best_gains{};
-  double start_J = 0.0, best_J = 0.0;  // the optimised (sampled) J
-  double best_J_continuous = 0.0;      // the paper's J at best_gains (continuous mode)
+  double start_J = 0.0, best_J = 0.0;  // the optimised (sampled) J; after a polish, on its grid
+  double search_J = 0.0;               // best J of the search grid (before the polish)
+  Gains search_gains{};                // and its gains
+  bool polished = false;
+  double best_J_continuous = 0.0;  // the paper's J at best_gains (continuous mode)
   double start_J_continuous = 0.0;
   int evaluations = 0, episodes = 0, cached = 0, restarts = 0;
   double wall_s = 0.0;
@@ -61,11 +66,17 @@ class GainOptimizer {
   GainOptimizer(const Scenario& s, EpisodeEvaluator& eval);
   void on_progress(std::function<void(const OptimizeProgress&)> f) { progress_ = std::move(f); }
   void on_history(std::function<void(const HistoryRow&)> f) { history_ = std::move(f); }
-  // Pre-loads the cache (from an interrupted run's history.csv).
+  // Pre-loads the cache (from an interrupted run's history.csv): the rows whose kind starts
+  // with the kind prefix.
   void preload(const std::vector<HistoryRow>& rows);
+  // A prefix for the kinds of this optimiser's history rows ("nominal-" for the nominal search
+  // that precedes a robust one in the same history.csv).
+  void set_kind_prefix(std::string p) { kind_prefix_ = std::move(p); }
   OptimizeOutcome run();
 
-  // The episode the optimiser runs for these candidates (exposed for tests).
+  // The episode the optimiser runs for these candidates (exposed for tests): the scenario's
+  // episode re-gridded (regridded()) to optimizer.h / optimizer.nodes / optimizer.hold, or to
+  // finish_h / finish_nodes during the polish.
   EpisodeSpec episode_for(const std::vector<Gains>& members) const;
   // The objective in scaled coordinates z (lambda_i = z_i s_i); fills grad if non-empty.
   double objective(const std::vector<double>& z, std::vector<double>& grad);
@@ -77,6 +88,23 @@ class GainOptimizer {
   };
   std::vector<Eval> evaluate(const std::vector<Gains>& members,
                              const std::vector<std::string>& kinds);
+  // The restarted local search from z (scaled gains) on the current grid; false when the run
+  // must stop (budget used up or a run failure).
+  bool search(std::vector<double>& z, OptimizeOutcome& out);
+  // ((stage, plant), bits of the gains)
+  using CacheKey = std::pair<std::pair<int, int>, std::array<std::uint64_t, 4>>;
+  CacheKey key_of(std::size_t plant, const Gains& g) const;
+  EpisodeSpec grid_episode() const;  // the scenario's episode on the current grid, no members
+  // FJR_NEWTON: the trust-region Newton search from z on the current grid.
+  bool newton(std::vector<double>& z, double radius);
+  struct Model {
+    double f = 0;  // objective + barrier at the point
+    std::array<double, 4> g{};
+    std::array<std::array<double, 4>, 4> H{};
+  };
+  // The point and its stencil in one batch: f, the gradient by central differences (step
+  // fd_step) and the Hessian by central differences (step kHessStep).
+  Model stencil_at(const std::vector<double>& z);
   Gains gains_of(const std::vector<double>& z) const;
   double barrier(const Gains& g) const;
 
@@ -85,7 +113,17 @@ class GainOptimizer {
   double nu3_;
   Gains scale_{};
   std::array<double, 6> margin0_{};
-  std::map<std::array<std::uint64_t, 4>, Eval> cache_;
+  // The grid of the episodes: stage 0 the search (optimizer.h), stage 1 the polish (finish_h).
+  int stage_ = 0;
+  std::int64_t h_ns_ = 0;
+  int nodes_ = 0;
+  std::map<CacheKey, Eval> cache_;
+  // The plants every candidate is run on: the scenario's member 0 (nominal), or the N sampled
+  // plants of `uncertainty:` (robust objectives), aggregated by objective_kind_.
+  std::vector<MemberSpec> plants_;
+  ObjectiveKind objective_kind_;
+  bool robust_ = false;
+  std::string kind_prefix_;
   std::function<void(const OptimizeProgress&)> progress_;
   std::function<void(const HistoryRow&)> history_;
   OptimizeProgress prog_;

@@ -30,7 +30,8 @@ struct SummaryInfo {
   std::optional<nlohmann::json> continuous_reference;
   std::optional<TimingSummary> timing;  // real-time runs: "timing"
   std::string plots;  // "written", "skipped (--no-plot)", "failed: ..."; empty: key omitted
-  std::optional<nlohmann::json> transport;  // distributed runs: per lane, written by the launcher
+  std::optional<nlohmann::json> transport;    // distributed runs: per lane, written by the launcher
+  std::optional<nlohmann::json> uncertainty;  // fjr run of a scenario with `uncertainty:`
 };
 
 const char* hold_word(Hold h);  // "zoh" | "affine"

@@ -9,6 +9,7 @@
 
 #include "fjr/core/network_options.hpp"
 #include "fjr/core/spec.hpp"
+#include "fjr/core/uncertainty.hpp"
 #include "fjr/plant/cvode_solver.hpp"
 
 namespace fjr {
@@ -56,12 +57,24 @@ struct OptimizerConfig {
   double xtol_rel = 1e-10;
   int restarts = 8;
   std::optional<Gains> lower, upper;  // bounds on the gains
-  std::string finish = "continuous";  // what J the final answer is judged on
   // The episodes the optimiser runs: the sampled loop with this hold, step and node count (the
   // affine hold at 10 ms is within 1e-4 of the continuous J with ten times fewer round trips).
+  // Without `optimizer.h` in the file, h is 10 ms when the episode can be re-gridded to it
+  // (regrid_problem), else the largest multiple of the scenario's h below 10 ms that can.
   Hold hold = Hold::affine;
   std::int64_t h_ns = 10'000'000;
   int nodes = 6;
+  // The finish: "polish" runs the local search once more from the best gains on the finer grid
+  // finish_h / finish_nodes (same hold), so the answer is the optimum of a J closer to the
+  // continuous one; "none" stops at the optimum of the grid h. finish_h defaults like h, from
+  // 2 ms down.
+  // What is minimised over the plants of `uncertainty:` (the controller keeps the nominal model):
+  // nominal (the scenario's plant only) | mean | worst | cvar:ALPHA, the mean of the worst
+  // ceil(ALPHA N) of the N sampled J (cvar:1 = mean).
+  std::string objective = "nominal";
+  std::string finish = "polish";
+  std::int64_t finish_h_ns = 2'000'000;
+  int finish_nodes = 4;
 };
 
 struct Scenario {
@@ -75,6 +88,7 @@ struct Scenario {
   // Refuse (at validation) a run whose trace would be larger than this, estimated from the
   // number of rows (steps / trace_every + 1 per traced member) times kTraceRowBytes.
   std::int64_t trace_max_bytes = 1'000'000'000;
+  UncertaintySpec uncertainty;  // `uncertainty:`: fjr run runs the gains on every sampled plant
 };
 
 // The size estimate of one trace.csv row: 12 doubles printed with "%.17g" (at most 24
@@ -84,6 +98,19 @@ inline constexpr std::int64_t kTraceRowBytes = 280;
 // Which command a scenario is loaded for. Validation checks only the keys that command reads:
 // `run` does not check the optimizer section; `all` (what `fjr validate` checks) checks both.
 enum class Use { run, optimize, all };
+// optimizer.objective parsed: kind nominal | mean | worst | cvar, alpha for cvar.
+struct ObjectiveKind {
+  enum Kind { nominal, mean, worst, cvar } kind = nominal;
+  double alpha = 1.0;
+};
+std::optional<ObjectiveKind> objective_of(const std::string& text);
+// The aggregate of the sampled J: mean, max, or the mean of the ceil(alpha N) largest (a sum in
+// ascending order of the sorted values, so the bits do not depend on the input order for cvar
+// and worst; mean sums in sample order).
+double aggregate_J(const ObjectiveKind& k, const std::vector<double>& J);
+// The scenario's episode with one member per sampled plant (seed `seed`, n plants): the gains
+// and seed of member 0, the sampled plant as the member's truth, the nominal model.
+EpisodeSpec sampled_episode(const Scenario& s, std::uint64_t seed, int n);
 
 // Reads and validates a scenario file; throws InputError.
 Scenario load_scenario(const std::string& path, Use use = Use::all);
