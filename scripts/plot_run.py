@@ -197,6 +197,9 @@ def main(argv):
     lat = os.path.join(run_dir, "latency.csv")
     if os.path.exists(lat):
         written.append(plot_latency(plt, lat, run_dir, title, summary))
+    robust = os.path.join(run_dir, "robust.csv")
+    if os.path.exists(robust):
+        written.append(plot_robust(plt, robust, run_dir, title))
 
     for p in written:
         print(f"wrote {p}")
@@ -272,6 +275,40 @@ def plot_latency(plt, lat, run_dir, title, summary):
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def plot_robust(plt, path, run_dir, title):
+    """robust.png: J of the nominal and the robust optimum on every held-out plant (fjr optimize
+    with a robust objective): the empirical distribution functions and J per plant."""
+    nominal, robust = [], []
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            nominal.append(float(row["J_nominal_optimum"]))
+            robust.append(float(row["J_robust_optimum"]))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
+    for values, label in ((nominal, "nominal optimum"), (robust, "robust optimum")):
+        v = sorted(x for x in values if x == x)
+        if v:
+            ax[0].step(v, [(i + 1) / len(v) for i in range(len(v))], where="post",
+                       label=f"{label}: mean {sum(v) / len(v):.6g}, worst {v[-1]:.6g}")
+    ax[0].set_xlabel("J on a held-out plant")
+    ax[0].set_ylabel("fraction of plants with J below")
+    ax[0].legend(loc="lower right", fontsize=8)
+    ax[1].plot(nominal, robust, ".", ms=5)
+    lo = min(nominal + robust)
+    hi = max(nominal + robust)
+    ax[1].plot([lo, hi], [lo, hi], "--", color="gray", label="equal J")
+    ax[1].set_xlabel("J, nominal optimum")
+    ax[1].set_ylabel("J, robust optimum")
+    ax[1].legend(loc="upper left", fontsize=8)
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    fig.suptitle(title + " (held-out plants)")
+    fig.tight_layout()
+    out = os.path.join(run_dir, "robust.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
 
 
 if __name__ == "__main__":

@@ -211,3 +211,108 @@ TEST(Optimizer, EpisodesOfTheNoiseScenarioKeepItsDisturbance) {
   std::printf("noise scenario at the start gains: optimised J %.10f, continuous J %.10f\n", J, Jc);
   EXPECT_LT(rel(J, Jc), 1e-4);
 }
+
+// ---- Robust tuning over sampled plants (`uncertainty:`, optimizer.objective) ----
+
+namespace {
+Scenario robust(const std::string& objective, int samples, double rel_k, double rel_I) {
+  Scenario s = paper("paper_r10.yaml");
+  s.uncertainty.enabled = true;
+  s.uncertainty.k = ParamSpread{rel_k, SpreadKind::uniform};
+  s.uncertainty.I = ParamSpread{rel_I, SpreadKind::normal};
+  s.uncertainty.samples = samples;
+  s.uncertainty.seed = 1;
+  s.uncertainty.holdout_seed = 2;
+  s.optimizer.objective = objective;
+  validate(s);
+  return s;
+}
+}  // namespace
+
+TEST(Robust, TheSameSeedGivesTheSamePlantsAndAnotherSeedOthers) {
+  const Scenario s = robust("mean", 16, 0.10, 0.05);
+  const auto a = sample_plants(s.uncertainty, s.episode.plant, 1, 16);
+  const auto b = sample_plants(s.uncertainty, s.episode.plant, 1, 16);
+  const auto c = sample_plants(s.uncertainty, s.episode.plant, 2, 16);
+  ASSERT_EQ(a.size(), 16u);
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    EXPECT_EQ(std::memcmp(&a[j].k, &b[j].k, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&a[j].I, &b[j].I, sizeof(double)), 0);
+    EXPECT_NE(a[j].k, c[j].k);
+    EXPECT_LE(std::abs(a[j].k / 31.0 - 1.0), 0.10);       // uniform within +-10 %
+    EXPECT_LE(std::abs(a[j].I / 0.031 - 1.0), 3 * 0.05);  // normal truncated at 3 sigma
+    EXPECT_EQ(a[j].Jm, s.episode.plant.Jm);               // no spread: nominal
+  }
+  // The controller keeps the nominal model; each member's truth is its sampled plant.
+  const EpisodeSpec e = sampled_episode(s, 1, 16);
+  for (std::size_t j = 0; j < 16; ++j) {
+    EXPECT_EQ(e.plant_of(j), a[j]);
+    EXPECT_EQ(e.model_of(j), s.episode.model);
+  }
+}
+
+// The objective over one plant equal to the nominal one is the nominal objective: the same
+// optimisation, bit for bit (a budget of 30 evaluations keeps the test short).
+TEST(Robust, MeanOverOneNominalPlantGivesTheNominalOptimum) {
+  Scenario n = paper("paper_r10.yaml");
+  n.optimizer.max_evals = 30;
+  Scenario r = robust("mean", 1, 0.0, 0.0);
+  r.optimizer.max_evals = 30;
+  InProcessEvaluator ev;
+  const OptimizeOutcome a = GainOptimizer(n, ev).run();
+  const OptimizeOutcome b = GainOptimizer(r, ev).run();
+  EXPECT_EQ(std::memcmp(a.best_gains.data(), b.best_gains.data(), sizeof(Gains)), 0);
+  EXPECT_EQ(a.best_J, b.best_J);
+  EXPECT_EQ(a.episodes, b.episodes);
+}
+
+// 16 plants x 9 members = 144 members per evaluation: 3 episodes, spread over the lanes. Two
+// in-process lanes (threads) end with the same bits as one.
+TEST(Robust, SplitEpisodesOverTwoLanesEndWithTheSameBitsAsOneLane) {
+  Scenario s = robust("worst", 16, 0.10, 0.05);
+  s.optimizer.max_evals = 12;
+  CheckingEvaluator one;
+  InProcessEvaluator two(2);
+  const OptimizeOutcome a = GainOptimizer(s, one).run();
+  const OptimizeOutcome b = GainOptimizer(s, two).run();
+  EXPECT_GE(one.episodes, 3 * 10);  // ceil(144 / 64) = 3 episodes per gradient evaluation
+  EXPECT_EQ(std::memcmp(a.best_gains.data(), b.best_gains.data(), sizeof(Gains)), 0);
+  EXPECT_EQ(a.best_J, b.best_J);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+}
+
+// +-10 % on k (uniform), 5 % on I (normal), N = 16: the optimum of the worst J over the sample
+// has a lower worst-case J on 64 held-out plants (another seed) than the nominal optimum.
+TEST(Robust, WorstCaseOptimumHasALowerHeldOutWorstJThanTheNominalOptimum) {
+  const Scenario s = robust("worst", 16, 0.10, 0.05);
+  InProcessEvaluator ev(2);
+  Scenario sn = s;
+  sn.optimizer.objective = "nominal";
+  const OptimizeOutcome nominal = GainOptimizer(sn, ev).run();
+  ASSERT_EQ(nominal.status, Status::ok);
+  Scenario sr = s;
+  sr.episode.members[0].gains = nominal.best_gains;  // as fjr optimize does
+  const OptimizeOutcome rob = GainOptimizer(sr, ev).run();
+  ASSERT_EQ(rob.status, Status::ok);
+  EpisodeSpec h = sampled_episode(s, s.uncertainty.holdout_seed, 64);
+  auto worst_on = [&](const Gains& g, double& mean) {
+    for (auto& m : h.members) m.gains = g;
+    const auto res = run_continuous(h, s.continuous).members;
+    double w = 0, sum = 0;
+    for (const auto& r : res) {
+      EXPECT_EQ(r.status, Status::ok);
+      w = std::max(w, r.J);
+      sum += r.J;
+    }
+    mean = sum / static_cast<double>(res.size());
+    return w;
+  };
+  double mean_n = 0, mean_r = 0;
+  const double worst_n = worst_on(nominal.best_gains, mean_n);
+  const double worst_r = worst_on(rob.best_gains, mean_r);
+  std::printf(
+      "held-out (64 plants): nominal optimum worst %.10f mean %.10f; robust optimum worst "
+      "%.10f mean %.10f (%d + %d episodes)\n",
+      worst_n, mean_n, worst_r, mean_r, nominal.episodes, rob.episodes);
+  EXPECT_LT(worst_r, worst_n);
+}
