@@ -275,7 +275,7 @@ TEST(Robust, SplitEpisodesOverTwoLanesEndWithTheSameBitsAsOneLane) {
   InProcessEvaluator two(2);
   const OptimizeOutcome a = GainOptimizer(s, one).run();
   const OptimizeOutcome b = GainOptimizer(s, two).run();
-  EXPECT_GE(one.episodes, 3 * 10);  // ceil(144 / 64) = 3 episodes per gradient evaluation
+  EXPECT_LE(one.members, 64 * one.episodes);  // no episode over 64 members
   EXPECT_EQ(std::memcmp(a.best_gains.data(), b.best_gains.data(), sizeof(Gains)), 0);
   EXPECT_EQ(a.best_J, b.best_J);
   EXPECT_EQ(a.evaluations, b.evaluations);
