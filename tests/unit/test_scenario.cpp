@@ -644,8 +644,9 @@ TEST(ScenarioTraceBound, TraceAllCountsEveryMember) {
 }
 
 TEST(ScenarioUse, RunDoesNotCheckTheOptimizerSection) {
-  // T = 5 ms is not a multiple of the optimiser's default 10 ms step: only `optimize` cares.
-  const std::string f = write_file("short_T.yaml", "T: 0.005\n");
+  // T = 5 ms is not a multiple of an explicit 10 ms optimiser step: only `optimize` cares.
+  // (Without optimizer.h the default step would be the largest that fits: 5 ms.)
+  const std::string f = write_file("short_T.yaml", "T: 0.005\noptimizer: {h: 0.01}\n");
   const Scenario s = load_scenario(f, Use::run);
   EXPECT_EQ(s.episode.steps, 5);
   EXPECT_NE(message_of([&] { load_scenario(f, Use::optimize); }).find("key 'optimizer.h'"),
@@ -666,67 +667,68 @@ TEST(ScenarioUse, RunDoesNotCheckTheOptimizerSection) {
   apply_overrides(r, o, Use::run);
   EXPECT_EQ(r.episode.R, 1.0);
   EXPECT_THROW(apply_overrides(r, o, Use::optimize), InputError);
+}
 
-  // ---- One re-grid function (core/time_grid.hpp) for --h, the optimiser and the tests ----
+// ---- One re-grid function (core/time_grid.hpp) for --h, the optimiser and the tests ----
 
-  TEST(Regrid, KeepsTheHorizonAndTheDisturbanceTimes) {
-    const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
-    const EpisodeSpec e = regridded(s.episode, 10'000'000);
-    EXPECT_EQ(e.h_ns, 10'000'000);
-    EXPECT_EQ(e.steps * e.h_ns, s.episode.steps * s.episode.h_ns);  // T = 7 s stays
-    EXPECT_EQ(e.steps, 700);
-    EXPECT_EQ(e.disturbances, s.episode.disturbances);
-    EXPECT_EQ(e.members, s.episode.members);
-    EXPECT_EQ(regrid_problem(s.episode, 3'000'000), "a step that divides T = 7 s into whole steps");
-  }
+TEST(Regrid, KeepsTheHorizonAndTheDisturbanceTimes) {
+  const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
+  const EpisodeSpec e = regridded(s.episode, 10'000'000);
+  EXPECT_EQ(e.h_ns, 10'000'000);
+  EXPECT_EQ(e.steps * e.h_ns, s.episode.steps * s.episode.h_ns);  // T = 7 s stays
+  EXPECT_EQ(e.steps, 700);
+  EXPECT_EQ(e.disturbances, s.episode.disturbances);
+  EXPECT_EQ(e.members, s.episode.members);
+  EXPECT_EQ(regrid_problem(s.episode, 3'000'000), "a step that divides T = 7 s into whole steps");
+}
 
-  TEST(Regrid, RefusesAStepThatSplitsANoiseHoldOrTheStepTorqueTime) {
-    const Scenario n = load_scenario(kScenarios + "paper_r10_noise.yaml");
-    EXPECT_EQ(regrid_problem(n.episode, 10'000'000),
-              "a step that divides disturbances.motor_noise.hold = 0.001 s");
-    EXPECT_THROW(regridded(n.episode, 10'000'000), std::invalid_argument);
-    EpisodeSpec e = load_scenario(kScenarios + "paper_r10.yaml").episode;
-    e.disturbances.step = StepTorqueSpec{true, TorqueChannel::link, 0.5, 2'005'000'000};
-    EXPECT_EQ(regrid_problem(e, 10'000'000),
-              "a step that divides disturbances.step_torque.time = 2.005 s");
-    EXPECT_EQ(regrid_problem(e, 5'000'000), "");
-    // --h uses the same function and names itself.
-    Scenario s = n;
-    Overrides o;
-    o.h = 0.01;
-    EXPECT_EQ(message_of([&] { apply_overrides(s, o); }),
-              "command line: key '--h': expected a step that divides "
-              "disturbances.motor_noise.hold = 0.001 s, got 0.01");
-  }
+TEST(Regrid, RefusesAStepThatSplitsANoiseHoldOrTheStepTorqueTime) {
+  const Scenario n = load_scenario(kScenarios + "paper_r10_noise.yaml");
+  EXPECT_EQ(regrid_problem(n.episode, 10'000'000),
+            "a step that divides disturbances.motor_noise.hold = 0.001 s");
+  EXPECT_THROW(regridded(n.episode, 10'000'000), std::invalid_argument);
+  EpisodeSpec e = load_scenario(kScenarios + "paper_r10.yaml").episode;
+  e.disturbances.step = StepTorqueSpec{true, TorqueChannel::link, 0.5, 2'005'000'000};
+  EXPECT_EQ(regrid_problem(e, 10'000'000),
+            "a step that divides disturbances.step_torque.time = 2.005 s");
+  EXPECT_EQ(regrid_problem(e, 5'000'000), "");
+  // --h uses the same function and names itself.
+  Scenario s = n;
+  Overrides o;
+  o.h = 0.01;
+  EXPECT_EQ(message_of([&] { apply_overrides(s, o); }),
+            "command line: key '--h': expected a step that divides "
+            "disturbances.motor_noise.hold = 0.001 s, got 0.01");
+}
 
-  // The optimiser's grid: 10 ms by default, but never a grid that changes the disturbance. The
-  // noise scenario (noise held 1 ms) gets the largest step that keeps it: 1 ms (documented).
-  TEST(Regrid, OptimiserGridDefaultsToTheCoarsestStepThatKeepsTheNoise) {
-    EXPECT_EQ(load_scenario(kScenarios + "paper_r10.yaml").optimizer.h_ns, 10'000'000);
-    EXPECT_EQ(load_scenario(kScenarios + "paper_r10.yaml").optimizer.finish_h_ns, 2'000'000);
-    const Scenario n = load_scenario(kScenarios + "paper_r10_noise.yaml");
-    EXPECT_EQ(n.optimizer.h_ns, 1'000'000);
-    EXPECT_EQ(n.optimizer.finish_h_ns, 1'000'000);
-    // A noise hold of 4 ms: the largest multiple of h = 1 ms up to 10 ms that divides T = 8 s and
-    // the hold is 4 ms.
-    const std::string p = write_file("noise4.yaml",
-                                     "T: 8.0\nh: 0.001\ndisturbances:\n"
-                                     "  motor_noise: {sigma: 0.1, hold: 0.004}\n");
-    EXPECT_EQ(load_scenario(p).optimizer.h_ns, 4'000'000);
-  }
+// The optimiser's grid: 10 ms by default, but never a grid that changes the disturbance. The
+// noise scenario (noise held 1 ms) gets the largest step that keeps it: 1 ms (documented).
+TEST(Regrid, OptimiserGridDefaultsToTheCoarsestStepThatKeepsTheNoise) {
+  EXPECT_EQ(load_scenario(kScenarios + "paper_r10.yaml").optimizer.h_ns, 10'000'000);
+  EXPECT_EQ(load_scenario(kScenarios + "paper_r10.yaml").optimizer.finish_h_ns, 2'000'000);
+  const Scenario n = load_scenario(kScenarios + "paper_r10_noise.yaml");
+  EXPECT_EQ(n.optimizer.h_ns, 1'000'000);
+  EXPECT_EQ(n.optimizer.finish_h_ns, 1'000'000);
+  // A noise hold of 4 ms: the largest multiple of h = 1 ms up to 10 ms that divides T = 8 s and
+  // the hold is 4 ms.
+  const std::string p = write_file("noise4.yaml",
+                                   "T: 8.0\nh: 0.001\ndisturbances:\n"
+                                   "  motor_noise: {sigma: 0.1, hold: 0.004}\n");
+  EXPECT_EQ(load_scenario(p).optimizer.h_ns, 4'000'000);
+}
 
-  TEST(Regrid, ExplicitOptimiserGridThatSplitsTheNoiseIsAnInputError) {
-    const std::string p = write_file("noise_opt10.yaml",
-                                     "T: 7.0\nh: 0.001\ndisturbances:\n"
-                                     "  motor_noise: {sigma: 0.1, hold: 0.001}\n"
-                                     "optimizer: {h: 0.01}\n");
-    EXPECT_EQ(message_of([&] { load_scenario(p); }),
-              p + ": key 'optimizer.h': expected a step that divides "
-                  "disturbances.motor_noise.hold = 0.001 s, got 0.01");
-    const std::string q = write_file("noise_fin10.yaml",
-                                     "T: 7.0\nh: 0.001\ndisturbances:\n"
-                                     "  motor_noise: {sigma: 0.1, hold: 0.001}\n"
-                                     "optimizer: {finish_h: 0.002}\n");
-    EXPECT_NE(message_of([&] { load_scenario(q); }).find("key 'optimizer.finish_h'"),
-              std::string::npos);
-  }
+TEST(Regrid, ExplicitOptimiserGridThatSplitsTheNoiseIsAnInputError) {
+  const std::string p = write_file("noise_opt10.yaml",
+                                   "T: 7.0\nh: 0.001\ndisturbances:\n"
+                                   "  motor_noise: {sigma: 0.1, hold: 0.001}\n"
+                                   "optimizer: {h: 0.01}\n");
+  EXPECT_EQ(message_of([&] { load_scenario(p); }),
+            p + ": key 'optimizer.h': expected a step that divides "
+                "disturbances.motor_noise.hold = 0.001 s, got 0.01");
+  const std::string q = write_file("noise_fin10.yaml",
+                                   "T: 7.0\nh: 0.001\ndisturbances:\n"
+                                   "  motor_noise: {sigma: 0.1, hold: 0.001}\n"
+                                   "optimizer: {finish_h: 0.002}\n");
+  EXPECT_NE(message_of([&] { load_scenario(q); }).find("key 'optimizer.finish_h'"),
+            std::string::npos);
+}
