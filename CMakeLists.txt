@@ -13,6 +13,11 @@ endif()
 # depend on it (ARCHITECTURE.md, "Determinism"). No -ffast-math, no -march=native.
 set(FJR_FP_FLAGS -ffp-contract=off -fno-fast-math)
 set(FJR_WARN_FLAGS -Wall -Wextra -Wpedantic)
+# GCC 12 at -O3 reports -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug
+# 105329, a false positive); it is not a warning about this project's code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND FJR_WARN_FLAGS -Wno-restrict)
+endif()
 add_compile_options(${FJR_FP_FLAGS})
 
 # ccache, when installed, makes rebuilds (and builds in several work trees) cheap.

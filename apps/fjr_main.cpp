@@ -53,7 +53,7 @@ void add_dds_flags(CLI::App* app, DdsFlags& f, bool with_external) {
 }
 
 // Applies the flags; a flag that the profile makes meaningless is an error (exit code 2).
-void apply_dds_flags(Scenario& s, const DdsFlags& f) {
+void apply_dds_flags(Scenario& s, const DdsFlags& f, Use use) {
   if (f.profile) {
     std::error_code ec;
     const std::string& p = *f.profile;
@@ -85,7 +85,7 @@ void apply_dds_flags(Scenario& s, const DdsFlags& f) {
   for (const auto& r : s.dds.external)
     if (r != "plant" && r != "reference" && r != "controller")
       throw InputError("command line", "--external", "roles among plant, reference, controller", r);
-  validate(s);
+  validate(s, use);
 }
 
 struct RunArgs {
@@ -141,7 +141,7 @@ int cmd_run(const RunArgs& a) {
   Scenario s = load_scenario(a.scenario, Use::run);
   apply_overrides(s, overrides_of(a), Use::run);
   if (a.trace_all) check_trace_size(s, s.episode.members.size(), "command line", "--trace-all");
-  apply_dds_flags(s, a.dds);
+  apply_dds_flags(s, a.dds, Use::run);
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec || !fs::is_directory(a.out))
@@ -291,7 +291,7 @@ int cmd_optimize(const OptArgs& a) {
   o.lanes = a.lanes;
   o.domain_id = a.domain;
   apply_overrides(s, o, Use::optimize);
-  apply_dds_flags(s, a.dds);
+  apply_dds_flags(s, a.dds, Use::optimize);
   if (!a.algorithm.empty()) {
     s.optimizer.algorithm = a.algorithm;
     try {
@@ -342,7 +342,7 @@ int cmd_profile(const ProfileArgs& a) {
   o.domain_id = a.domain;
   o.lanes = a.lanes;
   apply_overrides(s, o);
-  apply_dds_flags(s, a.dds);
+  apply_dds_flags(s, a.dds, Use::all);
   if (!s.dds.profile.empty())
     throw InputError(a.scenario.empty() ? "command line" : a.scenario, "dds.profile",
                      "the built-in settings (a profile is what this command writes)",

@@ -165,11 +165,28 @@ void Participant::enable() {
 void Participant::close() {
   std::lock_guard<std::mutex> g(mu_);
   if (!dp_) return;
+  open_.reset();  // Reader / Writer destructors from now on leave the entities alone
   dp_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(dp_);
   dp_ = nullptr;
   pubs_.clear();
   subs_.clear();
+  kept_listeners_.clear();  // no callback can run any more
+}
+
+void Participant::keep_listener(std::shared_ptr<void> listener) {
+  std::lock_guard<std::mutex> g(mu_);
+  kept_listeners_.push_back(std::move(listener));
+}
+
+void Participant::delete_reader(dds::Subscriber* s, dds::DataReader* r) {
+  std::lock_guard<std::mutex> g(mu_);
+  if (dp_ && s && r) s->delete_datareader(r);
+}
+
+void Participant::delete_writer(dds::Publisher* p, dds::DataWriter* w) {
+  std::lock_guard<std::mutex> g(mu_);
+  if (dp_ && p && w) p->delete_datawriter(w);
 }
 
 dds::Publisher* Participant::publisher(const std::string& partition) {

@@ -44,38 +44,44 @@ nlohmann::json distribution_json(const Distribution& d) {
           {"q50", n(d.q50)},  {"q75", n(d.q75)},   {"q95", n(d.q95)}};
 }
 
-nlohmann::json sample_stats_json(const std::vector<MemberResult>& results) {
+namespace {
+
+// The samples of J and of the four tube times over the members that finished ok.
+struct OkSamples {
+  int ok = 0;
   std::vector<double> J;
   std::array<std::vector<double>, 4> tube;
-  int ok = 0;
-  for (const MemberResult& r : results) {
-    if (r.status != Status::ok) continue;
-    ++ok;
-    J.push_back(r.J);
-    for (std::size_t i = 0; i < 4; ++i) tube[i].push_back(r.tube_s[i]);
+  explicit OkSamples(const std::vector<MemberResult>& results) {
+    for (const MemberResult& r : results) {
+      if (r.status != Status::ok) continue;
+      ++ok;
+      J.push_back(r.J);
+      for (std::size_t i = 0; i < 4; ++i) tube[i].push_back(r.tube_s[i]);
+    }
   }
+};
+
+const char* const kTubeKeys[4] = {"e1", "e2", "e3", "e4"};
+
+}  // namespace
+
+nlohmann::json sample_stats_json(const std::vector<MemberResult>& results) {
+  const OkSamples s(results);
   nlohmann::json j;
   j["samples"] = results.size();
-  j["ok"] = ok;
-  j["J"] = distribution_json(distribution_of(J));
+  j["ok"] = s.ok;
+  j["J"] = distribution_json(distribution_of(s.J));
   nlohmann::json t;
   for (std::size_t i = 0; i < 4; ++i)
-    t["e" + std::to_string(i + 1)] = distribution_json(distribution_of(tube[i]));
+    t[kTubeKeys[i]] = distribution_json(distribution_of(s.tube[i]));
   j["tube_s"] = t;
   return j;
 }
 
 void print_sample_stats(std::ostream& os, const std::string& title,
                         const std::vector<MemberResult>& results) {
-  std::vector<double> J;
-  std::array<std::vector<double>, 4> tube;
-  int ok = 0;
-  for (const MemberResult& r : results) {
-    if (r.status != Status::ok) continue;
-    ++ok;
-    J.push_back(r.J);
-    for (std::size_t i = 0; i < 4; ++i) tube[i].push_back(r.tube_s[i]);
-  }
+  const OkSamples s(results);
+  const int ok = s.ok;
   char line[256];
   std::snprintf(line, sizeof line, "%s: %d of %zu plants ok\n", title.c_str(), ok, results.size());
   os << line;
@@ -88,9 +94,9 @@ void print_sample_stats(std::ostream& os, const std::string& title,
                   d.mean, d.max, d.q05, d.q50, d.q95);
     os << line;
   };
-  row("J", J);
+  row("J", s.J);
   for (std::size_t i = 0; i < 4; ++i)
-    row(("tube_e" + std::to_string(i + 1) + " [s]").c_str(), tube[i]);
+    row((std::string("tube_") + kTubeKeys[i] + " [s]").c_str(), s.tube[i]);
 }
 
 }  // namespace fjr

@@ -995,7 +995,10 @@ void validate(const Scenario& s, Use use) {
   const PacingSpec& pc = s.episode.pacing;
   if (!(std::isfinite(pc.rtf) && pc.rtf > 0 && pc.rtf <= 1000))
     c.fail("pacing.rtf", "a real-time factor in (0, 1000]", num(pc.rtf));
-  if (pc.deadline_ns <= 0 || pc.deadline_ns > pc.period_ns(s.episode.h_ns))
+  // The deadline is a wall-clock budget per step, so it only binds a paced (real-time) run; in
+  // lock-step it must merely be positive (a tiny h with the default deadline is fine).
+  if (pc.deadline_ns <= 0 ||
+      (pc.mode == PacingMode::realtime && pc.deadline_ns > pc.period_ns(s.episode.h_ns)))
     c.fail("pacing.deadline",
            "a positive time no longer than the wall-clock step h / rtf = " +
                ns_to_s(pc.period_ns(s.episode.h_ns)) + " s",

@@ -170,7 +170,8 @@ bad_cases() {
   bad_opt_file bounds_crossed "'optimizer.lower'" \
     'optimizer: {lower: [0, -2000, 0, 0], upper: [20, -3000, 3000, 500]}'
   bad_opt_file max_evals_zero "'optimizer.max_evals'" 'optimizer: {max_evals: 0}'
-  bad_opt_file T_not_multiple_of_optimizer_h "'optimizer.h'" 'T: 0.005'
+  bad_opt_file T_not_multiple_of_optimizer_h "'optimizer.h'" 'T: 0.005
+optimizer: {h: 0.002}'
   bad_file max_evals_word "'optimizer.max_evals'" 'optimizer: {max_evals: many}'
   bad_file dds_profile_missing "'dds.profile'" 'dds: {profile: no_such_profile.xml}'
   bad_file dds_profile_abs_missing "'dds.profile'" 'dds: {profile: /nonexistent/fjr/profile.xml}'
@@ -185,9 +186,9 @@ bad_cases() {
     'dds: {network: {interfaces: [10.77.0.2], discovery_server: "10.77.0.1"}}'
   bad_file dds_external_role "'dds.external'" 'dds: {external: [robot]}'
   bad_file dds_profile_and_transport "'dds.transport'" \
-    "dds: {profile: $SRC/docker/fastdds_compose.xml, transport: udp}"
+    "dds: {profile: $SRC/profiles/fastdds_compose.xml, transport: udp}"
   bad_file dds_profile_and_network "'dds.network'" \
-    "dds: {profile: $SRC/docker/fastdds_compose.xml, network: {interfaces: [10.77.0.2]}}"
+    "dds: {profile: $SRC/profiles/fastdds_compose.xml, network: {interfaces: [10.77.0.2]}}"
   bad_file cost_R "'cost.R'" 'cost: {R: 0}'
   bad_file cost_Q "'cost.Q'" 'cost: {Q: [1, -0.01, 0.01, 0.01]}'
   bad_file tube_radius "'metrics.tube_radius'" 'metrics: {tube_radius: -1}'
@@ -260,11 +261,11 @@ bad_cases() {
   bad_flag peer_without_interface "--peer" --peer 10.77.0.1
   bad_flag discovery_server_no_port "--discovery-server" --interface 10.77.0.2 --discovery-server 10.77.0.1
   bad_flag external_unknown "--external" --external robot
-  bad_flag transport_with_profile "--transport" --profile "$SRC/docker/fastdds_compose.xml" --transport udp
-  bad_flag network_with_profile "--interface" --profile "$SRC/docker/fastdds_compose.xml" --interface 10.77.0.2
+  bad_flag transport_with_profile "--transport" --profile "$SRC/profiles/fastdds_compose.xml" --transport udp
+  bad_flag network_with_profile "--interface" --profile "$SRC/profiles/fastdds_compose.xml" --interface 10.77.0.2
   bad_flag transport_word "--transport" --transport tcp
   expect_bad "profile:with_profile" "command line" "--interface" -- \
-    profile --profile "$SRC/docker/fastdds_compose.xml" --interface 10.77.0.2
+    profile --profile "$SRC/profiles/fastdds_compose.xml" --interface 10.77.0.2
   expect_bad "discovery-server:listen_no_port" "command line" "--listen" -- \
     discovery-server --listen 10.77.0.1
   expect_bad "discovery-server:listen_name" "command line" "--listen" -- \

@@ -376,6 +376,8 @@ TEST(Network, UnicastPeersOnlyBitIdenticalWithoutAnyMulticastFrame) {
   const std::string out = w / "run";
   NsProc& run = h.start(h.ws(), "workstation", run_args(scn, out, {}), out + ".log");
   const bool done = run.wait(60);
+  plant.signal(SIGTERM);  // an external plant outlives the run: stop it by its pid
+  EXPECT_TRUE(plant.wait(5)) << plant.output();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   stop = true;
   sniffer.join();

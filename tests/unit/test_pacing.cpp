@@ -302,8 +302,10 @@ TEST(PacingScenario, BadValuesNameTheKey) {
   EXPECT_NE(error_of(b + "pacing: {mode: fast}\n").find("pacing.mode"), std::string::npos);
   EXPECT_NE(error_of(b + "pacing: {on_miss: skip}\n").find("pacing.on_miss"), std::string::npos);
   EXPECT_NE(error_of(b + "pacing: {rtf: 0}\n").find("pacing.rtf"), std::string::npos);
-  EXPECT_NE(error_of(b + "pacing: {deadline: 0.002}\n").find("pacing.deadline"),
-            std::string::npos);  // longer than the 1 ms step
+  EXPECT_NE(error_of(b + "pacing: {mode: realtime, deadline: 0.002}\n").find("pacing.deadline"),
+            std::string::npos);  // longer than the 1 ms step of a paced run
+  EXPECT_EQ(error_of(b + "pacing: {deadline: 0.002}\n"), "");  // lock-step: no wall clock to miss
+  EXPECT_NE(error_of(b + "pacing: {deadline: 0}\n").find("pacing.deadline"), std::string::npos);
   EXPECT_NE(error_of(b + "pacing: {watchdog: 0.0001}\n").find("pacing.watchdog"),
             std::string::npos);  // shorter than the deadline
   EXPECT_NE(error_of(b + "pacing: {tempo: 1}\n").find("tempo"), std::string::npos);

@@ -595,10 +595,7 @@ TEST(ScenarioTraceBound, EstimateIsRowsTimesRowBytesPerTracedMember) {
   EXPECT_EQ(estimated_trace_bytes(t, 1), 701 * kTraceRowBytes);
 }
 
-// DISABLED at the end of session 2: the pacing.deadline check (real-time work) now fires first
-// for h = 1e-7; reorder the checks or set pacing.deadline in the test, then re-enable.
-TEST(ScenarioTraceBound,
-     DISABLED_TinyStepIsRefusedWithTheEstimateAndTheSmallestTraceEveryThatFits) {
+TEST(ScenarioTraceBound, TinyStepIsRefusedWithTheEstimateAndTheSmallestTraceEveryThatFits) {
   // --h 1e-7 on the paper scenario: 7e7 steps, about 19.6 GB of trace at the 1 GB default.
   Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
   Overrides o;

@@ -21,6 +21,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "fjr/core/network_options.hpp"
 #include "fjr/core/stop.hpp"  // the stop flag every node loop polls
@@ -96,9 +97,21 @@ class Participant {
   dds::Topic* topic(const std::string& name, dds::TopicDataType* type_if_new);
   void close();
 
+  // Entity teardown for Reader / Writer. A listener is kept until the participant's entities
+  // are deleted: Fast DDS may still be inside one of its callbacks on a receive or event thread
+  // while the entity that owns it goes away (that race corrupted the heap under foreign traffic).
+  void keep_listener(std::shared_ptr<void> listener);
+  // Delete one entity now if the participant is still open (nothing to do after close()).
+  void delete_reader(dds::Subscriber* s, dds::DataReader* r);
+  void delete_writer(dds::Publisher* p, dds::DataWriter* w);
+  // Expires when the participant is closed or destroyed.
+  std::weak_ptr<void> open_token() const { return open_; }
+
  private:
   DdsOptions opt_;
   dds::DomainParticipant* dp_ = nullptr;
+  std::shared_ptr<void> open_ = std::make_shared<int>(0);
+  std::vector<std::shared_ptr<void>> kept_listeners_;
   std::mutex mu_;
   std::vector<std::pair<std::string, dds::Publisher*>> pubs_;
   std::vector<std::pair<std::string, dds::Subscriber*>> subs_;
@@ -138,14 +151,21 @@ class Writer {
   Writer(Participant& p, const char* topic, const std::string& partition, TopicClass c)
       : Writer(p, topic, partition, writer_qos(c, p.options())) {}
   Writer(Participant& p, const char* topic, const std::string& partition,
-         const dds::DataWriterQos& qos) {
+         const dds::DataWriterQos& qos)
+      : p_(&p), open_(p.open_token()), listener_(std::make_shared<L>()) {
     dds::Topic* t = p.topic(topic, new PST());
-    w_ = p.publisher(partition)->create_datawriter(t, qos, &listener_,
-                                                   dds::StatusMask::publication_matched());
+    pub_ = p.publisher(partition);
+    w_ = pub_->create_datawriter(t, qos, listener_.get(), dds::StatusMask::publication_matched());
     if (!w_) throw DdsError(std::string("cannot create the writer of ") + topic);
+    p.keep_listener(listener_);
   }
+  ~Writer() {
+    if (!open_.expired()) p_->delete_writer(pub_, w_);
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
   bool write(T& sample) { return w_->write(&sample); }
-  int matched() const { return listener_.matched.load(); }
+  int matched() const { return listener_->matched.load(); }
   dds::DataWriter* get() const { return w_; }
 
  private:
@@ -155,7 +175,10 @@ class Writer {
       matched.store(s.current_count);
     }
   };
-  L listener_;
+  Participant* p_;
+  std::weak_ptr<void> open_;
+  std::shared_ptr<L> listener_;
+  dds::Publisher* pub_ = nullptr;
   dds::DataWriter* w_ = nullptr;
 };
 
@@ -173,17 +196,28 @@ class Reader {
          LivelinessCallback live = {})
       : Reader(p, topic, partition, reader_qos(c, p.options()), std::move(cb), std::move(live)) {}
   Reader(Participant& p, const char* topic, const std::string& partition,
-         const dds::DataReaderQos& qos, Callback cb, LivelinessCallback live = {}) {
-    listener_.cb = std::move(cb);
-    listener_.live = std::move(live);
+         const dds::DataReaderQos& qos, Callback cb, LivelinessCallback live = {})
+      : p_(&p), open_(p.open_token()), listener_(std::make_shared<L>()) {
+    listener_->cb = std::move(cb);
+    listener_->live = std::move(live);
     dds::Topic* t = p.topic(topic, new PST());
     auto mask = dds::StatusMask::data_available()
                 << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
-    r_ = p.subscriber(partition)->create_datareader(t, qos, &listener_, mask);
+    sub_ = p.subscriber(partition);
+    r_ = sub_->create_datareader(t, qos, listener_.get(), mask);
     if (!r_) throw DdsError(std::string("cannot create the reader of ") + topic);
+    p.keep_listener(listener_);
   }
-  int matched() const { return listener_.matched.load(); }
-  int alive() const { return listener_.alive.load(); }
+  // No callback reaches the owner once this returns (one in progress is waited for); the
+  // listener itself lives on in the participant until its entities are deleted.
+  ~Reader() {
+    listener_->detach();
+    if (!open_.expired()) p_->delete_reader(sub_, r_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+  int matched() const { return listener_->matched.load(); }
+  int alive() const { return listener_->alive.load(); }
   dds::DataReader* get() const { return r_; }
 
  private:
@@ -192,10 +226,15 @@ class Reader {
     LivelinessCallback live;
     std::atomic<int> matched{0};
     std::atomic<int> alive{0};
-    std::mutex mu;
+    std::recursive_mutex mu;  // guards cb, live and sample
     T sample;
+    void detach() {
+      std::lock_guard<std::recursive_mutex> g(mu);
+      cb = nullptr;
+      live = nullptr;
+    }
     void on_data_available(dds::DataReader* r) override {
-      std::lock_guard<std::mutex> g(mu);
+      std::lock_guard<std::recursive_mutex> g(mu);
       dds::SampleInfo info;
       while (r->take_next_sample(&sample, &info) == ReturnCode_OK()) {
         if (info.valid_data && cb) cb(sample, info);
@@ -207,13 +246,17 @@ class Reader {
     }
     void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
       alive.store(s.alive_count);
+      std::lock_guard<std::recursive_mutex> g(mu);
       if (live) live(s.alive_count, s.not_alive_count_change);
     }
   };
   static eprosima::fastrtps::types::ReturnCode_t ReturnCode_OK() {
     return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
-  L listener_;
+  Participant* p_;
+  std::weak_ptr<void> open_;
+  std::shared_ptr<L> listener_;
+  dds::Subscriber* sub_ = nullptr;
   dds::DataReader* r_ = nullptr;
 };
 
