@@ -407,8 +407,12 @@ bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
   //   2. the candidates z + a_k p, a_k = 2^-k (k = 0..kLineSearch-1), p the Newton direction
   //      (newton_direction) cut to |p| <= max_step, as ONE batch: the best of them that lowers f
   //      is the next iterate. Near the optimum a_0 = 1 wins and the convergence is quadratic.
-  // Stops when the predicted decrease -g.p / 2 is below ftol_rel |f|, or no candidate lowers f.
+  // Stops when the predicted decrease -g.p / 2 is below tol |f|, when the step taken lowered f
+  // by less than tol |f|, or when no candidate lowers f; tol = max(ftol_rel, 1e-10): below
+  // that, the differences of the stencil are round-off of the episodes' J, and the iterates
+  // only wander (the polish used to spend ~100 batches at J equal to 10 digits).
   constexpr int kLineSearch = 8;
+  const double tol = std::max(s_.optimizer.ftol_rel, 1e-10);
   auto stop = [&] {
     return fatal_status_ != Status::ok || prog_.evaluation >= s_.optimizer.max_evals;
   };
@@ -428,7 +432,7 @@ bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
     Eigen::Vector4d p = h_ok ? newton_direction(g, H) : Eigen::Vector4d(-g);
     if (p.norm() > max_step) p *= max_step / p.norm();
     const double pred = -0.5 * g.dot(p);
-    if (!(pred > s_.optimizer.ftol_rel * std::abs(m.f))) break;  // converged
+    if (!(pred > tol * std::abs(m.f))) break;  // converged
     // The line search, one batch (candidates that fail the Hurwitz test are never simulated).
     ++prog_.evaluation;
     std::vector<std::vector<double>> cz;
@@ -456,7 +460,15 @@ bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
       }
     }
     if (best == SIZE_MAX) break;  // no candidate lowers f: as far as the grid's J allows
+    const bool negligible = !(fbest < m.f - tol * std::abs(m.f));
     z = cz[best];
+    if (negligible) {  // converged: keep this iterate without another stencil
+      if (ev[best].J < best_J_) {
+        best_J_ = ev[best].J;
+        best_ = sim[best];
+      }
+      break;
+    }
     m = stencil_at(z);
     if (!std::isfinite(m.f)) break;
   }
