@@ -13,6 +13,11 @@ endif()
 # depend on it (ARCHITECTURE.md, "Determinism"). No -ffast-math, no -march=native.
 set(FJR_FP_FLAGS -ffp-contract=off -fno-fast-math)
 set(FJR_WARN_FLAGS -Wall -Wextra -Wpedantic)
+# GCC 12 at -O3 reports -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug
+# 105329, a false positive); it is not a warning about this project's code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND FJR_WARN_FLAGS -Wno-restrict)
+endif()
 add_compile_options(${FJR_FP_FLAGS})
 
 # ccache, when installed, makes rebuilds (and builds in several work trees) cheap.
@@ -76,3 +81,10 @@ endif()
 if(FJR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Install layout (`cmake --install build --prefix P`): P/bin/ holds fjr and the node programs
+# (the launcher finds the nodes beside its own executable), P/share/fjr/ the plot script
+# (found as ../share/fjr/plot_run.py from bin/), the scenarios and the Fast DDS profiles, laid
+# out as in the source tree so a scenario's relative `dds.profile` still resolves.
+install(DIRECTORY scenarios/ DESTINATION share/fjr/scenarios FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")
+install(DIRECTORY profiles/ DESTINATION share/fjr/profiles FILES_MATCHING PATTERN "*.xml")

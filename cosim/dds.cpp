@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <random>
 
+#include "fjr/cosim/network.hpp"
 #include "fjr/cosim/security.hpp"
 
 namespace fjr {
@@ -142,8 +143,10 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
   if (!(opt.drop_data_percent >= 0 && opt.drop_data_percent <= 100))
     throw DdsError("drop_data_percent: expected a number in [0, 100], got " +
                    std::to_string(opt.drop_data_percent));
+  if (const std::string np = network_options_problem(opt); !np.empty()) throw DdsError(np);
   if (opt.profile.empty()) {
     q = loopback_participant_qos(opt.transport, name, opt.drop_data_percent);
+    apply_network(q, opt);  // interfaces, peers, Discovery Server (network.cpp)
   } else if (opt.drop_data_percent > 0) {
     throw DdsError("drop_data_percent needs the built-in loopback profile, not '" + opt.profile +
                    "'");
@@ -211,11 +214,28 @@ void Participant::enable() {
 void Participant::close() {
   std::lock_guard<std::mutex> g(mu_);
   if (!dp_) return;
+  open_.reset();  // Reader / Writer destructors from now on leave the entities alone
   dp_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(dp_);
   dp_ = nullptr;
   pubs_.clear();
   subs_.clear();
+  kept_listeners_.clear();  // no callback can run any more
+}
+
+void Participant::keep_listener(std::shared_ptr<void> listener) {
+  std::lock_guard<std::mutex> g(mu_);
+  kept_listeners_.push_back(std::move(listener));
+}
+
+void Participant::delete_reader(dds::Subscriber* s, dds::DataReader* r) {
+  std::lock_guard<std::mutex> g(mu_);
+  if (dp_ && s && r) s->delete_datareader(r);
+}
+
+void Participant::delete_writer(dds::Publisher* p, dds::DataWriter* w) {
+  std::lock_guard<std::mutex> g(mu_);
+  if (dp_ && p && w) p->delete_datawriter(w);
 }
 
 dds::Publisher* Participant::publisher(const std::string& partition) {

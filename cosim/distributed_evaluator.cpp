@@ -483,6 +483,11 @@ std::uint64_t DistributedEvaluator::reruns() const {
   return impl_->reruns;
 }
 
+void DistributedEvaluator::release_lanes() {
+  std::lock_guard<std::mutex> g(impl_->lanes_mu);
+  for (auto& [id, l] : impl_->lanes) l.client->release();
+}
+
 void DistributedEvaluator::shutdown_lanes(double wait_s) {
   Impl& m = *impl_;
   std::vector<std::uint32_t> ids;

@@ -521,7 +521,14 @@ struct LaneClient::Impl {
 
 LaneClient::LaneClient(Participant& p, std::uint32_t lane, const std::string& scope)
     : impl_(std::make_unique<Impl>(p, lane, scope)) {}
-LaneClient::~LaneClient() = default;
+LaneClient::~LaneClient() {
+  // A client that goes frees its nodes at once (else they wait until its participant's
+  // liveliness lapses). Nothing here may throw.
+  try {
+    if (claimed()) release();
+  } catch (...) {
+  }
+}
 EpisodeOutcome LaneClient::run(const EpisodeSpec& spec, const TraceSink& sink,
                                const ClientRunOptions& o, ClientRunStats* stats) {
   return impl_->run(spec, sink, o, stats);

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   app.add_option("--security", security,
                  "DDS-Security DIR of `fjr security init` (default: the scenario's dds.security)");
   app.add_flag("--no-plot", no_plot, "do not write PNG plots");
-  app.add_flag("--keep-lanes", keep_lanes, "do not ask the lanes to shut down at the end");
+  app.add_flag("--keep-lanes", keep_lanes, "release the lanes at the end instead of asking them to shut down");
   app.add_flag("--split", split,
                "spread one ensemble's members over several idle lanes (slower on 2 cores)");
   app.add_option("--max-members", max_members,
@@ -97,10 +97,10 @@ int main(int argc, char** argv) {
         std::cerr << "fjr-optimizer: " << ev.episodes_run() << " episode run(s) on lanes, "
                   << ev.reruns() << " re-run(s) after a lane failure; " << ev.timing_text() << "\n";
       } catch (...) {
-        if (!keep_lanes) ev.shutdown_lanes(0.5);
+        keep_lanes ? ev.release_lanes() : ev.shutdown_lanes(0.5);
         throw;
       }
-      if (!keep_lanes) ev.shutdown_lanes(1.0);
+      keep_lanes ? ev.release_lanes() : ev.shutdown_lanes(1.0);
     }  // the participant goes here (no /dev/shm leftovers)
     if (stop_requested() && code == 0) code = 3;
     return code;

@@ -86,3 +86,13 @@ target_include_directories(test_trust PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
 target_compile_definitions(test_trust PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 add_dependencies(test_trust fjr-plant fjr-reference fjr-controller fjr-forger)
 fjr_dds_test(test_trust dds "dds;integration" 120 SANITIZE "Trust.Forged*")
+# Lanes across hosts made of network namespaces (issue 10): network QoS and XML, remote plant
+# over a veth with multicast, unicast peers, a Discovery Server, loss, kills, two-host optimize.
+if(TARGET fjr)
+  add_executable(test_network test_network.cpp)
+  target_link_libraries(test_network PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_network PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                             FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}")
+  add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer)
+  fjr_dds_test(test_network network "dds;integration;network" 300)
+endif()

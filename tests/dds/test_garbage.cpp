@@ -306,7 +306,8 @@ TEST(Garbage, FiveHundredEpisodesUnderGarbageOnEveryTopicWithoutACrash) {
     Participant q(dds, "fjr-test-garbage-stop", true);
     LaneClient stopper(q, 0);
     q.enable();
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // Only the owner is obeyed: claim the free nodes, then stop them.
+    EXPECT_TRUE(stopper.claim().ok());
     stopper.shutdown_lane();
     wait_all(children, 3.0);
     q.close();

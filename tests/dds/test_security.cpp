@@ -225,7 +225,8 @@ TEST(Security, SecuredDistributedRunIsBitIdenticalToInProcess) {
 // and, as a forger, writers of commands and controls.
 struct Outsider {
   Outsider(int domain, const std::string& name, bool forger) : p(opts(domain), name, true) {
-    const std::string part = lane_partition(0);
+    // Every partition of lane 0, the runs' scoped ones included (fnmatch patterns).
+    const std::string part = lane_partition(0) + "*";
     auto count = [this](const auto&, const SampleInfo& i) { foreign_sample(i); };
     state_r = std::make_unique<Reader<wire::PlantStatePubSubType>>(
         p, topics::state, part, TopicClass::step,
@@ -251,7 +252,7 @@ struct Outsider {
     trace_r = std::make_unique<Reader<wire::TraceChunkPubSubType>>(p, topics::trace, part,
                                                                    TopicClass::stream, count);
     status_r = std::make_unique<Reader<wire::LaneStatusPubSubType>>(
-        p, topics::status, kStatusPartition, TopicClass::status, count);
+        p, topics::status, status_partition() + "*", TopicClass::status, count);
     if (forger) {
       forge = true;
       cmd_w = std::make_unique<Writer<wire::ControlCommandPubSubType>>(p, topics::command, part,

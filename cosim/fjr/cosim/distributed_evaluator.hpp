@@ -84,6 +84,8 @@ class DistributedEvaluator final : public EpisodeEvaluator {
   // Asks every known lane's nodes to exit (Control(shutdown)), then waits up to wait_s for
   // their STOPPING announcements.
   void shutdown_lanes(double wait_s = 1.0);
+  // Frees every lane's nodes for other clients without stopping them (external nodes).
+  void release_lanes();
 
  private:
   struct Impl;
