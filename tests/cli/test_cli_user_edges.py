@@ -54,10 +54,10 @@ def main():
         if p.returncode != 0 or "CVODE" not in first or "zoh" in first:
             fails.append(f"continuous banner: {first!r}")
 
-        # SIGINT in the middle of a long in-process run (9 members, h = 0.1 ms: seconds).
+        # SIGINT in the middle of a long in-process run (9 members, h = 20 us: about 4 s).
         out = os.path.join(tmp, "sigint")
         ens = os.path.join(src, "scenarios", "ensemble9.yaml")
-        proc = subprocess.Popen([fjr, "run", ens, "--in-process", "--no-plot", "--h", "0.0001",
+        proc = subprocess.Popen([fjr, "run", ens, "--in-process", "--no-plot", "--h", "0.00002",
                                  "--out", out], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True)
         time.sleep(0.5)
