@@ -99,7 +99,11 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
   int code = 3;
   try {
     for (int l = 0; l < nlanes; ++l) {
-      std::vector<std::string> args = {"--lane", std::to_string(l), "--scope", scope};
+      std::vector<std::string> args = {"--lane", std::to_string(l)};
+      if (!scope.empty()) {
+        args.push_back("--scope");
+        args.push_back(scope);
+      }
       if (!opt_prefix.empty()) {
         args.push_back("--owner");
         args.push_back(opt_prefix);
@@ -123,8 +127,11 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
     }
     if (dds.network.any() || !external.empty())
       progress << "fjr: DDS: " << describe_network(dds) << "\n";
-    std::vector<std::string> oargs = {
-        "--scenario", scenario_file.path(), "--out", job.dir, "--scope", scope};
+    std::vector<std::string> oargs = {"--scenario", scenario_file.path(), "--out", job.dir};
+    if (!scope.empty()) {
+      oargs.push_back("--scope");
+      oargs.push_back(scope);
+    }
     if (!opt_prefix.empty()) {
       oargs.push_back("--guid-prefix");
       oargs.push_back(opt_prefix);

@@ -332,6 +332,35 @@ TEST(Optimize, R01TwoLanesEqualsInProcessAndFindsTheOptimum) {
   fs::remove_all(dir);
 }
 
+TEST(Optimize, RunsDuringAnOptimisationOnItsDomainChangeNeitherResult) {
+  // Lanes are scoped per launcher (their own partitions, nodes owned by their launcher): two
+  // `fjr run` on the domain and lane of a running `fjr optimize` finish with their solo bits,
+  // and the optimisation with the in-process answer.
+  const fs::path dir = work_dir("run-during");
+  const json ip = in_process("paper_r10.yaml", dir);
+  Proc solo = start({"run", scenario("paper_r10.yaml"), "--in-process", "--no-plot", "--out",
+                     (dir / "run-ip").string()},
+                    dir, "run-ip");
+  ASSERT_EQ(finish(solo, 60), 0) << diagnostics(solo);
+  const double Jsolo = summary(dir / "run-ip")["members"][0]["J"].get<double>();
+  const fs::path out = dir / "dds";
+  Proc p = start(distributed_args("paper_r10.yaml", 6, 1, out), dir, "dds");
+  ASSERT_TRUE(wait_for(p, 60, [&] { return history_rows(out) >= 10; })) << diagnostics(p);
+  for (int k = 0; k < 2; ++k) {
+    const std::string tag = "run" + std::to_string(k);
+    Proc r = start({"run", scenario("paper_r10.yaml"), "--no-plot", "--domain",
+                    std::to_string(kDomainBase + 6), "--out", (dir / tag).string()},
+                   dir, tag);
+    ASSERT_EQ(finish(r, 60), 0) << diagnostics(r);
+    const double J = summary(dir / tag)["members"][0]["J"].get<double>();
+    EXPECT_TRUE(same_bits(J, Jsolo)) << tag << ": J " << J << " vs solo " << Jsolo;
+  }
+  EXPECT_FALSE(poll(p)) << "the optimisation ended while the runs went on: " << diagnostics(p);
+  ASSERT_EQ(finish(p, 150), 0) << diagnostics(p);
+  expect_same_gains(summary(out)["optimizer"], ip);
+  fs::remove_all(dir);
+}
+
 TEST(Optimize, NoLaneLeftIsAClearError) {
   // One lane whose plant is killed: no lane is left, the run stops with exit code 3 and says so.
   const fs::path dir = work_dir("nolane");

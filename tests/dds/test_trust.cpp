@@ -131,9 +131,9 @@ TEST(Trust, TwoRunsOnOneDomainAndLaneGiveTheirSoloBits) {
   s1.episode.hold = Hold::affine;
   s1.episode.members[0].gains = Gains{3.0, -650.0, 1400.0, 24.0};
   RunResult d0, d1;
-  std::thread t0([&] { d0 = distributed(s0, LaunchOptions{0, "", false, {}}); });
+  std::thread t0([&] { d0 = distributed(s0, LaunchOptions{}); });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  std::thread t1([&] { d1 = distributed(s1, LaunchOptions{0, "", false, {}}); });
+  std::thread t1([&] { d1 = distributed(s1, LaunchOptions{}); });
   t0.join();
   t1.join();
   expect_identical(in_process(s0), d0);

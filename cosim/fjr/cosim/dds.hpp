@@ -183,7 +183,8 @@ class Writer {
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
-  bool write(T& sample) { return w_->write(&sample); }
+  // False once the participant is closed (its entities are gone) or when Fast DDS refuses.
+  bool write(T& sample) { return !open_.expired() && w_->write(&sample); }
   int matched() const { return listener_->matched.load(); }
   dds::DataWriter* get() const { return w_; }
 
