@@ -33,7 +33,7 @@
 //                                              # when the key is present
 //   continuous: {rtol: 1.0e-10, atol: 1.0e-12, max_steps: 1000000}
 //   dds: {domain: 42, profile: "", transport: shm+udp, data_sharing: false, ready_timeout: 10,
-//         step_timeout: 3, lanes: 1}
+//         step_timeout: 3, lanes: 1, observers: 0}
 //        # profile: a Fast DDS XML file; a relative path is taken relative to the scenario file
 //        # security: DIR of `fjr security init` (DDS-Security on), relative like profile
 //        # (stored absolute)
@@ -648,7 +648,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
     if (m.has("dds")) {
       MapReader dm(c, m.get("dds"), "dds",
                    {"domain", "profile", "transport", "data_sharing", "ready_timeout",
-                    "step_timeout", "lanes", "security", "network", "external"});
+                    "step_timeout", "lanes", "security", "network", "external", "observers"});
       DdsConfig& d = s.dds;
       if (dm.has("domain"))
         d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
@@ -700,6 +700,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
         d.step_timeout_s = read_number(c, dm.get("step_timeout"), "dds.step_timeout");
       if (dm.has("lanes"))
         d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
+      if (dm.has("observers"))
+        d.observers =
+            static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, 16));
     }
 
     if (m.has("pacing")) {
@@ -1238,7 +1241,8 @@ std::string resolved_yaml(const Scenario& s) {
     << "\n  transport: " << yaml_quote(dds.transport)
     << "\n  data_sharing: " << (dds.data_sharing ? "true" : "false")
     << "\n  ready_timeout: " << num17(dds.ready_timeout_s)
-    << "\n  step_timeout: " << num17(dds.step_timeout_s) << "\n  lanes: " << dds.lanes << "\n";
+    << "\n  step_timeout: " << num17(dds.step_timeout_s) << "\n  lanes: " << dds.lanes
+    << "\n  observers: " << dds.observers << "\n";
   if (!dds.security.empty()) y << "  security: " << yaml_quote(dds.security) << "\n";
   auto list = [](const std::vector<std::string>& v) {
     std::string t = "[";

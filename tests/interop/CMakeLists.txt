@@ -12,3 +12,9 @@ if(CycloneDDS_FOUND AND TARGET fjr)
 else()
   set(FJR_OBSERVER_BIN "")
 endif()
+find_program(FJR_PYTHON3_INTEROP python3 REQUIRED)
+add_test(NAME interop.CycloneObserverRecordsAWholeEpisodeBitForBit
+         COMMAND ${FJR_PYTHON3_INTEROP} ${CMAKE_CURRENT_SOURCE_DIR}/test_cyclone_observer.py
+                 $<TARGET_FILE:fjr> "${FJR_OBSERVER_BIN}" ${FJR_SOURCE_ROOT} 228)
+set_tests_properties(interop.CycloneObserverRecordsAWholeEpisodeBitForBit PROPERTIES
+                     TIMEOUT 240 LABELS "dds;interop" SKIP_RETURN_CODE 77)

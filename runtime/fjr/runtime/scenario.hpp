@@ -41,6 +41,9 @@ struct DdsConfig {
   // Roles (plant, reference, controller) that run elsewhere: the launchers start only the
   // others and attach to these (`dds.external`, `--external`).
   std::vector<std::string> external;
+  // Foreign recorders the ready barrier waits for: each answers the spec with an Ack(ready) of
+  // role ROLE_OBSERVER (docs/wire.md), so it gets every step from 0.
+  int observers = 0;
   // Fault injection: > 0 runs every node over Fast DDS's lossy test transport (UDP only,
   // loopback), dropping this percentage of DATA messages (DdsOptions::drop_data_percent).
   // Not read from YAML; set by tests and benches.
