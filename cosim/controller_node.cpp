@@ -43,9 +43,9 @@ class ControllerNode final : public Node {
 
  private:
   bool connected() const override {
-    return cmd_w_.matched() >= 1 && result_w_.matched() >= 1 && state_r_.matched() >= 1 &&
-           ref_r_.matched() >= 1 &&
-           (trace_members_.empty() || trace_every_ <= 0 || trace_w_.matched() >= 1);
+    return cmd_w_.matched() >= 1 + observers_ && result_w_.matched() >= 1 &&
+           state_r_.matched() >= 1 && ref_r_.matched() >= 1 &&
+           (trace_members_.empty() || trace_every_ <= 0 || trace_w_.matched() >= 1 + observers_);
   }
   std::string match_text() const override {
     return "command writer " + std::to_string(cmd_w_.matched()) + ", result writer " +

@@ -13,6 +13,7 @@
 #include <optional>
 #include <random>
 #include <set>
+#include <sstream>
 
 #include "fjr/cosim/node.hpp"
 #include "fjr/cosim/wire_convert.hpp"
@@ -77,6 +78,7 @@ struct LaneClient::Impl {
   std::set<std::uint8_t> ready;
   std::map<std::uint8_t, double> ready_at_s;
   std::string refused, rejected, stopping;
+  std::set<std::string> observers_ready;  // writer GUIDs of ROLE_OBSERVER acks (docs/wire.md)
   std::int64_t progress_step = -1, progress_ns = 0;
   std::optional<wire::EpisodeResult> result;
   std::optional<wire::EpisodeResult> plant_result;  // real time: the plant's timing or failure
@@ -133,7 +135,15 @@ struct LaneClient::Impl {
       return;
     }
     if (!same_episode(h, key)) return;
-    if (role < wire::ROLE_PLANT || role > wire::ROLE_CONTROLLER) return;  // e.g. an observer
+    if (role == wire::ROLE_OBSERVER && a.kind() == wire::ACK_READY) {
+      // A foreign recorder (dds.observers): counted once per writer, never pinned.
+      std::ostringstream guid;
+      guid << info.sample_identity.writer_guid();
+      observers_ready.insert(guid.str());
+      cv.notify_all();
+      return;
+    }
+    if (role < wire::ROLE_PLANT || role > wire::ROLE_CONTROLLER) return;
     if (writer_prefix(info) != pin(role)) {
       forged("Ack", role, info);
       return;
@@ -326,6 +336,7 @@ struct LaneClient::Impl {
     episode_t0_ns = monotonic_ns();
     ready.clear();
     ready_at_s.clear();
+    observers_ready.clear();
     refused.clear();
     rejected.clear();
     stopping.clear();
@@ -342,7 +353,7 @@ struct LaneClient::Impl {
           w.trace().members().push_back(m);
     w.trace().every(w.trace().members().empty() ? 0u : static_cast<std::uint32_t>(o.trace_every));
     w.step_timeout_s(t.step_s);
-    w.reserved(0);
+    w.observers(static_cast<std::uint32_t>(std::max(0, o.observers)));
 
     Status abort_status = Status::peer_lost;
     auto check = [&]() -> std::string {
@@ -366,7 +377,9 @@ struct LaneClient::Impl {
     };
 
     // The ready barrier: the spec again every 100 ms until all three nodes are ready.
-    while (!std::all_of(kRoles.begin(), kRoles.end(), [&](auto r) { return ready.count(r); })) {
+    const std::size_t observers = static_cast<std::size_t>(std::max(0, o.observers));
+    while (observers_ready.size() < observers ||
+           !std::all_of(kRoles.begin(), kRoles.end(), [&](auto r) { return ready.count(r); })) {
       if (!refused.empty())
         return failed_outcome(B, Status::invalid_input, "lane refused the episode: " + refused);
       if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
@@ -374,6 +387,10 @@ struct LaneClient::Impl {
         std::string missing;
         for (auto r : kRoles)
           if (!ready.count(r)) missing += std::string(missing.empty() ? "" : ", ") + role_name(r);
+        if (observers_ready.size() < observers)
+          missing += std::string(missing.empty() ? "" : ", ") +
+                     std::to_string(observers - observers_ready.size()) + " of " +
+                     std::to_string(observers) + " observers (dds.observers)";
         return abort_with(Status::timeout, "no Ack(ready) from the " + missing + " of " + lane_s +
                                                " within " + secs(t.ready_s) + " s");
       }

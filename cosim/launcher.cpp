@@ -103,7 +103,9 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
   // GUID Fast DDS fixes before it is enabled (lane.hpp, "Ownership and pinned peers"). With an
   // external node the lane uses the unscoped partitions, where a node started by hand lives;
   // the claim then keeps other clients off it.
-  const std::string scope = external.empty() ? random_scope() : std::string();
+  // So does a run with foreign recorders (dds.observers): they subscribe to fjr.lane.<lane>.
+  const std::string scope =
+      external.empty() && s.dds.observers == 0 ? random_scope() : std::string();
   Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane), true);
   // With DDS-Security the plugins adjust the GUID prefix when the participant is enabled, so
   // the nodes are not told an owner: they are free-standing in the run's scope and the client
@@ -157,6 +159,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       p.enable();
       ClientRunOptions co;
       co.timeouts = timeouts_of(s.dds);
+      co.observers = s.dds.observers;
       co.trace_members = trace_members;
       co.trace_every = trace_every;
       co.progress = &progress;
@@ -264,6 +267,10 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                      << std::flush;
             break;
           }
+        // Observers (dds.observers) get a second to complete their reliable record (trace
+        // chunks still being repaired) before the nodes and their writers go away.
+        if (s.dds.observers > 0 && !stop_requested())
+          std::this_thread::sleep_for(std::chrono::seconds(1));
       }
       // Every node's counters after the episode: wait (up to 0.6 s) for one more status
       // announcement of each live node (they come every 0.25 s).

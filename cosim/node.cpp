@@ -196,6 +196,7 @@ void Node::on_spec(const wire::EpisodeSpec& w, const dds::SampleInfo& info) {
   timeouts_.step_s = w.step_timeout_s() > 0 ? w.step_timeout_s() : Timeouts{}.step_s;
   trace_members_.assign(w.trace().members().begin(), w.trace().members().end());
   trace_every_ = static_cast<int>(w.trace().every());
+  observers_ = static_cast<int>(std::min<std::uint32_t>(w.observers(), 16));
   have_episode_ = true;
   ready_sent_ = started_ = finished_ = false;
   pinned_ = false;

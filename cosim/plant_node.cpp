@@ -23,7 +23,7 @@ class PlantNode final : public Node {
 
  private:
   bool connected() const override {
-    return state_w_.matched() >= 1 && cmd_r_.matched() >= 1 &&
+    return state_w_.matched() >= 1 + observers_ && cmd_r_.matched() >= 1 &&
            (!realtime() || result_w_.matched() >= 1);
   }
   bool realtime() const { return spec_.pacing.mode == PacingMode::realtime; }

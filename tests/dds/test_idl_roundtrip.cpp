@@ -173,7 +173,7 @@ TEST(IdlRoundtrip, EpisodeSpecFullBoundsAndConversion) {
   for (int m = 0; m < kMaxMembers; ++m) w.trace().members().push_back(g.ul());
   w.trace().every(g.ul());
   w.step_timeout_s(g.d());
-  w.reserved(g.ul());
+  w.observers(g.ul());
   ASSERT_EQ(w.members().size(), 64u);
   ASSERT_EQ(w.reference().terms().size(), 16u);
 
@@ -187,7 +187,7 @@ TEST(IdlRoundtrip, EpisodeSpecFullBoundsAndConversion) {
   EXPECT_EQ(r.trace().members(), w.trace().members());
   EXPECT_EQ(r.trace().every(), w.trace().every());
   EXPECT_TRUE(same_bits(r.step_timeout_s(), w.step_timeout_s()));
-  EXPECT_EQ(r.reserved(), w.reserved());
+  EXPECT_EQ(r.observers(), w.observers());
 
   const EpisodeSpec back = from_wire(r);
   EXPECT_TRUE(back == spec);  // every field (doubles with ==, exact)

@@ -3,17 +3,19 @@
  *
  *   fjr-cyclone-observer --domain D --lane L --out DIR [--partition P] [--timeout S]
  *
- * It follows the contract of docs/wire.md: it reads the lane's EpisodeSpec (partition
- * fjr.lane.<L>, or the one `fjr run` prints for its own lanes), answers it with an Ack(ready) whose
- * header names the role ROLE_OBSERVER once its own readers have matched the plant's and the
- * controller's writers (a scenario with dds.observers: 1 waits for that, so the record starts at
- * step 0), then records PlantState, ControlCommand and TraceChunk samples of that (nonce, episode),
- * drops the loop's own resends by step, and stops at the EpisodeResult once every trace chunk has
- * arrived. It writes, with 17 significant digits: DIR/observed_states.csv    step,x1,x2,x3,x4
- * member 0, PlantState(k) DIR/observed_commands.csv  step,u                member 0,
- * ControlCommand(k) DIR/observed_trace.csv     t,x1,..,u_ss          the TraceChunk rows of member
- * 0, in order Exit codes: 0 a whole episode recorded, 1 timeout or incomplete, 2 bad arguments.
- * Discovery is confined to loopback (127.0.0.1, multicast on lo), like every fjr participant. */
+ * It follows docs/wire.md: it reads the lane's EpisodeSpec (partition fjr.lane.<L>, or the one
+ * `fjr run` prints), answers it with an Ack(ready) of role ROLE_OBSERVER once its readers have
+ * matched the plant's and the controller's writers (dds.observers makes the lane wait for it,
+ * and the writers wait until they have matched the observer too, so the record starts at step
+ * 0), records PlantState, ControlCommand and TraceChunk samples of that (nonce, episode), drops
+ * the loop's own resends by step, and stops at the EpisodeResult once every trace chunk is in.
+ * It writes, with 17 significant digits:
+ *   DIR/observed_states.csv    step,x1,x2,x3,x4   member 0, PlantState(k)
+ *   DIR/observed_commands.csv  step,u             member 0, ControlCommand(k)
+ *   DIR/observed_trace.csv     t,x1,..,u_ss       the TraceChunk rows of member 0, in order
+ * Exit codes: 0 recorded (the result, every trace chunk, both streams from step 0; best-effort
+ * samples this reader dropped are counted, the loop does not re-send them), 1 timeout or
+ * incomplete, 2 bad arguments. Discovery stays on loopback (127.0.0.1, multicast on lo). */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -272,7 +274,11 @@ int main(int argc, char** argv) {
     }
     if (n > 0) dds_return_loan(r_result, buf, n);
 
-    if (have_result && (got_chunks >= want_chunks || now_ns() - result_at > 3000000000LL)) break;
+    /* The last PlantState may arrive after the result (another writer, another path): drain
+     * for 200 ms once everything reliable is in. */
+    if (have_result && ((got_chunks >= want_chunks && now_ns() - result_at > 200000000LL) ||
+                        now_ns() - result_at > 3000000000LL))
+      break;
     if (!any) dds_sleepfor(DDS_MSECS(1));
   }
 
@@ -290,6 +296,12 @@ int main(int argc, char** argv) {
       ++n_states;
     }
   fclose(f);
+  int shown = 0;
+  for (int64_t k = 0; k <= steps && shown < 8; ++k)
+    if (!states[k].have) {
+      fprintf(stderr, "fjr-cyclone-observer: no PlantState(%lld)\n", (long long)k);
+      ++shown;
+    }
   snprintf(path, sizeof path, "%s/observed_commands.csv", out);
   f = fopen(path, "w");
   if (!f) return usage("cannot write into --out");
@@ -323,7 +335,7 @@ int main(int argc, char** argv) {
       (long long)n_cmds, (long long)steps, got_chunks, want_chunks, (long long)n_rows,
       (unsigned long long)dup_states, (unsigned long long)dup_cmds, (unsigned long long)foreign);
   dds_delete(dom);
-  const int complete =
-      have_result && n_states == steps + 1 && n_cmds == steps && got_chunks == want_chunks;
+  const int complete = have_result && got_chunks == want_chunks && states[0].have &&
+                       (steps == 0 || cmds[0].have);
   return complete ? 0 : 1;
 }

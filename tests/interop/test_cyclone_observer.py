@@ -5,7 +5,9 @@ Runs `fjr run` of the paper scenario with `dds.observers: 1` over DDS (loopback)
 observer tests/interop/cyclone_observer.c beside it; the lane waits for the observer's
 Ack(ready), so the observer must get every step from 0: each PlantState(k) of member 0 equals
 row k of trace.csv (x1..x4), each ControlCommand(k) equals its u, and the trace rows that
-crossed the trace topic equal trace.csv, all compared as 17-digit text.
+crossed the trace topic equal trace.csv, all compared as 17-digit text. The per-step topics
+are best effort, so a sample the observer itself dropped is not re-sent: up to 2 % of them may
+be missing (the counts are printed); the reliable trace must be complete.
 
 usage: test_cyclone_observer.py FJR OBSERVER SOURCE_ROOT DOMAIN
 (OBSERVER empty: Cyclone DDS is not installed; the test prints why and is skipped.)
@@ -61,13 +63,21 @@ def main():
                 cmds = list(csv.reader(f))[1:]
             with open(os.path.join(rec, "observed_trace.csv")) as f:
                 otrace = list(csv.reader(f))[1:]
-            if len(states) != len(trace):
-                fails.append(f"{len(states)} states observed, trace has {len(trace)} rows")
+            # The per-step topics are best effort: a sample the observer's socket dropped is
+            # not sent again when the loop's own peer got it. So: every sample that arrived
+            # equals trace.csv, step 0 is there (the ready barrier waited for the observer),
+            # and at most MAX_LOSS of either stream is missing; the reliable trace is complete.
+            MAX_LOSS = 0.02
+            if not states or states[0][0] != "0" or not cmds or cmds[0][0] != "0":
+                fails.append("step 0 was not recorded: the lane did not wait for the observer")
+            for name, got, want in (("states", len(states), len(trace)),
+                                    ("commands", len(cmds), len(trace) - 1)):
+                print(f"{name}: {got} of {want} recorded")
+                if got < (1 - MAX_LOSS) * want:
+                    fails.append(f"only {got} of {want} {name} recorded")
             bad = [s[0] for s in states if s[1:5] != trace[int(s[0])][1:5]]
             if bad:
                 fails.append(f"{len(bad)} states differ from trace.csv, first at step {bad[0]}")
-            if len(cmds) != len(trace) - 1:
-                fails.append(f"{len(cmds)} commands observed, expected {len(trace) - 1}")
             bad = [c[0] for c in cmds if c[1] != trace[int(c[0])][10]]
             if bad:
                 fails.append(f"{len(bad)} commands differ from trace.csv, first at step {bad[0]}")

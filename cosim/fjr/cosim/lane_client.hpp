@@ -22,6 +22,9 @@ struct ClientRunOptions {
   Timeouts timeouts;  // ready_s, step_s (sent to the nodes in the spec), status_loss_s, ...
   std::vector<std::uint32_t> trace_members;
   int trace_every = 1;  // 0: no trace
+  // Foreign recorders to wait for at the ready barrier: Ack(ready) from this many distinct
+  // writers with the role ROLE_OBSERVER (dds.observers; docs/wire.md).
+  int observers = 0;
   // Called every few ms while waiting; a non-empty string aborts the episode with it as the
   // reason (and `abort_status` as the status), e.g. a dead child process.
   std::function<std::string(Status& abort_status)> check;

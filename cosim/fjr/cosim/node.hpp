@@ -87,6 +87,7 @@ class Node {
   EpisodeSpec spec_;
   std::vector<std::uint32_t> trace_members_;
   int trace_every_ = 0;
+  int observers_ = 0;  // foreign recorders our step/trace writers must also match (docs/wire.md)
   Writer<wire::AckPubSubType> ack_w_;
   Writer<wire::LaneStatusPubSubType> status_w_;
 
