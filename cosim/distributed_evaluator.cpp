@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "fjr/cosim/node.hpp"
 #include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
@@ -22,18 +23,6 @@ namespace {
 
 constexpr std::array<std::uint8_t, 3> kRoles = {wire::ROLE_PLANT, wire::ROLE_REFERENCE,
                                                 wire::ROLE_CONTROLLER};
-
-const char* role_word(std::uint8_t r) {
-  switch (r) {
-    case wire::ROLE_PLANT:
-      return "plant";
-    case wire::ROLE_REFERENCE:
-      return "reference";
-    case wire::ROLE_CONTROLLER:
-      return "controller";
-  }
-  return "node";
-}
 
 std::string interrupted_reason() {
   const int sig = stop_signal();
@@ -130,7 +119,7 @@ struct DistributedEvaluator::Impl {
           why = "(pid " + std::to_string(e.pid) + ") not heard again";
       }
       if (!why.empty())
-        missing += std::string(missing.empty() ? "" : "; ") + role_word(r) + " of lane " +
+        missing += std::string(missing.empty() ? "" : "; ") + role_name(r) + " of lane " +
                    std::to_string(id) + " " + why;
     }
     return missing;

@@ -3,26 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fjr/cosim/node.hpp"
 #include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace fjr {
-
-namespace {
-
-const char* role_word(std::uint8_t r) {
-  switch (r) {
-    case wire::ROLE_PLANT:
-      return "plant";
-    case wire::ROLE_REFERENCE:
-      return "reference";
-    case wire::ROLE_CONTROLLER:
-      return "controller";
-  }
-  return nullptr;
-}
-
-}  // namespace
 
 struct LaneWatch::Impl {
   Impl(Participant& p, std::uint32_t l, const std::string& scope)
@@ -34,8 +19,8 @@ struct LaneWatch::Impl {
 
   void on_status(const wire::LaneStatus& s) {
     if (s.header().lane() != lane) return;
-    const char* r = role_word(s.header().source_role());
-    if (!r) return;
+    if (!is_node_role(s.header().source_role())) return;
+    const char* r = role_name(s.header().source_role());
     std::lock_guard<std::mutex> g(mu);
     SeenNode& n = nodes[r];
     n.role = r;

@@ -47,8 +47,14 @@ const char* role_name(std::uint8_t r) {
       return "controller";
     case wire::ROLE_CLIENT:
       return "client";
+    case wire::ROLE_OBSERVER:
+      return "observer";
   }
   return "unknown role";
+}
+
+bool is_node_role(std::uint8_t r) {
+  return r == wire::ROLE_PLANT || r == wire::ROLE_REFERENCE || r == wire::ROLE_CONTROLLER;
 }
 
 std::string host_name() {

@@ -33,6 +33,8 @@ namespace fjr {
 
 std::uint8_t wire_role(NodeRole r);
 const char* role_name(std::uint8_t wire_role);  // "plant", ..., "client", "unknown role"
+// True for the three node roles (plant, reference, controller).
+bool is_node_role(std::uint8_t wire_role);
 std::string host_name();
 std::string secs(double s);  // 3 significant digits
 
