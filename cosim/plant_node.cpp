@@ -115,16 +115,7 @@ class PlantNode final : public Node {
       return;
     }
     CommandData cmd;
-    try {
-      cmd = from_wire(c);
-    } catch (const WireError&) {
-      ++cnt_.malformed();
-      return;
-    }
-    // Non-finite inputs are counted here; PlantRole masks those members and never integrates them.
-    for (const auto& m : c.members())
-      if (count_nonfinite(m) > 0) ++cnt_.nonfinite();
-    ++cnt_.accepted();
+    if (!accept(c, cmd)) return;
     const std::int64_t t0 = monotonic_ns();
     const PlantStateData& s = plant_->advance(cmd);
     const std::int64_t t1 = monotonic_ns();
@@ -138,16 +129,23 @@ class PlantNode final : public Node {
       return;
     }
     CommandData cmd;
+    if (accept(c, cmd)) rt_.on_command(k, cmd, arrival);
+  }
+
+  // A command of the right step and size: decoded into cmd and counted (accepted, or
+  // malformed: false). Non-finite inputs are counted here; PlantRole masks those members and
+  // never integrates them.
+  bool accept(const wire::ControlCommand& c, CommandData& cmd) {
     try {
       cmd = from_wire(c);
     } catch (const WireError&) {
       ++cnt_.malformed();
-      return;
+      return false;
     }
     for (const auto& m : c.members())
       if (count_nonfinite(m) > 0) ++cnt_.nonfinite();
     ++cnt_.accepted();
-    rt_.on_command(k, cmd, arrival);
+    return true;
   }
 
   void tick(std::int64_t now) override {
