@@ -8,23 +8,29 @@ include(GoogleTest)
 
 # fjr_dds_test(EXE SOURCE LABELS TIMEOUT [SANITIZE FILTER]): the executable, and its cases
 # discovered as ctest tests <prefix>.<Suite.Case>; the cases matching the gtest filter SANITIZE
-# (hostile traffic, killed nodes) also get the label `sanitize` (the sanitizer build of CI).
+# (hostile traffic, killed nodes) get the label `sanitize` (the sanitizer build of CI).
 function(fjr_dds_test exe prefix labels timeout)
   cmake_parse_arguments(ARG "" "SANITIZE" "" ${ARGN})
   set_target_properties(${exe} PROPERTIES CROSSCOMPILING_EMULATOR
                                           ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh)
   fjr_target_warnings(${exe})
+  # One label per case: CMake 3.25's gtest_discover_tests flattens PROPERTIES, so a list value
+  # keeps only its first element (the rest became bogus property names, and `ctest -L sanitize`
+  # found nothing). The cases of the SANITIZE filter are labelled `sanitize`, the others by
+  # the first of `labels`.
+  list(GET labels 0 labels_one)
+  set(labels_san sanitize)
   if(ARG_SANITIZE)
     gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. TEST_FILTER ${ARG_SANITIZE}
                          DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
-                         PROPERTIES TIMEOUT ${timeout} LABELS "${labels};sanitize")
+                         PROPERTIES TIMEOUT ${timeout} LABELS "${labels_san}")
     if(NOT ARG_SANITIZE STREQUAL "*")
       gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. TEST_FILTER -${ARG_SANITIZE}
-                           DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
+                           DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES TIMEOUT ${timeout} LABELS "${labels_one}")
     endif()
   else()
     gtest_discover_tests(${exe} TEST_PREFIX ${prefix}. DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
-                         PROPERTIES TIMEOUT ${timeout} LABELS "${labels}")
+                         PROPERTIES TIMEOUT ${timeout} LABELS "${labels_one}")
   endif()
 endfunction()
 
