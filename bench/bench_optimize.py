@@ -64,6 +64,8 @@ def main():
     ap.add_argument("--domain-base", type=int, default=200)
     ap.add_argument("--keep", default=None, help="keep the output directories here")
     ap.add_argument("--timeout", type=float, default=900.0, help="per run, seconds")
+    ap.add_argument("--no-scipy", action="store_true",
+                    help="skip the SciPy baseline (bench/scipy_baseline.py, about 2-3 minutes)")
     a = ap.parse_args()
     fjr = a.fjr
     if fjr is None:
@@ -77,6 +79,7 @@ def main():
 
     rows = [
         ("in-process", "ensemble (B=9)", ["--in-process"], {}),
+        ("in-process", "2 lanes (threads)", ["--in-process", "--lanes", "2"], {}),
         ("DDS 1 lane", "ensemble (B=9)", ["--lanes", "1"], {}),
         ("DDS 2 lanes", "ensemble (B=9)", ["--lanes", "2"], {}),
         ("DDS 2 lanes", "ensemble, split 5+4", ["--lanes", "2", "--split"], {}),
@@ -94,6 +97,7 @@ def main():
     hdr = f"{'mode':<12} {'gradients':<28} {'wall [s]':>9} {'optimiser':>9} {'episodes':>9} {'lane runs':>9} {'evals':>6} {'best J (continuous)':>20} {'rel. err':>9} {'status':>8}"
     print(hdr)
     print("-" * len(hdr))
+    walls = {}
     for i, (mode, grad, extra, env) in enumerate(rows):
         out = os.path.join(base, f"run{i}")
         shutil.rmtree(out, ignore_errors=True)
@@ -108,6 +112,8 @@ def main():
         Jc = o.get("best_J_continuous")
         rel = abs(Jc - R10_OPTIMUM) / R10_OPTIMUM if isinstance(Jc, (int, float)) else float("nan")
         runs_s = str(runs) if runs is not None else str(o.get("episodes", "-"))
+        if rc == 0:
+            walls[(mode, grad)] = wall
         print(f"{mode:<12} {grad:<28} {wall:9.1f} {o.get('wall_s', float('nan')):9.1f} {o.get('episodes', '-'):>9} "
               f"{runs_s:>9} {o.get('evaluations', '-'):>6} {Jc if Jc is not None else float('nan'):20.10f} "
               f"{rel:9.1e} {s.get('status', 'rc=' + str(rc)):>8}", flush=True)
@@ -115,6 +121,36 @@ def main():
             print("   " + " ".join(cmd) + "\n   " + "\n   ".join(err.replace("\r", "\n").splitlines()[-5:]))
     print("wall: the whole command (lanes and optimiser start-up included); optimiser: GainOptimizer's own time;")
     print("episodes: the optimiser's ensemble episodes; lane runs: episodes the lanes ran (split parts, B = 1 members).")
+    ip = walls.get(("in-process", "ensemble (B=9)"))
+    d1 = walls.get(("DDS 1 lane", "ensemble (B=9)"))
+    if ip and d1:
+        print(f"ratio DDS 1 lane / in-process: {d1 / ip:.2f}")
+    ip2 = walls.get(("in-process", "2 lanes (threads)"))
+    if ip and ip2:
+        print(f"speed-up of 2 in-process lanes (threads) over 1: {ip / ip2:.2f}")
+    d2 = walls.get(("DDS 2 lanes", "ensemble (B=9)"))
+    if d1 and d2:
+        print(f"speed-up of 2 DDS lanes over 1: {d1 / d2:.2f}")
+    if not a.no_scipy:
+        # The peer, in the same invocation: SciPy's BFGS over solve_ivp (LSODA, rtol 1e-10).
+        t0 = time.monotonic()
+        # Debian's python3 (python3-scipy), whatever interpreter runs this script.
+        py = "/usr/bin/python3" if os.access("/usr/bin/python3", os.X_OK) else sys.executable
+        p = subprocess.run([py, os.path.join(HERE, "scipy_baseline.py"), "--json"],
+                           capture_output=True, text=True, timeout=a.timeout)
+        sw = time.monotonic() - t0
+        try:
+            sj = json.loads(p.stdout.strip().splitlines()[-1])
+        except (ValueError, IndexError):
+            sj = {}
+        if p.returncode != 0:
+            print("   " + "\n   ".join(p.stderr.splitlines()[-3:]))
+        print(f"SciPy baseline: {sw:.1f} s wall, J {sj.get('best_J', float('nan')):.10f}, "
+              f"{sj.get('J_evaluations', '-')} J evaluations (rc {p.returncode})")
+        if ip:
+            print(f"ratio in-process / SciPy: {ip / sw:.4f} (fjr {sw / ip:.0f}x faster)")
+        if d1:
+            print(f"ratio DDS 1 lane / SciPy: {d1 / sw:.4f} (fjr {sw / d1:.0f}x faster)")
     if not a.keep:
         shutil.rmtree(base, ignore_errors=True)
 
