@@ -376,4 +376,22 @@ TEST(Distributed, NoTrafficLeavesLoopback) {
   EXPECT_LE(tx1 - tx0, 4u) << "more than the kernel's own IGMP/ARP chatter left by this interface";
 }
 
+// `uncertainty:` (issue 15): the plants drawn from the seed are the same in both modes, and
+// every sampled plant's member is bit-identical over DDS and in one process (16 plants of
+// scenarios/robust_r10.yaml, each with its own k and I, the controller on the nominal model).
+TEST(Distributed, SampledPlantsAreTheSameBitsOverDdsAsInProcess) {
+  Scenario s = load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/robust_r10.yaml");
+  s.dds.domain_id = kDomainBase + 12;
+  s.episode = sampled_episode(s, s.uncertainty.seed, s.uncertainty.samples);
+  ASSERT_EQ(s.episode.members.size(), 16u);
+  ASSERT_NE(s.episode.plant_of(0).k, s.episode.plant_of(1).k);  // the plants differ
+  const RunResult ip = in_process(s);
+  const RunResult d = distributed(s);
+  ASSERT_EQ(d.out.members.size(), 16u);
+  for (std::uint32_t m = 0; m < 16; ++m) {
+    EXPECT_EQ(d.out.members[m].status, Status::ok) << m << ": " << d.out.members[m].reason;
+    expect_member_identical(ip, d, m, m);
+  }
+}
+
 }  // namespace
