@@ -36,10 +36,13 @@ ROOT = os.path.dirname(HERE)
 R10_OPTIMUM = 5.222066886061166
 
 
+SCENARIO = "paper_r10.yaml"
+
+
 def run(fjr, out, extra, env_extra, timeout):
     env = dict(os.environ)
     env.update(env_extra)
-    cmd = [fjr, "optimize", os.path.join(ROOT, "scenarios", "paper_r10.yaml"), "--no-plot",
+    cmd = [fjr, "optimize", os.path.join(ROOT, "scenarios", SCENARIO), "--no-plot",
            "--out", out] + extra
     t0 = time.monotonic()
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
@@ -64,6 +67,10 @@ def main():
     ap.add_argument("--domain-base", type=int, default=200)
     ap.add_argument("--keep", default=None, help="keep the output directories here")
     ap.add_argument("--timeout", type=float, default=900.0, help="per run, seconds")
+    ap.add_argument("--robust", action="store_true",
+                    help="instead: the robust optimisation of scenarios/robust_r10.yaml (worst J "
+                         "over 16 plants: 3 episodes per evaluation) in-process and over DDS, "
+                         "1 and 2 lanes")
     ap.add_argument("--no-scipy", action="store_true",
                     help="skip the SciPy baseline (bench/scipy_baseline.py, about 2-3 minutes)")
     a = ap.parse_args()
@@ -84,6 +91,15 @@ def main():
         ("DDS 2 lanes", "ensemble (B=9)", ["--lanes", "2"], {}),
         ("DDS 2 lanes", "ensemble, split 5+4", ["--lanes", "2", "--split"], {}),
     ]
+    if a.robust:
+        rows = [
+            ("in-process", "robust, 1 lane", ["--in-process"], {}),
+            ("in-process", "robust, 2 lanes (threads)", ["--in-process", "--lanes", "2"], {}),
+            ("DDS 1 lane", "robust", ["--lanes", "1"], {}),
+            ("DDS 2 lanes", "robust", ["--lanes", "2"], {}),
+        ]
+        a.quick = True
+        a.no_scipy = True
     if not a.quick:
         rows += [
             ("in-process", "LN_NELDERMEAD (B=1)", ["--in-process", "--algorithm", "LN_NELDERMEAD"], {}),
@@ -91,9 +107,12 @@ def main():
             ("DDS 2 lanes", "B=1 (FD members 1/episode)", ["--lanes", "2", "--max-members", "1"], {}),
             ("DDS 1 lane", "LN_NELDERMEAD (B=1)", ["--lanes", "1", "--algorithm", "LN_NELDERMEAD"], {}),
         ]
+    global SCENARIO
+    if a.robust:
+        SCENARIO = "robust_r10.yaml"
     base = a.keep or tempfile.mkdtemp(prefix="fjr-bench-optimize-")
     os.makedirs(base, exist_ok=True)
-    print(f"fjr: {fjr}\nscenario: scenarios/paper_r10.yaml (LD_LBFGS unless named; affine hold, h = 10 ms)")
+    print(f"fjr: {fjr}\nscenario: scenarios/{SCENARIO} (LD_LBFGS unless named; affine hold, h = 10 ms)")
     hdr = f"{'mode':<12} {'gradients':<28} {'wall [s]':>9} {'optimiser':>9} {'episodes':>9} {'lane runs':>9} {'evals':>6} {'best J (continuous)':>20} {'rel. err':>9} {'status':>8}"
     print(hdr)
     print("-" * len(hdr))
@@ -110,7 +129,8 @@ def main():
             continue
         o = s.get("optimizer", {})
         Jc = o.get("best_J_continuous")
-        rel = abs(Jc - R10_OPTIMUM) / R10_OPTIMUM if isinstance(Jc, (int, float)) else float("nan")
+        rel = (abs(Jc - R10_OPTIMUM) / R10_OPTIMUM if isinstance(Jc, (int, float)) and not a.robust
+               else float("nan"))
         runs_s = str(runs) if runs is not None else str(o.get("episodes", "-"))
         if rc == 0:
             walls[(mode, grad)] = wall
