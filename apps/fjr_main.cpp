@@ -1,5 +1,7 @@
 // fjr: the command line. `fjr run` runs one episode (distributed over DDS by default, or
 // --in-process / --continuous), `fjr validate` prints a resolved scenario.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
@@ -98,6 +100,7 @@ struct RunArgs {
   std::optional<int> trace_every;
   bool realtime = false;     // --realtime [RTF]
   std::string realtime_rtf;  // its value; empty: 1
+  std::string lanes;         // --lanes: refused with a pointer to `fjr optimize`
   DdsFlags dds;
 };
 
@@ -138,6 +141,12 @@ Overrides overrides_of(const RunArgs& a) {
 }
 
 int cmd_run(const RunArgs& a) {
+  // `fjr run` runs its episode (all members) on one lane; lanes are for `fjr optimize`.
+  if (!a.lanes.empty())
+    throw InputError("command line", "--lanes",
+                     "no --lanes with `fjr run`, which runs its episode on one lane (--lanes N "
+                     "is a flag of `fjr optimize`)",
+                     a.lanes);
   Scenario s = load_scenario(a.scenario, Use::run);
   apply_overrides(s, overrides_of(a), Use::run);
   if (a.trace_all) check_trace_size(s, s.episode.members.size(), "command line", "--trace-all");
@@ -313,6 +322,9 @@ int cmd_optimize(const OptArgs& a) {
   job.dir = a.resume.empty() ? a.out : a.resume;
   job.resume = !a.resume.empty();
   job.plots = !a.no_plot;
+  job.progress_tty = isatty(STDERR_FILENO) != 0;
+  // --resume DIR is checked before any lane or thread starts (exit 2 naming the differing key).
+  if (job.resume) check_resume_dir(s, job.dir);
   if (a.in_process) {
     InProcessEvaluator ev(s.dds.lanes);  // --lanes N: N in-process lanes (threads)
     return run_optimize_job(s, ev, job, std::cerr);
@@ -392,6 +404,7 @@ int main(int argc, char** argv) {
   run->add_option("--realtime", ra.realtime_rtf,
                   "pace the loop in real time at real-time factor RTF (default 1)")
       ->expected(0, 1);
+  run->add_option("--lanes", ra.lanes)->group("");  // hidden: only to refuse it in one line
   add_dds_flags(run, ra.dds, true);
 
   OptArgs oa;

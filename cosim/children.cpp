@@ -37,6 +37,17 @@ std::string describe_exit(const Child& c, std::uint32_t lane) {
          exit_text(c);
 }
 
+std::string describe_exit_during_episode(const Child& c, std::uint32_t lane) {
+  // A lane node exits with code 0 only when asked to stop: by its owner's Control(shutdown),
+  // which a launcher never sends during an episode, or by SIGINT/SIGTERM/SIGHUP, after which it
+  // announces LANE_STOPPING, deletes its participant and returns 0.
+  if (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)
+    return c.node + " node (lane " + std::to_string(lane) + ", pid " + std::to_string(c.pid) +
+           ") stopped during the episode: a signal (SIGINT, SIGTERM or SIGHUP) asked it to stop, "
+           "and it announced stopping and exited cleanly";
+  return describe_exit(c, lane) + " during the episode";
+}
+
 std::string describe_exit(const Child& c) {
   if (c.lane >= 0) return describe_exit(c, static_cast<std::uint32_t>(c.lane));
   return "fjr-" + c.node + " (pid " + std::to_string(c.pid) + ")" + exit_text(c);

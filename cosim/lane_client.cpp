@@ -457,9 +457,13 @@ struct LaneClient::Impl {
         }
       }
       if (static_cast<double>(now - last_change_ns) * 1e-9 > t.client_step_s()) {
-        return abort_with(Status::timeout, "no progress on " + lane_s + " for " +
-                                               secs(t.client_step_s()) + " s (last step " +
-                                               std::to_string(last_step_seen) + ")");
+        // The nodes end the episode themselves after dds.step_timeout without progress; the
+        // client waits client_step_margin_s longer for their report before it gives up.
+        return abort_with(Status::timeout,
+                          "no progress on " + lane_s + " for " + secs(t.client_step_s()) +
+                              " s: dds.step_timeout = " + secs(t.step_s) +
+                              " s, and no node reported it within " + secs(t.client_step_margin_s) +
+                              " s more (last step " + std::to_string(last_step_seen) + ")");
       }
     }
     if (plant_failed()) {

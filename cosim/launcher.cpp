@@ -21,6 +21,7 @@
 #include "fjr/cosim/lane.hpp"
 #include "fjr/cosim/lane_watch.hpp"
 #include "fjr/cosim/network.hpp"
+#include "fjr/cosim/node.hpp"
 #include "fjr/cosim/security.hpp"
 #include "fjr/cosim/shm_cleanup.hpp"
 #include "fjr/cosim/wire_convert.hpp"
@@ -179,7 +180,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         for (const auto& c : children)
           if (c.exited) {
             st = Status::peer_lost;
-            return describe_exit(c, opt.lane) + " during the episode";
+            return describe_exit_during_episode(c, opt.lane);
           }
         return "";
       };
@@ -209,7 +210,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       if (!missing.empty() && out.members.empty()) {
         out = failed_outcome(s.episode.members.size(), Status::timeout,
                              "no external " + missing + " announced itself on " + lane_s +
-                                 " within " + std::to_string(s.dds.ready_timeout_s) +
+                                 " within dds.ready_timeout = " + secs(s.dds.ready_timeout_s) +
                                  " s (is it running with --lane " + std::to_string(opt.lane) +
                                  " --domain " + std::to_string(dds.domain_id) + " and reachable? " +
                                  describe_network(dds) + ")");
@@ -252,7 +253,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                    " announced that it is stopping during the episode";
           if (static_cast<double>(now - n->last_ns) * 1e-9 > external_loss_s)
             return "external " + describe_node(*n, opt.lane) + " lost: no lane status for " +
-                   std::to_string(external_loss_s).substr(0, 3) + " s";
+                   secs(external_loss_s) + " s";
         }
         return "";
       };

@@ -28,15 +28,20 @@ double since(std::chrono::steady_clock::time_point t) {
 }
 
 // The scenario as the optimiser node reads it: the resolved YAML (every default and override
-// filled in), so that its scenario.resolved.yaml is the same as the launcher's.
+// filled in), so that its scenario.resolved.yaml is the same as the launcher's. It lives in the
+// output directory (DIR/optimizer-scenario.yaml, removed when the launcher ends), not in the temp
+// folder: a launcher killed with SIGKILL leaves it there, where the next run into DIR replaces it.
 class ScenarioFile {
  public:
-  explicit ScenarioFile(const Scenario& s) {
-    path_ = (fs::temp_directory_path() / ("fjr-optimize-" + std::to_string(getpid()) + ".yaml"))
-                .string();
+  ScenarioFile(const Scenario& s, const std::string& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir))
+      throw InputError("command line", "--out", "a directory that can be created", dir);
+    path_ = (fs::path(dir) / "optimizer-scenario.yaml").string();
     std::ofstream f(path_, std::ios::trunc);
     f << resolved_yaml(s);
-    if (!f.flush()) throw std::runtime_error("cannot write " + path_);
+    if (!f.flush()) throw InputError("command line", "--out", "a writable directory", dir);
   }
   ~ScenarioFile() {
     std::error_code ec;
@@ -78,7 +83,7 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
   std::vector<std::string> exes;
   for (const auto& r : roles) exes.push_back(find_node("fjr-" + r));
   const std::string opt_exe = find_node("fjr-optimizer");
-  const ScenarioFile scenario_file(s);
+  const ScenarioFile scenario_file(s, job.dir);
   const std::vector<std::string> flags = node_flags(dds, false);
   // The run's own partitions, and the lanes' owner: fjr-optimizer, with a GUID prefix chosen
   // here so that the lanes, started first, can be told it (lane.hpp, "Ownership").

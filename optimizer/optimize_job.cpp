@@ -22,22 +22,64 @@ std::string fmt_gains(const Gains& g) {
   return b;
 }
 
-// The progress line: iteration, J, best J, episodes, elapsed, ETA (bounded by the budget).
-void print_progress(std::ostream& os, const OptimizeProgress& p, int max_evals) {
-  static double last = -1.0;
-  if (p.elapsed_s - last < 0.25 && p.evaluation != max_evals) return;
-  last = p.elapsed_s;
-  char line[256];
-  std::snprintf(
-      line, sizeof line,
-      "\r[optimize] eval %4d  improved %3d  restart %d  J %-13.9g best %-13.9g  episodes %4d"
-      "  %6.1f s  (ETA <= %.0f s)   ",
-      p.evaluation, p.iteration, p.restart, p.J, p.best_J, p.episodes, p.elapsed_s,
-      p.eta_s < 0 ? 0.0 : p.eta_s);
-  os << line << std::flush;
-}
+// The progress line: iteration, J, best J, episodes, elapsed, ETA (bounded by the budget). On a
+// terminal it rewrites itself (\r) every 0.25 s; elsewhere it is one line per second.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(std::ostream& os, bool tty, int max_evals)
+      : os_(os), tty_(tty), max_evals_(max_evals) {}
+  void update(const OptimizeProgress& p) {
+    const double every = tty_ ? 0.25 : 1.0;
+    if (p.elapsed_s >= last_ && p.elapsed_s - last_ < every && p.evaluation != max_evals_) return;
+    last_ = p.elapsed_s;
+    char line[256];
+    std::snprintf(
+        line, sizeof line,
+        "[optimize] eval %4d  improved %3d  restart %d  J %-13.9g best %-13.9g  episodes %4d"
+        "  %6.1f s  (ETA <= %.0f s)",
+        p.evaluation, p.iteration, p.restart, p.J, p.best_J, p.episodes, p.elapsed_s,
+        p.eta_s < 0 ? 0.0 : p.eta_s);
+    if (tty_)
+      os_ << "\r" << line << "   " << std::flush;
+    else
+      os_ << line << "\n" << std::flush;
+    open_line_ = tty_;
+  }
+  // Ends the rewritten line (terminal) before other output.
+  void finish() {
+    if (open_line_) os_ << "\n";
+    open_line_ = false;
+    last_ = -1.0;
+  }
+
+ private:
+  std::ostream& os_;
+  bool tty_;
+  int max_evals_;
+  double last_ = -1.0;
+  bool open_line_ = false;
+};
 
 }  // namespace
+
+void check_resume_dir(const Scenario& s, const std::string& dir) {
+  const fs::path resolved = fs::path(dir) / "scenario.resolved.yaml";
+  if (!fs::exists(resolved) || !fs::exists(fs::path(dir) / "history.csv"))
+    throw InputError("command line", "--resume",
+                     "a directory of an earlier `fjr optimize` (scenario.resolved.yaml and "
+                     "history.csv)",
+                     dir);
+  std::ifstream rf(resolved);
+  const std::string before((std::istreambuf_iterator<char>(rf)), std::istreambuf_iterator<char>());
+  const std::string now = resolved_yaml(s);
+  if (before == now) return;
+  const auto d = first_yaml_difference(before, now, resolved.string());
+  const std::string what =
+      d ? "key '" + d->key + "': the run in " + dir + " has " + d->a + ", this scenario " + d->b
+        : resolved.string() + " differs from this scenario";
+  throw InputError("command line: --resume " + dir + ": " + what +
+                   " (a resumed run needs the same scenario and flags)");
+}
 
 int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const OptimizeJob& job,
                      std::ostream& progress) {
@@ -50,19 +92,7 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   const fs::path hist = fs::path(dir) / "history.csv";
   std::vector<HistoryRow> previous;
   if (job.resume) {
-    const fs::path resolved = fs::path(dir) / "scenario.resolved.yaml";
-    if (!fs::exists(resolved) || !fs::exists(hist))
-      throw InputError("command line", "--resume",
-                       "a directory of an earlier `fjr optimize` (scenario.resolved.yaml and "
-                       "history.csv)",
-                       dir);
-    std::ifstream rf(resolved);
-    const std::string before((std::istreambuf_iterator<char>(rf)),
-                             std::istreambuf_iterator<char>());
-    if (before != resolved_yaml(s))
-      throw InputError(
-          "command line", "--resume",
-          "the same scenario and flags as the interrupted run (" + resolved.string() + " differs)");
+    check_resume_dir(s, dir);
     previous = read_history(hist.string());
   }
   write_text_file((fs::path(dir) / "scenario.resolved.yaml").string(), resolved_yaml(s));
@@ -76,13 +106,14 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
     opt.set_kind_prefix(prefix);
     opt.preload(previous);
     opt.on_history([&](const HistoryRow& r) { hf << history_line(r) << "\n" << std::flush; });
-    opt.on_progress([&](const OptimizeProgress& p) { print_progress(progress, p, max_evals); });
+    ProgressPrinter printer(progress, job.progress_tty, max_evals);
+    opt.on_progress([&](const OptimizeProgress& p) { printer.update(p); });
     progress << "[optimize] " << sc.name << ": " << sc.optimizer.algorithm << ", objective "
              << sc.optimizer.objective << ", from gains " << fmt_gains(sc.episode.members[0].gains)
              << " (" << evaluator.mode() << ", " << evaluator.lanes() << " lane(s)"
              << (previous.empty() ? "" : ", resuming through the cache") << ")\n";
     OptimizeOutcome r = opt.run();
-    progress << "\n";
+    printer.finish();
     return r;
   };
   // A robust objective: first the nominal optimum (history kinds "nominal-..."), then the robust

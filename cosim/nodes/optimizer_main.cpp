@@ -7,9 +7,12 @@
 //                 [--discovery-timeout S] [--security DIR] [--no-plot] [--keep-lanes] [--split]
 //                 [--max-members N] [--scope ID] [--guid-prefix HEX]
 //
-// `fjr optimize` passes the resolved scenario in a temporary file and the user's file as --origin.
+// `fjr optimize` passes the resolved scenario as DIR/optimizer-scenario.yaml and the user's file as
+// --origin.
 //
 // Exit codes: 0 ok, 2 bad input, 3 a failed run (no live lane, interrupted), 4 diverged.
+#include <unistd.h>
+
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -48,7 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--security", security,
                  "DDS-Security DIR of `fjr security init` (default: the scenario's dds.security)");
   app.add_flag("--no-plot", no_plot, "do not write PNG plots");
-  app.add_flag("--keep-lanes", keep_lanes, "release the lanes at the end instead of asking them to shut down");
+  app.add_flag("--keep-lanes", keep_lanes,
+               "release the lanes at the end instead of asking them to shut down");
   app.add_flag("--split", split,
                "spread one ensemble's members over several idle lanes (slower on 2 cores)");
   app.add_option("--max-members", max_members,
@@ -87,6 +91,7 @@ int main(int argc, char** argv) {
     job.dir = out;
     job.resume = resume;
     job.plots = !no_plot;
+    job.progress_tty = isatty(STDERR_FILENO) != 0;  // stderr is the launcher's
 
     int code = 3;
     {

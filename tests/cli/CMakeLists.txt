@@ -22,3 +22,20 @@ add_test(NAME CliOutputPathsReachNoShell
          COMMAND ${FJR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_paths.sh $<TARGET_FILE:fjr>
                  ${FJR_SOURCE_ROOT})
 set_tests_properties(CliOutputPathsReachNoShell PROPERTIES TIMEOUT 600 LABELS cli)
+# Rough edges a new user hit (issue 13): one ctest case per behaviour, DDS ones on domains 224-226.
+set(FJR_ROUGH ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_rough_edges.py)
+foreach(case_domain
+        "progress_one_line_per_update_off_a_terminal:0"
+        "resume_mismatch_names_the_key_before_any_lane:0"
+        "run_lanes_refused_in_one_line:0"
+        "kill9_leaves_no_scenario_file_in_temp:224"
+        "sigterm_node_reported_as_stopped_by_signal:225"
+        "step_timeout_message_states_dds_step_timeout:226")
+  string(REPLACE ":" ";" pair "${case_domain}")
+  list(GET pair 0 rough_case)
+  list(GET pair 1 rough_domain)
+  add_test(NAME CliRough.${rough_case}
+           COMMAND ${FJR_PYTHON3} ${FJR_ROUGH} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${rough_case}
+                   ${rough_domain})
+  set_tests_properties(CliRough.${rough_case} PROPERTIES TIMEOUT 240 LABELS cli)
+endforeach()

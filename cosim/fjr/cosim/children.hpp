@@ -26,6 +26,9 @@ struct Child {
 };
 
 // "plant node (lane 0, pid 123) was killed by signal 9 (SIGKILL)" / "... exited with code 3".
+// The same for a child that ended during an episode: a clean exit (code 0) of a lane node then
+// means that a signal stopped it, and the text says so instead of "exited with code 0".
+std::string describe_exit_during_episode(const Child& c, std::uint32_t lane);
 std::string describe_exit(const Child& c);
 // The same with the lane given (for children whose lane field is not set).
 std::string describe_exit(const Child& c, std::uint32_t lane);

@@ -16,7 +16,15 @@ struct OptimizeJob {
   std::string dir = "out-optimize";
   bool resume = false;  // continue the run in dir through its history cache
   bool plots = true;
+  // Progress on a terminal: one line rewritten in place (carriage return); otherwise (a pipe, a
+  // file, a CI log) one newline-terminated line per update, at most one a second.
+  bool progress_tty = false;
 };
+
+// --resume DIR: DIR holds scenario.resolved.yaml and history.csv of an earlier run of the same
+// resolved scenario; else InputError naming the first differing key and both values
+// ("key 'cost.R': the run in DIR has 10, this scenario 0.1"). Called before anything starts.
+void check_resume_dir(const Scenario& s, const std::string& dir);
 
 // Returns the exit code (0 ok; see the README). Throws InputError for a bad directory.
 int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const OptimizeJob& job,

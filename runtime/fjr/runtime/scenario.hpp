@@ -153,4 +153,14 @@ void check_trace_size(const Scenario& s, std::size_t traced_members, const std::
 // same Scenario (doubles printed with 17 significant digits).
 std::string resolved_yaml(const Scenario& s);
 
+// The first value that differs between two YAML documents (maps compared key by key, sequences
+// element by element): its dotted key ("cost.R", "members[0].gains[1]") and both values, numbers
+// in their shortest form; nothing when the documents are equal. Throws InputError(where_a, ...)
+// when `a` is not YAML.
+struct YamlDifference {
+  std::string key, a, b;
+};
+std::optional<YamlDifference> first_yaml_difference(const std::string& a, const std::string& b,
+                                                    const std::string& where_a);
+
 }  // namespace fjr
