@@ -150,18 +150,33 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   tw.close();
 
   std::string robust_table;
+  // The top level describes the members: the best gains in continuous mode, traced on the
+  // scenario's grid. The grids that best_J and search_J were computed on are in "optimizer".
   SummaryInfo info;
-  info.mode = evaluator.mode();
-  const std::int64_t h_ns = r.polished ? s.optimizer.finish_h_ns : s.optimizer.h_ns;
-  info.h_s = static_cast<double>(h_ns) * 1e-9;  // the grid of best_J
-  info.steps = s.episode.steps * s.episode.h_ns / h_ns;
-  info.hold = s.optimizer.hold;
+  info.mode = "continuous";
+  info.h_s = s.episode.h();
+  info.steps = s.episode.steps;
+  info.hold = s.episode.hold;
+  info.about =
+      "members: the best gains (optimizer.best_gains) run in continuous mode, the law inside "
+      "CVODE; h_s and steps: the trace's output grid. The optimiser's sampled grids: "
+      "optimizer.best_J_grid, optimizer.search_J_grid";
   info.status = r.status;
   info.wall_s = r.wall_s;
   info.scenario = s.name;
   info.specs = best.members;
   info.results = bo.members;
+  const auto grid_json = [&](std::int64_t h_ns, int nodes) {
+    return nlohmann::json{{"h_s", static_cast<double>(h_ns) * 1e-9},
+                          {"steps", s.episode.steps * s.episode.h_ns / h_ns},
+                          {"hold", hold_word(s.optimizer.hold)},
+                          {"nodes", nodes}};
+  };
   nlohmann::json oj;
+  oj["about"] =
+      "the optimisation: J values are of the sampled loop on best_J_grid / search_J_grid "
+      "(optimizer.h, optimizer.finish_h), _continuous ones of the law inside CVODE";
+  oj["mode"] = evaluator.mode();
   oj["algorithm"] = r.algorithm;
   oj["objective"] = r.objective;
   oj["evaluations"] = r.evaluations;
@@ -180,6 +195,9 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   oj["polished"] = r.polished;
   oj["search_gains"] = r.search_gains;
   oj["search_J"] = r.search_J;
+  oj["search_J_grid"] = grid_json(s.optimizer.h_ns, s.optimizer.nodes);
+  oj["best_J_grid"] = r.polished ? grid_json(s.optimizer.finish_h_ns, s.optimizer.finish_nodes)
+                                 : grid_json(s.optimizer.h_ns, s.optimizer.nodes);
   oj["wall_s"] = r.wall_s;
   if (!r.reason.empty()) oj["reason"] = r.reason;
   if (robust && nominal.status == Status::ok) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -46,12 +47,27 @@ const char* hold_word(Hold h) {
 }
 
 Json summary_json(const SummaryInfo& info) {
+  // The top level describes the members' runs (docs/summary.schema.json): a continuous run has
+  // no hold, and its h_s and steps are the trace's output grid.
+  const bool continuous = info.mode == "continuous";
+  char h_text[64];
+  std::snprintf(h_text, sizeof h_text, "%g ms", info.h_s * 1e3);
+  const std::string about =
+      !info.about.empty() ? info.about
+      : continuous        ? std::string(
+                                "members: the law inside CVODE (adaptive steps); h_s and steps: the "
+                                       "trace's output grid (h = ") +
+                         h_text + ")"
+                   : "members: the sampled loop, " + std::string(hold_word(info.hold)) +
+                         " hold at the communication step h_s = " + h_text + ", " +
+                         std::to_string(info.steps) + " steps";
   Json j;
+  j["about"] = about;
   j["mode"] = info.mode;
   j["h_s"] = info.h_s;
   j["steps"] = info.steps;
   j["T_s"] = static_cast<double>(info.steps) * info.h_s;
-  j["hold"] = hold_word(info.hold);
+  j["hold"] = continuous ? "none" : hold_word(info.hold);
   j["status"] = to_string(info.status);
   j["wall_s"] = info.wall_s;
   j["version"] = info.version;
@@ -104,14 +120,30 @@ Json summary_json(const SummaryInfo& info) {
   if (info.continuous_reference) j["continuous_reference"] = Json(*info.continuous_reference);
   if (info.timing) j["timing"] = timing_json(*info.timing);
   if (!info.plots.empty()) j["plots"] = info.plots;
-  if (info.transport) j["transport"] = Json(*info.transport);
-  if (info.uncertainty) j["uncertainty"] = Json(*info.uncertainty);
+  if (info.transport) {
+    Json tj = {{"about",
+                "how the distributed run travelled: per lane its hosts, transports, timings "
+                "(_s seconds, _us microseconds) and per node its DDS counters"}};
+    const Json body(*info.transport);
+    for (const auto& [k, v] : body.items()) tj[k] = v;
+    j["transport"] = std::move(tj);
+  }
+  if (info.uncertainty) {
+    Json uj = {{"about",
+                "the gains on the sampled plants of `uncertainty:`: distributions of J and of "
+                "the tube times (s) over the members"}};
+    const Json body(*info.uncertainty);
+    for (const auto& [k, v] : body.items()) uj[k] = v;
+    j["uncertainty"] = std::move(uj);
+  }
   return j;
 }
 
 Json timing_json(const TimingSummary& t) {
   auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
   Json j;
+  j["about"] =
+      "real-time pacing of the sampled loop: rates, deadlines and latencies (_us microseconds)";
   j["pacing"] = t.realtime ? "realtime" : "lockstep";
   j["rtf_requested"] = t.rtf_requested;
   j["rtf_achieved"] = t.rtf_achieved;

@@ -87,7 +87,9 @@ def title_of(summary, run_dir):
     parts = [summary.get("scenario") or os.path.basename(os.path.normpath(run_dir))]
     if "mode" in summary:
         parts.append(summary["mode"])
-    if "hold" in summary and "h_s" in summary:
+    if summary.get("hold") == "none" and "h_s" in summary:  # continuous: the output grid
+        parts.append(f"traced every {summary['h_s'] * 1e3:g} ms")
+    elif "hold" in summary and "h_s" in summary:
         parts.append(f"{summary['hold']}, h = {summary['h_s'] * 1e3:g} ms")
     members = summary.get("members") or []
     if members:

@@ -39,3 +39,8 @@ foreach(case_domain
                    ${rough_domain})
   set_tests_properties(CliRough.${rough_case} PROPERTIES TIMEOUT 240 LABELS cli)
 endforeach()
+# summary.json of every command against docs/summary.schema.json (distributed cases on domain 227).
+add_test(NAME CliSummariesMatchTheSchema
+         COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_summary_schema.py
+                 $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} 227)
+set_tests_properties(CliSummariesMatchTheSchema PROPERTIES TIMEOUT 400 LABELS cli)

@@ -32,6 +32,8 @@ struct SummaryInfo {
   std::string plots;  // "written", "skipped (--no-plot)", "failed: ..."; empty: key omitted
   std::optional<nlohmann::json> transport;    // distributed runs: per lane, written by the launcher
   std::optional<nlohmann::json> uncertainty;  // fjr run of a scenario with `uncertainty:`
+  // What the members are ("about"); empty: said from `mode` (a sampled or a continuous run).
+  std::string about;
 };
 
 const char* hold_word(Hold h);  // "zoh" | "affine"
