@@ -235,7 +235,8 @@ TEST(Optimize, R10OneLaneEqualsInProcessAndFindsTheOptimum) {
   ASSERT_EQ(finish(p, 150), 0) << diagnostics(p);
   const json s = summary(dir / "dds");
   const json& o = s["optimizer"];
-  EXPECT_EQ(s["mode"], "distributed");
+  EXPECT_EQ(o["mode"], "distributed");  // how the optimisation ran
+  EXPECT_EQ(s["mode"], "continuous");   // the members: the best gains in continuous mode
   EXPECT_EQ(s["status"], "ok");
   const double Jc = o["best_J_continuous"].get<double>();
   EXPECT_LT(std::abs(Jc - kR10Optimum) / kR10Optimum, 1e-5) << "best_J_continuous " << Jc;
