@@ -114,9 +114,7 @@ std::vector<MemberResult> ControllerRole::results() const {
     r.status = status_[m];
     r.reason = reason_[m];
     r.diverged_step = diverged_step_[m];
-    if (r.status != Status::ok) {
-      r.J = r.J_e = r.int_du2 = std::numeric_limits<double>::quiet_NaN();
-    }
+    if (r.status != Status::ok) r.fail(r.status, r.reason);
     out.push_back(r);
   }
   return out;

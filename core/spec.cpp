@@ -1,5 +1,8 @@
 #include "fjr/core/spec.hpp"
 
+#include <cmath>
+#include <limits>
+
 namespace fjr {
 
 const char* to_string(Status s) {
@@ -20,6 +23,25 @@ const char* to_string(Status s) {
       return "deadline_missed";
   }
   return "unknown";  // a value outside the enumeration (e.g. a corrupt wire byte)
+}
+
+void MemberResult::fail(Status s, std::string why) {
+  status = s;
+  reason = std::move(why);
+  J = J_e = int_du2 = std::numeric_limits<double>::quiet_NaN();
+}
+
+MemberResult MemberResult::never_ran(Status s, std::string why) {
+  MemberResult m;
+  m.fail(s, std::move(why));
+  m.u0 = std::numeric_limits<double>::quiet_NaN();
+  return m;
+}
+
+bool diverged(const Vec4& x) {
+  for (double v : x)
+    if (!std::isfinite(v) || std::abs(v) > kDivergenceBound) return true;
+  return false;
 }
 
 }  // namespace fjr

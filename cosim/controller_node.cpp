@@ -192,12 +192,7 @@ class ControllerNode final : public Node {
     if (failure == Status::ok) {
       res = ctl_->results();
     } else {
-      res.assign(spec_.members.size(), MemberResult{});
-      for (auto& m : res) {
-        m.status = failure;
-        m.reason = reason;
-        m.J = m.J_e = m.int_du2 = m.u0 = std::numeric_limits<double>::quiet_NaN();
-      }
+      res.assign(spec_.members.size(), MemberResult::never_ran(failure, reason));
     }
     Status worst = Status::ok;
     for (const auto& m : res)

@@ -134,11 +134,6 @@ bool finite_command(const MemberCommand& c) {
   for (std::size_t i = 0; i < 4; ++i) ok = ok && std::isfinite(c.K[i]) && std::isfinite(c.x_ref[i]);
   return ok;
 }
-bool diverged(const Vec4& x) {
-  for (double v : x)
-    if (!std::isfinite(v) || std::abs(v) > kDivergenceBound) return true;
-  return false;
-}
 }  // namespace
 
 const PlantStateData& PlantRole::advance(const CommandData& cmd) {

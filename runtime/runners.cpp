@@ -23,12 +23,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 EpisodeOutcome failed_outcome(std::size_t B, Status status, const std::string& reason) {
   EpisodeOutcome o;
-  o.members.assign(B, MemberResult{});
-  for (auto& m : o.members) {
-    m.status = status;
-    m.reason = reason;
-    m.J = m.J_e = m.int_du2 = m.u0 = std::numeric_limits<double>::quiet_NaN();
-  }
+  o.members.assign(B, MemberResult::never_ran(status, reason));
   return o;
 }
 
@@ -176,26 +171,18 @@ MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const
   std::size_t bi = 0;
   for (std::int64_t k = 1; k <= spec.steps; ++k) {
     if (stop_requested()) {
-      fail.status = Status::timeout;
-      fail.reason = "interrupted by signal " + std::to_string(stop_signal()) + " at step " +
-                    std::to_string(k);
-      fail.J = fail.J_e = fail.int_du2 = std::numeric_limits<double>::quiet_NaN();
+      fail.fail(Status::timeout, "interrupted by signal " + std::to_string(stop_signal()) +
+                                     " at step " + std::to_string(k));
       return fail;
     }
     const std::int64_t tk_ns = k * spec.h_ns;
     while (breaks[bi] < tk_ns) ++bi;  // the next jump at or after t_k
     const bool ok = solver.advance(grid.t(k), static_cast<double>(breaks[bi]) * 1e-9);
     const auto& y = solver.y();
-    bool bad = !ok;
-    for (int i = 0; i < 4; ++i)
-      bad = bad || !std::isfinite(y[static_cast<std::size_t>(i)]) ||
-            std::abs(y[static_cast<std::size_t>(i)]) > kDivergenceBound;
-    if (bad) {
-      fail.status = Status::diverged;
-      fail.reason =
-          ok ? "state diverged at t = " + std::to_string(grid.t(k)) + " s" : solver.failure();
+    if (!ok || diverged(Vec4{y[0], y[1], y[2], y[3]})) {
+      fail.fail(Status::diverged, ok ? "state diverged at t = " + std::to_string(grid.t(k)) + " s"
+                                     : solver.failure());
       fail.diverged_step = k;
-      fail.J = fail.J_e = fail.int_du2 = std::numeric_limits<double>::quiet_NaN();
       integrator_steps += solver.steps();
       return fail;
     }

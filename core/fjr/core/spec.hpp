@@ -131,6 +131,17 @@ struct MemberResult {
   Vec4 tube_s{0, 0, 0, 0};       // last time |e_i| > radius
   Vec4 max_e_after{0, 0, 0, 0};  // max |e_i| for t >= settle
   std::int64_t diverged_step = -1;
+
+  // The one way a member is marked failed: the status and reason, and no cost (J, J_e and
+  // int (u - u_ss)^2 are NaN, null in summary.json); u(0) and the metrics stay as measured.
+  void fail(Status s, std::string why);
+  // A member that never ran (the episode failed before its first step): u(0) is NaN too.
+  static MemberResult never_ran(Status s, std::string why);
 };
+
+// A member is diverged when a state component is non-finite or beyond this magnitude.
+inline constexpr double kDivergenceBound = 1e6;
+// |x_i| > kDivergenceBound or non-finite for some i: the one divergence test of every runner.
+bool diverged(const Vec4& x);
 
 }  // namespace fjr

@@ -54,9 +54,6 @@ class FixedStepIntegrator {
   std::array<int, kMaxNodes + 1> pieces_{};  // substeps in each piece
 };
 
-// A member is diverged when a state component is non-finite or beyond this magnitude.
-inline constexpr double kDivergenceBound = 1e6;
-
 class PlantRole {
  public:
   explicit PlantRole(const EpisodeSpec& spec);
