@@ -1,0 +1,148 @@
+// fjr-listen: what a participant without DDS-Security sees of a domain. It joins the domain
+// (loopback by default, or the network of --profile), creates a reader on every fjr topic in
+// every lane and scope (partitions "fjr.lane.*" and "fjr.status*", the QoS of the nodes' own
+// readers), listens for --seconds S or until SIGINT/SIGTERM, and reports per topic the most
+// writers it was matched with at once and the samples it received. It never writes anything.
+// Against a lane secured with `fjr security init` every count is 0 (the secured participants
+// admit no unauthenticated peer); against an unsecured lane they are not (docker/secure.yaml
+// runs it as the rogue container).
+//
+//   fjr-listen [--domain D] [--profile FILE[#NAME]] [network flags] [--seconds S] [--out FILE]
+//
+// Output (stdout, and FILE with --out): one line per topic, then one summary line, either
+// "fjr-listen: discovered nothing: ..." or "fjr-listen: discovered N writer(s) ...".
+// Exit codes: 0 after the report (whatever it says), 2 bad input, 3 DDS failure.
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "fjr/core/stop.hpp"
+#include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/node_cli.hpp"
+#include "fjrPubSubTypes.h"
+
+using namespace fjr;
+
+namespace {
+
+struct Count {
+  const char* topic;
+  std::atomic<long> samples{0};
+  int max_matched = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  DdsOptions opts;
+  double seconds = 10;
+  std::string out;
+  CLI::App app{"fjr-listen: what a participant without DDS-Security sees of a domain",
+               "fjr-listen"};
+  add_dds_flags(app, opts);
+  app.add_option("--seconds", seconds, "listen this long at most (SIGINT/SIGTERM end it sooner)")
+      ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--out", out, "also write the report to this file");
+  if (const int code = parse_command_line(app, argc, argv, "fjr-listen"); code >= 0) return code;
+  if (const std::string p = dds_flags_problem(app, opts); !p.empty()) {
+    std::cerr << "fjr-listen: command line: " << p << "\n";
+    return 2;
+  }
+  if (!opts.security.empty()) {
+    std::cerr << "fjr-listen: command line: --security: fjr-listen runs without security "
+                 "(it shows what an outsider sees)\n";
+    return 2;
+  }
+  if (!out.empty()) {
+    std::ofstream probe(out, std::ios::app);
+    if (!probe) {
+      std::cerr << "fjr-listen: command line: --out: cannot write " << out << "\n";
+      return 2;
+    }
+  }
+  install_stop_handlers();
+
+  std::array<Count, 9> counts;
+  const char* names[] = {topics::spec,   topics::control, topics::ack,
+                         topics::state,  topics::command, topics::reference,
+                         topics::result, topics::trace,   topics::status};
+  for (std::size_t i = 0; i < counts.size(); ++i) counts[i].topic = names[i];
+  const auto start = std::chrono::steady_clock::now();
+  double listened = 0;
+  try {
+    Participant p(opts, "fjr-listen", true);
+    const std::string lanes = "fjr.lane.*", status = status_partition() + "*";
+    auto counter = [&counts](std::size_t i) {
+      return [&counts, i](const auto&, const auto&) { ++counts[i].samples; };
+    };
+    Reader<wire::EpisodeSpecPubSubType> spec(p, topics::spec, lanes, TopicClass::control,
+                                             counter(0));
+    Reader<wire::ControlPubSubType> control(p, topics::control, lanes, TopicClass::control,
+                                            counter(1));
+    Reader<wire::AckPubSubType> ack(p, topics::ack, lanes, TopicClass::control, counter(2));
+    Reader<wire::PlantStatePubSubType> state(p, topics::state, lanes, TopicClass::step, counter(3));
+    Reader<wire::ControlCommandPubSubType> command(p, topics::command, lanes, TopicClass::step,
+                                                   counter(4));
+    Reader<wire::ReferenceSamplePubSubType> reference(p, topics::reference, lanes,
+                                                      TopicClass::stream, counter(5));
+    Reader<wire::EpisodeResultPubSubType> result(p, topics::result, lanes, TopicClass::control,
+                                                 counter(6));
+    Reader<wire::TraceChunkPubSubType> trace(p, topics::trace, lanes, TopicClass::stream,
+                                             counter(7));
+    Reader<wire::LaneStatusPubSubType> lane_status(p, topics::status, status, TopicClass::status,
+                                                   counter(8));
+    p.enable();
+    std::cout << "fjr-listen: listening on domain " << opts.domain_id << " without security"
+              << (opts.profile.empty() ? "" : " (profile " + opts.profile + ")") << " for at most "
+              << seconds << " s" << std::endl;
+    const auto until = start + std::chrono::duration<double>(seconds);
+    while (!stop_requested() && std::chrono::steady_clock::now() < until) {
+      const int m[] = {spec.matched(),   control.matched(), ack.matched(),
+                       state.matched(),  command.matched(), reference.matched(),
+                       result.matched(), trace.matched(),   lane_status.matched()};
+      for (std::size_t i = 0; i < counts.size(); ++i)
+        counts[i].max_matched = std::max(counts[i].max_matched, m[i]);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    listened = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    p.close();
+  } catch (const std::exception& e) {
+    std::cerr << "fjr-listen: " << e.what() << "\n";
+    return 3;
+  }
+
+  long writers = 0, samples = 0;
+  std::ostringstream r;
+  r << "fjr-listen: domain " << opts.domain_id << ", no security, listened " << std::fixed
+    << std::setprecision(1) << listened << " s" << (stop_requested() ? " (until stopped)" : "")
+    << "\n";
+  for (const Count& c : counts) {
+    r << "  " << std::left << std::setw(22) << c.topic << " writers matched " << c.max_matched
+      << ", samples received " << c.samples.load() << "\n";
+    writers += c.max_matched;
+    samples += c.samples.load();
+  }
+  if (writers == 0 && samples == 0)
+    r << "fjr-listen: discovered nothing: 0 writers matched, 0 samples received\n";
+  else
+    r << "fjr-listen: discovered " << writers << " writer(s) and received " << samples
+      << " sample(s)\n";
+  std::cout << r.str() << std::flush;
+  if (!out.empty()) {
+    std::ofstream f(out);
+    f << r.str();
+    if (!f) {
+      std::cerr << "fjr-listen: cannot write " << out << "\n";
+      return 2;
+    }
+  }
+  return 0;
+}
