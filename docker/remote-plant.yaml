@@ -86,7 +86,7 @@ services:
       - |
         ip route add 10.77.12.0/24 via 10.77.11.254 || exit 2
         fjr validate /opt/fjr/share/fjr/scenarios/compose_r10.yaml |
-          sed 's#/profiles/fastdds_compose.xml#/profiles/fastdds_remote_plant.xml\#fjr_remote_plant#' > /tmp/remote_plant.yaml
+          sed 's#/profiles/fastdds_compose.xml\#fjr_compose#/profiles/fastdds_remote_plant.xml\#fjr_remote_plant#' > /tmp/remote_plant.yaml
         fjr-optimizer --scenario /tmp/remote_plant.yaml --origin scenarios/compose_r10.yaml \
           --lanes 1 --out /out/remote-plant
         rc=$$?

@@ -88,6 +88,10 @@ fjr_base_image() {
     [ -f "$f" ] && grep -qE 'debian(-security)?/?( |$)' "$f" && cp "$f" "$root/etc/apt/sources.list.d/"
   done
   [ -n "$(ls "$root/etc/apt/sources.list.d/" 2>/dev/null)" ] && rm -f "$root/etc/apt/sources.list"
+  # As in Docker Hub's debian image: dpkg without fsync (a layer is written once) and apt
+  # without translations.
+  echo force-unsafe-io >"$root/etc/dpkg/dpkg.cfg.d/docker-apt-speedup"
+  echo 'Acquire::Languages "none";' >"$root/etc/apt/apt.conf.d/docker-no-languages"
   rm -rf "$root"/var/cache/apt/archives/*.deb "$root"/var/cache/apt/*.bin "$root"/var/lib/apt/lists/*
   tar -C "$root" -c . | docker import - debian:12 >/dev/null
   local rc=$?
