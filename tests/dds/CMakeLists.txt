@@ -72,6 +72,14 @@ if(TARGET fjr)
   add_dependencies(test_optimize fjr fjr-optimizer fjr-plant fjr-reference fjr-controller)
   fjr_dds_test(test_optimize dds "dds;integration;optimize" 300)
   include(${CMAKE_CURRENT_SOURCE_DIR}/security_tests.cmake)
+  # fjr-listen (the rogue of docker/secure.yaml) sees an unsecured lane, and nothing of a
+  # secured one; domain 226.
+  add_test(NAME dds.Listen.SeesAnUnsecuredLaneAndNothingOfASecuredOne
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
+                   ${CMAKE_CURRENT_SOURCE_DIR}/listen_test.sh $<TARGET_FILE:fjr>
+                   $<TARGET_FILE:fjr-listen> ${FJR_SOURCE_ROOT}/scenarios/paper_r10.yaml 226)
+  set_tests_properties(dds.Listen.SeesAnUnsecuredLaneAndNothingOfASecuredOne
+                       PROPERTIES TIMEOUT 150 LABELS "dds;integration;security")
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/realtime_tests.cmake)
 
