@@ -79,7 +79,7 @@ if(TARGET fjr)
                    ${CMAKE_CURRENT_SOURCE_DIR}/listen_test.sh $<TARGET_FILE:fjr>
                    $<TARGET_FILE:fjr-listen> ${FJR_SOURCE_ROOT}/scenarios/paper_r10.yaml 226)
   set_tests_properties(dds.Listen.SeesAnUnsecuredLaneAndNothingOfASecuredOne
-                       PROPERTIES TIMEOUT 150 LABELS "dds;integration;security")
+                       PROPERTIES TIMEOUT 150 LABELS dds)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/realtime_tests.cmake)
 
