@@ -2,8 +2,9 @@
 # first makes the security files (`fjr security init sec --lanes 1 --days 1`: two CAs, a
 # certificate, key and signed grant per role) in the demo's volume `sec`, which only the
 # plant, reference, controller and client mount; the nodes wait for them, then run with
-# `--security sec`, and the client runs scenarios/compose_r10_secure.yaml (dds.security: ../sec):
-# authenticated, access-controlled, encrypted lane 0 over UDP on one internal bridge network.
+# `--security sec`, and the client runs scenarios/compose_r10.yaml with dds.security set to that
+# directory and a 30 s ready_timeout (secured discovery is slower): authenticated,
+# access-controlled, encrypted lane 0 over UDP on one internal bridge network.
 # The rogue has no certificate: fjr-listen joins domain 42 on the same network with readers on
 # every fjr topic and partition, from before the nodes start until the client is done, and
 # writes what it saw to rogue.txt ("discovered nothing: 0 writers matched, 0 samples
@@ -49,7 +50,9 @@ services:
         rm -f sec/.ready
         fjr security init sec --lanes 1 --days 1 --force > /out/secure/security-init.txt || exit 2
         touch sec/.ready
-        fjr run scenarios/compose_r10_secure.yaml --external plant,reference,controller --out /out/secure
+        fjr validate scenarios/compose_r10.yaml |
+          sed 's#^  ready_timeout: 10$$#  ready_timeout: 30\n  security: "/opt/fjr/share/fjr/sec"#' > /tmp/secure.yaml
+        fjr run /tmp/secure.yaml --external plant,reference,controller --out /out/secure
         rc=$$?
         chown -R "$$OWNER" /out/secure
         exit $$rc

@@ -8,7 +8,7 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${PREFIX}
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
-foreach(f bin/fjr bin/fjr-plant bin/fjr-reference bin/fjr-controller bin/fjr-optimizer
+foreach(f bin/fjr bin/fjr-plant bin/fjr-reference bin/fjr-controller bin/fjr-optimizer bin/fjr-listen
           share/fjr/plot_run.py share/fjr/paper_report.py share/fjr/scenarios/paper_r10.yaml
           share/fjr/scenarios/compose_r10.yaml share/fjr/profiles/fastdds_compose.xml)
   if(NOT EXISTS ${PREFIX}/${f})
