@@ -68,30 +68,27 @@ TEST(Trust, ForeignShutdownDoesNotStopTheRun) {
   expect_identical(in_process(s), distributed(s));
 }
 
-TEST(Trust, ForgedControlCommandEndsTheEpisodeRejectedNamingTheWriter) {
-  Scenario s = paper(kDomainBase + 1);
-  Forger f(s.dds.domain_id, "command", 60);
+// A forger copying headers onto `topic` ("command" | "state") during the run: every member ends
+// `rejected`, the reason names the forged type (`what`) and the forger's GUID prefix.
+void expect_forgery_rejected(int domain, const char* topic, const std::string& what) {
+  Scenario s = paper(domain);
+  Forger f(s.dds.domain_id, topic, 60);
   ASSERT_EQ(f.prefix.size(), 24u);
   const RunResult d = distributed(s);
   ASSERT_FALSE(d.out.members.empty());
   for (const auto& m : d.out.members) {
     EXPECT_EQ(m.status, Status::rejected) << m.reason;
-    EXPECT_NE(m.reason.find("forged ControlCommand"), std::string::npos) << m.reason;
+    EXPECT_NE(m.reason.find("forged " + what), std::string::npos) << m.reason;
     EXPECT_NE(m.reason.find(f.prefix), std::string::npos) << m.reason;
   }
 }
 
+TEST(Trust, ForgedControlCommandEndsTheEpisodeRejectedNamingTheWriter) {
+  expect_forgery_rejected(kDomainBase + 1, "command", "ControlCommand");
+}
+
 TEST(Trust, ForgedPlantStateEndsTheEpisodeRejectedNamingTheWriter) {
-  Scenario s = paper(kDomainBase + 2);
-  Forger f(s.dds.domain_id, "state", 60);
-  ASSERT_EQ(f.prefix.size(), 24u);
-  const RunResult d = distributed(s);
-  ASSERT_FALSE(d.out.members.empty());
-  for (const auto& m : d.out.members) {
-    EXPECT_EQ(m.status, Status::rejected) << m.reason;
-    EXPECT_NE(m.reason.find("forged PlantState"), std::string::npos) << m.reason;
-    EXPECT_NE(m.reason.find(f.prefix), std::string::npos) << m.reason;
-  }
+  expect_forgery_rejected(kDomainBase + 2, "state", "PlantState");
 }
 
 TEST(Trust, SecondPlantOnAFreeLaneIsRefusedNamingBoth) {
