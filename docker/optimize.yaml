@@ -16,13 +16,16 @@ x-fjr: &fjr
   stop_grace_period: 5s
 x-lane0: &lane0 [--lane, "0", --domain, "42", --profile, "profiles/fastdds_compose.xml#fjr_compose"]
 x-lane1: &lane1 [--lane, "1", --domain, "42", --profile, "profiles/fastdds_compose.xml#fjr_compose"]
+# A node's container stays 30 s after its program ends, so that the driver, whose exit ends the
+# demo, is always the first container to exit (were a node first, compose would stop the
+# driver while it still tears down and writes its results); compose then stops the nodes.
 services:
-  plant0: {<<: *fjr, entrypoint: [fjr-plant], command: *lane0}
-  reference0: {<<: *fjr, entrypoint: [fjr-reference], command: *lane0}
-  controller0: {<<: *fjr, entrypoint: [fjr-controller], command: *lane0}
-  plant1: {<<: *fjr, entrypoint: [fjr-plant], command: *lane1}
-  reference1: {<<: *fjr, entrypoint: [fjr-reference], command: *lane1}
-  controller1: {<<: *fjr, entrypoint: [fjr-controller], command: *lane1}
+  plant0: {<<: *fjr, entrypoint: [sh, -c, 'fjr-plant "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-plant], command: *lane0}
+  reference0: {<<: *fjr, entrypoint: [sh, -c, 'fjr-reference "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-reference], command: *lane0}
+  controller0: {<<: *fjr, entrypoint: [sh, -c, 'fjr-controller "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-controller], command: *lane0}
+  plant1: {<<: *fjr, entrypoint: [sh, -c, 'fjr-plant "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-plant], command: *lane1}
+  reference1: {<<: *fjr, entrypoint: [sh, -c, 'fjr-reference "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-reference], command: *lane1}
+  controller1: {<<: *fjr, entrypoint: [sh, -c, 'fjr-controller "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-controller], command: *lane1}
   optimizer:
     <<: *fjr
     depends_on: [plant0, reference0, controller0, plant1, reference1, controller1]

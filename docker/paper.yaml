@@ -15,10 +15,13 @@ x-fjr: &fjr
   init: true
   stop_grace_period: 5s
 x-node: &node [--lane, "0", --domain, "42", --profile, "profiles/fastdds_compose.xml#fjr_compose"]
+# A node's container stays 30 s after its program ends, so that the driver, whose exit ends the
+# demo, is always the first container to exit (were a node first, compose would stop the
+# driver while it still tears down and writes its results); compose then stops the nodes.
 services:
-  plant: {<<: *fjr, entrypoint: [fjr-plant], command: *node}
-  reference: {<<: *fjr, entrypoint: [fjr-reference], command: *node}
-  controller: {<<: *fjr, entrypoint: [fjr-controller], command: *node}
+  plant: {<<: *fjr, entrypoint: [sh, -c, 'fjr-plant "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-plant], command: *node}
+  reference: {<<: *fjr, entrypoint: [sh, -c, 'fjr-reference "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-reference], command: *node}
+  controller: {<<: *fjr, entrypoint: [sh, -c, 'fjr-controller "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-controller], command: *node}
   client:
     <<: *fjr
     depends_on: [plant, reference, controller]

@@ -4,7 +4,8 @@
 # datagrams it forwards (nftables, FJR_LOSS_PERCENT, default 5 %); multicast discovery does not
 # cross it, so every participant announces itself to the fixed addresses of
 # profiles/fastdds_remote_plant.xml (unicast initial peers). fjr-optimizer on the controller
-# side runs the R = 10 gain optimisation over that one lane; the loop's resends keep every J
+# side runs a short R = 10 gain optimisation (scenarios/remote_plant.yaml: no restarts, at most
+# 30 evaluations, 23 episodes) over that one lane; the loop's resends keep every J
 # bit-identical to the in-process run. Results: $FJR_OUT/remote-plant/ (summary.json,
 # history.csv, trace.csv, plots, router.txt: the router's counters).
 # Both networks are internal; the containers that set routes or firewall rules have NET_ADMIN.
@@ -17,6 +18,9 @@ x-fjr: &fjr
   init: true
   stop_grace_period: 5s
 x-node: &node [--lane, "0", --domain, "42", --profile, "profiles/fastdds_remote_plant.xml#fjr_remote_plant"]
+# A node's container stays 30 s after its program ends, so that the driver, whose exit ends the
+# demo, is always the first container to exit (were a node first, compose would stop the
+# driver while it still tears down and writes its results); compose then stops the nodes.
 services:
   router:
     <<: *fjr
@@ -53,7 +57,7 @@ services:
     depends_on: [router]
     networks:
       plantnet: {ipv4_address: 10.77.12.10}
-    entrypoint: [sh, -c, 'ip route add 10.77.11.0/24 via 10.77.12.254 && exec fjr-plant "$$@"', fjr-plant]
+    entrypoint: [sh, -c, 'ip route add 10.77.11.0/24 via 10.77.12.254 || exit 2; fjr-plant "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-plant]
     command: *node
   reference:
     <<: *fjr
@@ -61,7 +65,7 @@ services:
     depends_on: [router]
     networks:
       control: {ipv4_address: 10.77.11.11}
-    entrypoint: [sh, -c, 'ip route add 10.77.12.0/24 via 10.77.11.254 && exec fjr-reference "$$@"', fjr-reference]
+    entrypoint: [sh, -c, 'ip route add 10.77.12.0/24 via 10.77.11.254 || exit 2; fjr-reference "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-reference]
     command: *node
   controller:
     <<: *fjr
@@ -69,7 +73,7 @@ services:
     depends_on: [router]
     networks:
       control: {ipv4_address: 10.77.11.12}
-    entrypoint: [sh, -c, 'ip route add 10.77.12.0/24 via 10.77.11.254 && exec fjr-controller "$$@"', fjr-controller]
+    entrypoint: [sh, -c, 'ip route add 10.77.12.0/24 via 10.77.11.254 || exit 2; fjr-controller "$$@"; rc=$$?; sleep 30; exit $$rc', fjr-controller]
     command: *node
   optimizer:
     <<: *fjr
@@ -80,15 +84,10 @@ services:
     volumes: ["${FJR_OUT:-../out/docker}:/out"]
     environment: {OWNER: "${FJR_UID:-0}:${FJR_GID:-0}"}
     entrypoint: [sh, -c]
-    # The optimiser's own participant needs the remote profile too: the resolved R = 10
-    # scenario (absolute paths) with profiles/fastdds_remote_plant.xml in place of the compose one.
     command:
       - |
         ip route add 10.77.12.0/24 via 10.77.11.254 || exit 2
-        fjr validate /opt/fjr/share/fjr/scenarios/compose_r10.yaml |
-          sed 's#/profiles/fastdds_compose.xml\#fjr_compose#/profiles/fastdds_remote_plant.xml\#fjr_remote_plant#' > /tmp/remote_plant.yaml
-        fjr-optimizer --scenario /tmp/remote_plant.yaml --origin scenarios/compose_r10.yaml \
-          --lanes 1 --out /out/remote-plant
+        fjr-optimizer --scenario scenarios/remote_plant.yaml --lanes 1 --out /out/remote-plant
         rc=$$?
         chown -R "$$OWNER" /out/remote-plant
         exit $$rc

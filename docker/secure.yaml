@@ -23,11 +23,13 @@ x-fjr: &fjr
 x-node: &node
   <<: *fjr
   volumes: ["sec:/opt/fjr/share/fjr/sec"]
-  # The role's program once the client has made the files (sec/.ready), secured.
+  # The role's program once the client has made the files (sec/.ready), secured; the container
+  # stays 30 s after it ends, so that the client is always the first to exit (were a node
+  # first, compose would stop the client while it still writes its results).
   entrypoint:
     - sh
     - -c
-    - 'until [ -f sec/.ready ]; do sleep 0.2; done; exec "$$@" --lane 0 --domain 42 --profile profiles/fastdds_compose.xml#fjr_compose --security sec'
+    - 'until [ -f sec/.ready ]; do sleep 0.2; done; "$$@" --lane 0 --domain 42 --profile profiles/fastdds_compose.xml#fjr_compose --security sec; rc=$$?; sleep 30; exit $$rc'
     - node
 services:
   rogue:

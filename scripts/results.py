@@ -76,6 +76,13 @@ def compare(d, ref):
             print(f"optimizer {k}: {oa.get(k)!r} vs {ob.get(k)!r}: {'identical' if same else 'DIFFERENT'}")
             ok &= same
         for k in ("best_gains", "evaluations", "episodes"):
+            if k == "episodes" and oa.get("lanes") != ob.get("lanes"):
+                # The episode count is a function of the live lanes (a batch is split over
+                # them); a run that lost a lane on the way (and re-ran its episodes on the
+                # others) ends with fewer, and no J or gain changes with it.
+                print(f"optimizer episodes: {oa.get(k)} on {oa.get('lanes')} lane(s) at the end vs "
+                      f"{ob.get(k)} on {ob.get('lanes')}: not compared (the lanes differ)")
+                continue
             same = oa.get(k) == ob.get(k)
             print(f"optimizer {k}: {oa.get(k)} vs {ob.get(k)}: {'identical' if same else 'DIFFERENT'}")
             ok &= same
