@@ -1,5 +1,7 @@
 // The controller role as a lane node: PlantState(k) and the reference window in,
 // ControlCommand(k) out, then EpisodeResult and the trace chunks to the client (lane.hpp).
+// The law is ControllerRole's; the metrics and the trace rows are the EpisodeObserver's, the
+// same two classes in the same order as the in-process runner (runtime/runners.cpp).
 #include <algorithm>
 #include <chrono>
 #include <limits>
@@ -11,6 +13,7 @@
 #include "fjr/cosim/reference_window.hpp"
 #include "fjr/cosim/resend_backoff.hpp"
 #include "fjr/cosim/trace_chunker.hpp"
+#include "fjr/runtime/episode_observer.hpp"
 
 namespace fjr {
 
@@ -56,6 +59,7 @@ class ControllerNode final : public Node {
   }
   void on_new_episode(const wire::EpisodeSpec&) override {
     ctl_ = std::make_unique<ControllerRole>(spec_);
+    obs_ = std::make_unique<EpisodeObserver>(spec_);
     refs_.reset(spec_.steps);
     pending_.reset();
     expect_ = 0;
@@ -65,7 +69,7 @@ class ControllerNode final : public Node {
     const bool traced = !trace_members_.empty() && trace_every_ > 0;
     trace_.reset(traced ? trace_members_ : std::vector<std::uint32_t>{});
     if (traced)
-      ctl_->set_trace(
+      obs_->set_trace(
           [this](std::uint32_t m, const TraceRow& r) { trace_.add(m, r); },  // under mu_
           trace_members_, trace_every_);
   }
@@ -146,6 +150,7 @@ class ControllerNode final : public Node {
       if (!ref) return;
       const std::int64_t t0 = monotonic_ns();
       const CommandData& c = ctl_->on_state(*pending_, *ref);
+      obs_->on_step(*pending_, *ref, c, ctl_->errors());
       pending_.reset();
       refs_.consume_through(k);
       expect_ = k + 1;
@@ -190,7 +195,7 @@ class ControllerNode final : public Node {
     r.header(make_header(wire::ROLE_CONTROLLER, key_, expect_ - 1));
     std::vector<MemberResult> res;
     if (failure == Status::ok) {
-      res = ctl_->results();
+      res = obs_->results();
     } else {
       res.assign(spec_.members.size(), MemberResult::never_ran(failure, reason));
     }
@@ -249,6 +254,7 @@ class ControllerNode final : public Node {
   Reader<wire::PlantStatePubSubType> state_r_;
   Reader<wire::ReferenceSamplePubSubType> ref_r_;
   std::unique_ptr<ControllerRole> ctl_;
+  std::unique_ptr<EpisodeObserver> obs_;
   ReferenceWindow refs_;
   TraceChunker trace_;
   std::optional<PlantStateData> pending_;

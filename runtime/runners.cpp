@@ -7,11 +7,13 @@
 #include <limits>
 #include <set>
 
+#include "fjr/controller/controller_role.hpp"
 #include "fjr/core/command_hold.hpp"
 #include "fjr/core/pacing.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/plant/plant_role.hpp"
 #include "fjr/reference/reference.hpp"
+#include "fjr/runtime/episode_observer.hpp"
 
 namespace fjr {
 
@@ -29,6 +31,9 @@ EpisodeOutcome failed_outcome(std::size_t B, Status status, const std::string& r
 
 namespace {
 
+// One sampled step: ControlCommand(k) from PlantState(k) and ReferenceSample(k), observed.
+using ObservedStep = std::function<const CommandData&(const PlantStateData&, std::int64_t k)>;
+
 bool is_hold_step(const std::vector<std::int64_t>& hold_steps, std::int64_t k) {
   return std::binary_search(hold_steps.begin(), hold_steps.end(), k);
 }
@@ -36,8 +41,8 @@ bool is_hold_step(const std::vector<std::int64_t>& hold_steps, std::int64_t k) {
 // The real-time loop in one process: the plant side is run_realtime_loop; "waiting" for
 // ControlCommand(k) runs the controller, so a command is late only when the law takes longer
 // than the deadline (or at the test hook's hold steps).
-EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, ReferenceRole& reference,
-                                    PlantRole& plant, ControllerRole& controller,
+EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, const ObservedStep& step,
+                                    PlantRole& plant, EpisodeObserver& observer,
                                     const std::vector<std::int64_t>& hold_steps,
                                     std::chrono::steady_clock::time_point t0) {
   const PlantStateData* state = &plant.initial();
@@ -45,11 +50,11 @@ EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, ReferenceRole& refe
   CommandHold hold;
   RealTimeHooks hooks;
   hooks.send_state = [&](std::int64_t k) {
-    if (k == spec.steps) controller.on_state(*state, reference.sample(k));  // closes J
+    if (k == spec.steps) step(*state, k);  // closes J
   };
   hooks.wait_command = [&](std::int64_t k, std::int64_t,
                            const std::function<void(std::int64_t, std::int64_t)>&) {
-    fresh = controller.on_state(*state, reference.sample(k));
+    fresh = step(*state, k);
     return monotonic_now_ns();
   };
   hooks.apply = [&](std::int64_t, Applied a) {
@@ -60,7 +65,7 @@ EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, ReferenceRole& refe
   LoopResult r = run_realtime_loop(spec.pacing, spec.h_ns, spec.steps, hooks);
   EpisodeOutcome out;
   if (r.end == LoopEnd::done) {
-    out.members = controller.results();
+    out.members = observer.results();
   } else if (r.end == LoopEnd::stopped) {
     out = failed_outcome(spec.members.size(), Status::timeout,
                          "interrupted by signal " + std::to_string(stop_signal()) + " at step " +
@@ -82,9 +87,16 @@ EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
   ReferenceRole reference(spec);
   PlantRole plant(spec);
   ControllerRole controller(spec);
-  if (sink) controller.set_trace(sink, trace_members, trace_every);
+  EpisodeObserver observer(spec);
+  if (sink) observer.set_trace(sink, trace_members, trace_every);
+  const ObservedStep step = [&](const PlantStateData& state, std::int64_t k) -> const CommandData& {
+    const ReferenceData ref = reference.sample(k);
+    const CommandData& cmd = controller.on_state(state, ref);
+    observer.on_step(state, ref, cmd, controller.errors());
+    return cmd;
+  };
   if (spec.pacing.mode == PacingMode::realtime)
-    return run_paced_in_process(spec, reference, plant, controller, hold_steps, t0);
+    return run_paced_in_process(spec, step, plant, observer, hold_steps, t0);
   // The lock-step loop: PlantState(k) + ReferenceSample(k) -> ControlCommand(k) -> PlantState(k+1)
   const PlantStateData* state = &plant.initial();
   CommandHold hold;
@@ -96,7 +108,7 @@ EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
       out.wall_s = seconds_since(t0);
       return out;
     }
-    const CommandData& cmd = controller.on_state(*state, reference.sample(k));
+    const CommandData& cmd = step(*state, k);
     if (controller.done()) break;
     if (hold_steps.empty()) {
       state = &plant.advance(cmd);
@@ -107,7 +119,7 @@ EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
     }
   }
   EpisodeOutcome out;
-  out.members = controller.results();
+  out.members = observer.results();
   out.wall_s = seconds_since(t0);
   return out;
 }
@@ -129,15 +141,14 @@ std::vector<std::int64_t> disturbance_breaks_ns(const EpisodeSpec& spec) {
   return {b.begin(), b.end()};
 }
 
-MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const CvodeOptions& opt,
-                                   const Trajectory& traj, const TraceSink& sink, bool traced,
-                                   int trace_every, long& integrator_steps) {
+// Member m of the continuous mode into `obs`: the instants t_k and, at T, the integrals.
+void run_continuous_member(const EpisodeSpec& spec, std::size_t m, const CvodeOptions& opt,
+                           const Trajectory& traj, EpisodeObserver& obs, long& integrator_steps) {
   const PlantModel truth(spec.plant_of(m));
   const Nu model = Nu::of(spec.model_of(m));
   const Gains l = spec.members[m].gains;
   const DisturbanceModel dist(spec.disturbances, spec.members[m].seed);  // as PlantRole
   const TimeGrid grid(spec.h_ns, spec.nodes);
-  MetricsAccumulator acc(spec.R, spec.tube_radius, static_cast<double>(spec.settle_ns) * 1e-9);
   ExtraTorque w = dist.torque_at(0);
   // y = (x1..x4, J_e, int (u-u_ss)^2):  x' = eq. (1) with u = law (7) at (t, x),
   // J_e' = e^T Q e,  (int du2)' = (u - u_ss)^2.
@@ -158,33 +169,30 @@ MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const
     const RefPoint d = traj.eval(grid.t(k));
     const Vec4 x{y[0], y[1], y[2], y[3]};
     const auto L = law(model, l, x, d);
-    acc.observe(grid.t(k), {L.e1, L.e2, L.e3, L.e4});
-    if (k == 0) acc.set_u0(L.u);
-    if (traced && sink && k % trace_every == 0)
-      sink(static_cast<std::uint32_t>(m),
-           TraceRow{k, grid.t(k), x, d[0], {L.e1, L.e2, L.e3, L.e4}, L.u, u_ss(model, d)});
+    obs.at_instant(m, k, x, d, {L.e1, L.e2, L.e3, L.e4}, L.u);
   };
   observe(0, y0);
 
-  MemberResult fail;
   const auto breaks = disturbance_breaks_ns(spec);
   std::size_t bi = 0;
   for (std::int64_t k = 1; k <= spec.steps; ++k) {
     if (stop_requested()) {
-      fail.fail(Status::timeout, "interrupted by signal " + std::to_string(stop_signal()) +
-                                     " at step " + std::to_string(k));
-      return fail;
+      obs.fail(m, Status::timeout,
+               "interrupted by signal " + std::to_string(stop_signal()) + " at step " +
+                   std::to_string(k),
+               -1);
+      return;
     }
     const std::int64_t tk_ns = k * spec.h_ns;
     while (breaks[bi] < tk_ns) ++bi;  // the next jump at or after t_k
     const bool ok = solver.advance(grid.t(k), static_cast<double>(breaks[bi]) * 1e-9);
     const auto& y = solver.y();
     if (!ok || diverged(Vec4{y[0], y[1], y[2], y[3]})) {
-      fail.fail(Status::diverged, ok ? "state diverged at t = " + std::to_string(grid.t(k)) + " s"
-                                     : solver.failure());
-      fail.diverged_step = k;
+      obs.fail(m, Status::diverged,
+               ok ? "state diverged at t = " + std::to_string(grid.t(k)) + " s" : solver.failure(),
+               k);
       integrator_steps += solver.steps();
-      return fail;
+      return;
     }
     observe(k, y);
     if (breaks[bi] == tk_ns && k < spec.steps) {  // a disturbance jumps here: restart CVODE
@@ -192,9 +200,8 @@ MemberResult run_continuous_member(const EpisodeSpec& spec, std::size_t m, const
       solver.restart();
     }
   }
-  acc.add_integral(1.0, {solver.y()[4], solver.y()[5]});
+  obs.add_integrals(m, solver.y()[4], solver.y()[5]);
   integrator_steps += solver.steps();
-  return acc.result();
 }
 
 }  // namespace
@@ -204,14 +211,12 @@ EpisodeOutcome run_continuous(const EpisodeSpec& spec, const CvodeOptions& opt,
                               const std::vector<std::uint32_t>& trace_members, int trace_every) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto traj = make_trajectory(spec.reference);
+  EpisodeObserver observer(spec);
+  if (sink) observer.set_trace(sink, trace_members, trace_every);
   EpisodeOutcome out;
-  for (std::size_t m = 0; m < spec.members.size(); ++m) {
-    bool traced = false;
-    for (auto tm : trace_members) traced = traced || tm == m;
-    out.members.push_back(run_continuous_member(spec, m, opt, *traj, sink, traced,
-                                                trace_every < 1 ? 1 : trace_every,
-                                                out.integrator_steps));
-  }
+  for (std::size_t m = 0; m < spec.members.size(); ++m)
+    run_continuous_member(spec, m, opt, *traj, observer, out.integrator_steps);
+  out.members = observer.results();
   out.wall_s = seconds_since(t0);
   return out;
 }

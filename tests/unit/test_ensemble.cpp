@@ -2,6 +2,7 @@
 // episode; the same seed gives the same noise bits and another seed other bits.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "fjr/runtime/runners.hpp"

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "fjr.h"
-#include "fjr/controller/controller_role.hpp"
 #include "fjr/core/spec.hpp"
+#include "fjr/core/trace_row.hpp"
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/timeouts.hpp"
 #include "fjr/runtime/runners.hpp"

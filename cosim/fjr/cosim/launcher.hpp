@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "fjr/controller/controller_role.hpp"
+#include "fjr/core/trace_row.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
 

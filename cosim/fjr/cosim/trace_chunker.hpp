@@ -9,7 +9,7 @@
 #include <map>
 #include <vector>
 
-#include "fjr/controller/controller_role.hpp"
+#include "fjr/core/trace_row.hpp"
 
 namespace fjr {
 

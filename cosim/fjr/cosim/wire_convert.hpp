@@ -1,6 +1,6 @@
 #pragma once
 // Conversions between the plain fjr structs (core/fjr/core/spec.hpp, step_data.hpp,
-// controller_role.hpp) and the generated wire types (idl/fjr.idl). Every double is copied as
+// trace_row.hpp) and the generated wire types (idl/fjr.idl). Every double is copied as
 // is (no arithmetic), so a value crosses the wire bit for bit. from_wire checks what a peer
 // could get wrong (sizes beyond the bounds, enums out of range) and throws WireError; it does
 // not reject non-finite per-step values (the roles mask those members), see count_nonfinite.
@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "fjr.h"
-#include "fjr/controller/controller_role.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
+#include "fjr/core/trace_row.hpp"
 
 namespace fjr {
 

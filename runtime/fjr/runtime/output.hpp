@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr/controller/controller_role.hpp"
 #include "fjr/core/spec.hpp"
+#include "fjr/core/trace_row.hpp"
 #include "fjr/core/version.hpp"
 
 namespace fjr {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr/controller/controller_role.hpp"
 #include "fjr/core/spec.hpp"
+#include "fjr/core/trace_row.hpp"
 #include "fjr/plant/cvode_solver.hpp"
 
 namespace fjr {
