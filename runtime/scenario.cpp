@@ -166,6 +166,18 @@ struct Ctx {
                          const std::string& got) const {
     throw InputError(where, key, expected, got);
   }
+  // lo <= v <= hi, else "expected an integer from lo to hi".
+  void check_range(const std::string& key, long long v, long long lo, long long hi) const {
+    if (v < lo || v > hi) fail(key, range_text(lo, hi), std::to_string(v));
+  }
+  // v >= lo (0 or 1), else "expected a non-negative integer" / "a positive integer".
+  void check_at_least(const std::string& key, long long v, long long lo) const {
+    if (v < lo)
+      fail(key, lo > 0 ? "a positive integer" : "a non-negative integer", std::to_string(v));
+  }
+  static std::string range_text(long long lo, long long hi) {
+    return "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+  }
 };
 
 // A quoted scalar ("31", '31') or one tagged !!str is a string, never a number.
@@ -279,8 +291,7 @@ long long read_integer(const Ctx& c, const YAML::Node& n, const std::string& key
   auto r = std::from_chars(t.data(), t.data() + t.size(), v);
   if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
     c.fail(key, "an integer", describe(n));
-  if (v < lo || v > hi)
-    c.fail(key, "an integer from " + std::to_string(lo) + " to " + std::to_string(hi), describe(n));
+  if (v < lo || v > hi) c.fail(key, Ctx::range_text(lo, hi), describe(n));
   return v;
 }
 
@@ -884,8 +895,7 @@ void validate(const Scenario& s, Use use) {
   // An episode of more than 1e8 steps would run for hours: almost certainly a typo.
   if (ep.steps > 100'000'000)
     c.fail("T", "at most 1e8 steps of h", std::to_string(ep.steps) + " steps");
-  if (ep.nodes < 1 || ep.nodes > kMaxNodes)
-    c.fail("nodes", "an integer from 1 to " + std::to_string(kMaxNodes), std::to_string(ep.nodes));
+  c.check_range("nodes", ep.nodes, 1, kMaxNodes);
   if (!(std::isfinite(ep.max_substep_s) && ep.max_substep_s > 0))
     c.fail("max_substep", "a positive number of seconds", num(ep.max_substep_s));
   for (double v : ep.x0)
@@ -953,16 +963,11 @@ void validate(const Scenario& s, Use use) {
     c.fail("continuous.rtol", "a positive number", num(s.continuous.rtol));
   if (!(std::isfinite(s.continuous.atol) && s.continuous.atol > 0))
     c.fail("continuous.atol", "a positive number", num(s.continuous.atol));
-  if (s.continuous.max_steps < 1)
-    c.fail("continuous.max_steps", "a positive integer", std::to_string(s.continuous.max_steps));
+  c.check_at_least("continuous.max_steps", s.continuous.max_steps, 1);
 
   const DdsConfig& dds = s.dds;
-  if (dds.domain_id < 0 || dds.domain_id > kMaxDomain)
-    c.fail("dds.domain", "an integer from 0 to " + std::to_string(kMaxDomain),
-           std::to_string(dds.domain_id));
-  if (dds.lanes < 1 || dds.lanes > kMaxLanes)
-    c.fail("dds.lanes", "an integer from 1 to " + std::to_string(kMaxLanes),
-           std::to_string(dds.lanes));
+  c.check_range("dds.domain", dds.domain_id, 0, kMaxDomain);
+  c.check_range("dds.lanes", dds.lanes, 1, kMaxLanes);
   check_choice(c, dds.transport, kTransports, "dds.transport");
   if (!dds.profile.empty()) {
     std::error_code ec;
@@ -1027,18 +1032,14 @@ void validate(const Scenario& s, Use use) {
     spread("Mgl", u.Mgl);
     spread("Jm", u.Jm);
     spread("I", u.I);
-    if (u.samples < 1 || u.samples > kMaxMembers)
-      c.fail("uncertainty.samples", "an integer from 1 to " + std::to_string(kMaxMembers),
-             std::to_string(u.samples));
-    if (u.holdout_samples < 1 || u.holdout_samples > kMaxMembers)
-      c.fail("uncertainty.holdout_samples", "an integer from 1 to " + std::to_string(kMaxMembers),
-             std::to_string(u.holdout_samples));
+    c.check_range("uncertainty.samples", u.samples, 1, kMaxMembers);
+    c.check_range("uncertainty.holdout_samples", u.holdout_samples, 1, kMaxMembers);
     if (ep.members.size() != 1)
       c.fail("uncertainty", "a scenario with one member (its gains are run on every sampled plant)",
              std::to_string(ep.members.size()) + " members");
   }
 
-  if (s.trace_every < 1) c.fail("trace_every", "a positive integer", std::to_string(s.trace_every));
+  c.check_at_least("trace_every", s.trace_every, 1);
   if (s.trace_max_bytes < 1)
     c.fail("trace_max_bytes", "a positive number of bytes", std::to_string(s.trace_max_bytes));
   check_trace_size(s, 1, c.where, "trace_max_bytes");
@@ -1051,22 +1052,18 @@ void validate(const Scenario& s, Use use) {
     check_choice(c, o.finish, kFinish, "optimizer.finish");
     if (!(std::isfinite(o.fd_step) && o.fd_step > 0))
       c.fail("optimizer.fd_step", "a positive number", num(o.fd_step));
-    if (o.max_evals < 1)
-      c.fail("optimizer.max_evals", "a positive integer", std::to_string(o.max_evals));
-    if (o.restarts < 0)
-      c.fail("optimizer.restarts", "a non-negative integer", std::to_string(o.restarts));
+    c.check_at_least("optimizer.max_evals", o.max_evals, 1);
+    c.check_at_least("optimizer.restarts", o.restarts, 0);
     if (!(std::isfinite(o.ftol_rel) && o.ftol_rel >= 0))
       c.fail("optimizer.ftol_rel", "a non-negative number", num(o.ftol_rel));
     if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
       c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
-    if (o.nodes < 1 || o.nodes > kMaxNodes)
-      c.fail("optimizer.nodes", "an integer from 1 to 8", std::to_string(o.nodes));
+    c.check_range("optimizer.nodes", o.nodes, 1, kMaxNodes);
     // The optimiser's episodes are the scenario's on its grid: the same disturbance (see
     // regrid_problem).
     if (const std::string p = regrid_problem(s.episode, o.h_ns); !p.empty())
       c.fail("optimizer.h", p, num(static_cast<double>(o.h_ns) * 1e-9));
-    if (o.finish_nodes < 1 || o.finish_nodes > kMaxNodes)
-      c.fail("optimizer.finish_nodes", "an integer from 1 to 8", std::to_string(o.finish_nodes));
+    c.check_range("optimizer.finish_nodes", o.finish_nodes, 1, kMaxNodes);
     if (const std::string p = regrid_problem(s.episode, o.finish_h_ns);
         o.finish == "polish" && !p.empty())
       c.fail("optimizer.finish_h", p, num(static_cast<double>(o.finish_h_ns) * 1e-9));
@@ -1146,15 +1143,11 @@ void apply_overrides(Scenario& s, const Overrides& o, Use use) {
   if (o.seed)
     for (std::size_t m = 0; m < ep.members.size(); ++m) ep.members[m].seed = *o.seed + m;
   if (o.nodes) {
-    if (*o.nodes < 1 || *o.nodes > kMaxNodes)
-      c.fail("--nodes", "an integer from 1 to " + std::to_string(kMaxNodes),
-             std::to_string(*o.nodes));
+    c.check_range("--nodes", *o.nodes, 1, kMaxNodes);
     ep.nodes = *o.nodes;
   }
   if (o.domain_id) {
-    if (*o.domain_id < 0 || *o.domain_id > kMaxDomain)
-      c.fail("--domain", "an integer from 0 to " + std::to_string(kMaxDomain),
-             std::to_string(*o.domain_id));
+    c.check_range("--domain", *o.domain_id, 0, kMaxDomain);
     t.dds.domain_id = *o.domain_id;
   }
   if (o.realtime_rtf) {
@@ -1164,14 +1157,11 @@ void apply_overrides(Scenario& s, const Overrides& o, Use use) {
     ep.pacing.rtf = *o.realtime_rtf;
   }
   if (o.lanes) {
-    if (*o.lanes < 1 || *o.lanes > kMaxLanes)
-      c.fail("--lanes", "an integer from 1 to " + std::to_string(kMaxLanes),
-             std::to_string(*o.lanes));
+    c.check_range("--lanes", *o.lanes, 1, kMaxLanes);
     t.dds.lanes = *o.lanes;
   }
   if (o.trace_every) {
-    if (*o.trace_every < 1)
-      c.fail("--trace-every", "a positive integer", std::to_string(*o.trace_every));
+    c.check_at_least("--trace-every", *o.trace_every, 1);
     t.trace_every = *o.trace_every;
   }
   validate(t, use);

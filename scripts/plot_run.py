@@ -99,6 +99,17 @@ def title_of(summary, run_dir):
     return " | ".join(parts)
 
 
+def save_figure(plt, fig, run_dir, name, title=None):
+    """Writes fig to run_dir/name (120 dpi) under the title, closes it, returns the path."""
+    if title is not None:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = os.path.join(run_dir, name)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def main(argv):
     args = argv[1:]
     if not args or args[0] in ("-h", "--help"):
@@ -138,12 +149,7 @@ def main(argv):
         ax.set_ylabel(labels[i])
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = os.path.join(run_dir, "states.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    written.append(path)
+    written.append(save_figure(plt, fig, run_dir, "states.png", title))
 
     # Errors with the tube band, and |e| on a log scale.
     fig, axes = plt.subplots(5, 1, sharex=True, figsize=(9, 11),
@@ -167,12 +173,7 @@ def main(argv):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper right", ncol=5)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = os.path.join(run_dir, "errors.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    written.append(path)
+    written.append(save_figure(plt, fig, run_dir, "errors.png", title))
 
     # Input and its steady-state value.
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
@@ -186,12 +187,7 @@ def main(argv):
     axes[1].legend(loc="best")
     axes[1].grid(True, alpha=0.3)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = os.path.join(run_dir, "input.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    written.append(path)
+    written.append(save_figure(plt, fig, run_dir, "input.png", title))
 
     hist = os.path.join(run_dir, "history.csv")
     if os.path.exists(hist):
@@ -235,12 +231,7 @@ def plot_convergence(plt, hist, run_dir, title):
     ax[1].set_xlabel("evaluation")
     for a in ax:
         a.grid(True, alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = os.path.join(run_dir, "convergence.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(plt, fig, run_dir, "convergence.png", title)
 
 
 def plot_latency(plt, lat, run_dir, title, summary):
@@ -272,11 +263,7 @@ def plot_latency(plt, lat, run_dir, title, summary):
     lat_s = timing.get("latency_us", {})
     ax.set_title(f"{title}\nmedian {lat_s.get('median', 0):.1f} us, p99 {lat_s.get('p99', 0):.1f} us, "
                  f"max {lat_s.get('max', 0):.1f} us, {timing.get('misses', 0)} misses")
-    fig.tight_layout()
-    path = os.path.join(run_dir, "latency.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(plt, fig, run_dir, "latency.png")
 
 
 def plot_robust(plt, path, run_dir, title):
@@ -305,12 +292,7 @@ def plot_robust(plt, path, run_dir, title):
     ax[1].legend(loc="upper left", fontsize=8)
     for a in ax:
         a.grid(True, alpha=0.3)
-    fig.suptitle(title + " (held-out plants)")
-    fig.tight_layout()
-    out = os.path.join(run_dir, "robust.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(plt, fig, run_dir, "robust.png", title + " (held-out plants)")
 
 
 if __name__ == "__main__":
