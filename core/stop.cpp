@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <initializer_list>
 
 namespace fjr {
 
@@ -32,6 +33,12 @@ void request_stop() {
 }
 int stop_signal() {
   return g_stop_signal.load();
+}
+
+int signal_of_stopped_exit(int code) {
+  for (int sig : {SIGHUP, SIGINT, SIGTERM})
+    if (code == stopped_exit_code(sig)) return sig;
+  return 0;
 }
 
 }  // namespace fjr

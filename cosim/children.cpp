@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "fjr/core/stop.hpp"
 #include "fjr/cosim/network.hpp"
 
 namespace fjr {
@@ -21,14 +22,20 @@ namespace fjr {
 namespace fs = std::filesystem;
 
 namespace {
+std::string signal_text(int sig) {
+  const char* n = sigabbrev_np(sig);
+  return "signal " + std::to_string(sig) + (n ? std::string(" (SIG") + n + ")" : "");
+}
+
 std::string exit_text(const Child& c) {
-  if (WIFSIGNALED(c.status)) {
-    const int sig = WTERMSIG(c.status);
-    const char* n = sigabbrev_np(sig);
-    return " was killed by signal " + std::to_string(sig) +
-           (n ? std::string(" (SIG") + n + ")" : "");
-  }
-  return " exited with code " + std::to_string(WEXITSTATUS(c.status));
+  if (WIFSIGNALED(c.status)) return " was killed by " + signal_text(WTERMSIG(c.status));
+  const int code = WEXITSTATUS(c.status);
+  // A node that a stop signal asked to stop announces it, deletes its participant and exits
+  // with 128 + the signal (stopped_exit_code).
+  if (const int sig = signal_of_stopped_exit(code); sig != 0)
+    return " was stopped by " + signal_text(sig) + " (it exited cleanly with code " +
+           std::to_string(code) + ")";
+  return " exited with code " + std::to_string(code);
 }
 }  // namespace
 
@@ -38,13 +45,11 @@ std::string describe_exit(const Child& c, std::uint32_t lane) {
 }
 
 std::string describe_exit_during_episode(const Child& c, std::uint32_t lane) {
-  // A lane node exits with code 0 only when asked to stop: by its owner's Control(shutdown),
-  // which a launcher never sends during an episode, or by SIGINT/SIGTERM/SIGHUP, after which it
-  // announces LANE_STOPPING, deletes its participant and returns 0.
+  // A lane node exits with code 0 only after its owner's Control(shutdown), which a launcher
+  // never sends during an episode.
   if (WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)
-    return c.node + " node (lane " + std::to_string(lane) + ", pid " + std::to_string(c.pid) +
-           ") stopped during the episode: a signal (SIGINT, SIGTERM or SIGHUP) asked it to stop, "
-           "and it announced stopping and exited cleanly";
+    return describe_exit(c, lane) +
+           " during the episode, as it does only when its owner shuts it down";
   return describe_exit(c, lane) + " during the episode";
 }
 

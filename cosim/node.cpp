@@ -129,7 +129,8 @@ int Node::run() {
   publish_status(wire::LANE_STOPPING);
   if (opt_.verbose) log("stopping");
   p_.close();  // deletes every entity before the members their listeners use
-  return 0;
+  // 0 only when the owner shut the node down; a stop signal gives 128 + the signal.
+  return shutdown_ || stop_signal() == 0 ? 0 : stopped_exit_code(stop_signal());
 }
 
 void Node::log(const std::string& m) const {

@@ -164,6 +164,14 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
     // other lanes) unless every lane is gone; a signal is forwarded to the optimiser, which
     // stops its episodes and writes its files.
     std::vector<bool> reported(lanes_c.size(), false);
+    // The optimiser writes summary.json and then shuts its lanes down (Control(shutdown)),
+    // the one thing after which a lane node exits with code 0.
+    const auto opt_started = fs::file_time_type::clock::now();
+    const auto summary_written = [&] {
+      std::error_code ec;
+      const auto t = fs::last_write_time(fs::path(job.dir) / "summary.json", ec);
+      return !ec && t >= opt_started;
+    };
     int abnormal = 0;
     bool forwarded = false, all_lanes_dead = false, term_sent = false, kill_sent = false;
     auto forwarded_at = t0, lanes_dead_at = t0;
@@ -172,15 +180,19 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
       poll_children(opt_c);
       poll_children(lanes_c);
       if (opt_c[0].exited) break;
-      // A lane node that exits with code 0 was asked to by the optimiser (shutdown); any other
-      // exit is reported once.
+      // A lane node that exits with code 0 once the results are written was shut down by the
+      // optimiser; any other exit, code 0 before the end included, is reported once.
       for (std::size_t i = 0; i < lanes_c.size(); ++i)
         if (lanes_c[i].exited && !reported[i]) {
           reported[i] = true;
           const int st = lanes_c[i].status;
-          if (WIFEXITED(st) && WEXITSTATUS(st) == 0) continue;
+          const bool clean = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+          if (clean && summary_written()) continue;
           ++abnormal;
           progress << "\nfjr: " << describe_exit(lanes_c[i])
+                   << (clean ? " before the optimisation ended (a lane node exits 0 only when its "
+                               "owner shuts it down)"
+                             : "")
                    << (nlanes > 1 ? " (the optimiser re-runs its episodes on the other lanes)" : "")
                    << "\n"
                    << std::flush;

@@ -229,7 +229,7 @@ def case_sigterm(fjr, src, dom, tmp, fails):
     status, reason = summary_reason(out)
     # Either the launcher sees the child's clean exit first, or the lane client the node's
     # LANE_STOPPING announcement: both say that it stopped.
-    said = "a signal (SIGINT, SIGTERM or SIGHUP) asked it to stop" in reason or \
+    said = "was stopped by signal 15 (SIGTERM) (it exited cleanly with code 143)" in reason or \
         "announced that it is stopping" in reason
     if rc != 3 or status not in ("peer_lost", "timeout") or "exited with code 0" in reason or \
             not said:

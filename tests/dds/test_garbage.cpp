@@ -313,11 +313,13 @@ TEST(Garbage, FiveHundredEpisodesUnderGarbageOnEveryTopicWithoutACrash) {
     q.close();
   }
   stop_children(children, pgid, 0.0);
-  // A crash (or a sanitizer report, exit code 1) of a node; SIGTERM/SIGKILL are ours.
+  // A crash (or a sanitizer report, exit code 1) of a node; SIGTERM/SIGKILL are ours (a node
+  // that SIGTERM stops exits cleanly with 128 + SIGTERM).
   for (const auto& c : children) {
     const bool crashed =
         WIFSIGNALED(c.status) && WTERMSIG(c.status) != SIGTERM && WTERMSIG(c.status) != SIGKILL;
-    const bool failed = WIFEXITED(c.status) && WEXITSTATUS(c.status) != 0;
+    const bool failed =
+        WIFEXITED(c.status) && WEXITSTATUS(c.status) != 0 && WEXITSTATUS(c.status) != 128 + SIGTERM;
     EXPECT_FALSE(crashed || failed) << describe_exit(c);
   }
 }

@@ -316,7 +316,7 @@ TEST(Network, RemotePlantMulticastBitIdenticalAndServesAgain) {
       << plant.output();
   plant.signal(SIGTERM);
   ASSERT_TRUE(plant.wait(5));
-  EXPECT_EQ(plant.exit_code(), 0);
+  EXPECT_EQ(plant.exit_code(), 128 + SIGTERM);  // stopped cleanly by a signal, not "success"
 }
 
 // Opens an AF_PACKET socket on interface `dev` of namespace ns (setns in a thread of its own).

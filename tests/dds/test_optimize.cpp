@@ -251,17 +251,19 @@ TEST(Optimize, R10OneLaneEqualsInProcessAndFindsTheOptimum) {
   fs::remove_all(dir);
 }
 
-TEST(Optimize, KillingOneOfTwoLanesGivesTheSameAnswer) {
-  const fs::path dir = work_dir("r10-kill");
+// Some evaluations in, signal `sig` to the `role` node of lane 1 (a child of our launcher): the
+// launcher names the node, lane, pid and how it ended (`how`), the optimiser re-runs the lost
+// episode on lane 0, and the answer is the in-process one.
+void one_of_two_lanes_stops(int domain, const char* role, int sig, const std::string& how) {
+  const fs::path dir = work_dir(std::string("r10-") + role + "-" + std::to_string(sig));
   const json ip = in_process("paper_r10.yaml", dir);
-  Proc p = start(distributed_args("paper_r10.yaml", 1, 2, dir / "dds"), dir, "dds");
-  // Some evaluations in, kill -9 the plant of lane 1 (a child of our launcher).
+  Proc p = start(distributed_args("paper_r10.yaml", domain, 2, dir / "dds"), dir, "dds");
   ASSERT_TRUE(wait_for(p, 60, [&] { return history_rows(dir / "dds") >= 200; })) << diagnostics(p);
-  const auto plant = lane_node_pid(p.err, 1, "plant");
-  ASSERT_TRUE(plant.has_value()) << diagnostics(p);
-  ASSERT_EQ(parent_of(*plant), p.pid) << "pid " << *plant << " is not our launcher's child";
+  const auto node = lane_node_pid(p.err, 1, role);
+  ASSERT_TRUE(node.has_value()) << diagnostics(p);
+  ASSERT_EQ(parent_of(*node), p.pid) << "pid " << *node << " is not our launcher's child";
   const int rows_at_kill = history_rows(dir / "dds");
-  ASSERT_EQ(kill(*plant, SIGKILL), 0);
+  ASSERT_EQ(kill(*node, sig), 0);
   ASSERT_EQ(finish(p, 150), 0) << diagnostics(p);
   const json s = summary(dir / "dds");
   const json& o = s["optimizer"];
@@ -270,16 +272,26 @@ TEST(Optimize, KillingOneOfTwoLanesGivesTheSameAnswer) {
   EXPECT_EQ(o["lanes"], 1) << "lane 1 should be dead at the end";
   const std::string err = diagnostics(p);
   EXPECT_NE(
-      err.find("plant node (lane 1, pid " + std::to_string(*plant) + ") was killed by signal 9"),
+      err.find(std::string(role) + " node (lane 1, pid " + std::to_string(*node) + ") " + how),
       std::string::npos)
       << err;
   EXPECT_NE(err.find("lane 1 failed"), std::string::npos) << err;
   EXPECT_NE(err.find("re-running an episode on lane 0"), std::string::npos) << err;
   EXPECT_EQ(slurp((dir / "dds" / "history.csv").string()),
             slurp((dir / "in-process" / "history.csv").string()));
-  std::cout << "killed the plant of lane 1 after " << rows_at_kill << " history rows; best J "
-            << o["best_J"] << " (in-process " << ip["best_J"] << ")\n";
+  std::cout << "signal " << sig << " to the " << role << " of lane 1 after " << rows_at_kill
+            << " history rows; best J " << o["best_J"] << " (in-process " << ip["best_J"] << ")\n";
   fs::remove_all(dir);
+}
+
+TEST(Optimize, KillingOneOfTwoLanesGivesTheSameAnswer) {
+  one_of_two_lanes_stops(1, "plant", SIGKILL, "was killed by signal 9");
+}
+
+// A lane node stopped by SIGTERM ends cleanly but with code 143, and the launcher names it.
+TEST(Optimize, SigtermOfALaneNodeIsNamedAndGivesTheSameAnswer) {
+  one_of_two_lanes_stops(7, "controller", SIGTERM,
+                         "was stopped by signal 15 (SIGTERM) (it exited cleanly with code 143)");
 }
 
 TEST(Optimize, InterruptedAndResumedEndsWithTheSameGains) {

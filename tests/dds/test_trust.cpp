@@ -136,3 +136,50 @@ TEST(Trust, TwoRunsOnOneDomainAndLaneGiveTheirSoloBits) {
   expect_identical(in_process(s0), d0);
   expect_identical(in_process(s1), d1);
 }
+
+// A lane node exits with code 0 only when its owner shuts it down; a stop signal ends it
+// cleanly with 128 + the signal, which the launchers name (never "exited with code 0").
+TEST(Trust, OnlyTheOwnersShutdownExitsZeroAStopSignalExits128PlusIt) {
+  const int domain = kDomainBase + 5;
+  const std::vector<std::string> args = {"--lane", "0", "--domain", std::to_string(domain)};
+  std::vector<Child> cs;
+  pid_t pgid = 0;
+  for (const char* role : {"plant", "reference", "controller"}) {
+    Child c;
+    c.node = role;
+    c.lane = 0;
+    c.pid = spawn_child(find_node(std::string("fjr-") + role), args, pgid);
+    if (pgid == 0) pgid = c.pid;
+    cs.push_back(c);
+  }
+  {
+    DdsOptions dds;
+    dds.domain_id = domain;
+    Participant p(dds, "test-client", true);
+    LaneClient client(p, 0);
+    p.enable();
+    const ClaimResult r = client.claim(Timeouts{});
+    EXPECT_TRUE(r.ok()) << r.error;
+    kill(cs[0].pid, SIGTERM);  // the plant
+    std::vector<Child> plant{cs[0]};
+    wait_all(plant, 10.0);
+    cs[0] = plant[0];
+    client.shutdown_lane();  // the owner's Control(shutdown): the other two
+    std::vector<Child> rest{cs[1], cs[2]};
+    wait_all(rest, 10.0);
+    cs[1] = rest[0];
+    cs[2] = rest[1];
+  }
+  stop_children(cs, pgid, 0.0);
+  ASSERT_TRUE(WIFEXITED(cs[0].status)) << describe_exit(cs[0]);
+  EXPECT_EQ(WEXITSTATUS(cs[0].status), 128 + SIGTERM);
+  EXPECT_NE(describe_exit(cs[0]).find("plant node (lane 0, pid " + std::to_string(cs[0].pid) +
+                                      ") was stopped by signal 15 (SIGTERM)"),
+            std::string::npos)
+      << describe_exit(cs[0]);
+  EXPECT_EQ(describe_exit_during_episode(cs[0], 0).find("exited with code 0"), std::string::npos);
+  for (int i : {1, 2}) {
+    ASSERT_TRUE(WIFEXITED(cs[i].status)) << describe_exit(cs[i]);
+    EXPECT_EQ(WEXITSTATUS(cs[i].status), 0) << describe_exit(cs[i]);
+  }
+}

@@ -25,9 +25,11 @@ struct Child {
   int status = 0;  // waitpid status once exited
 };
 
-// "plant node (lane 0, pid 123) was killed by signal 9 (SIGKILL)" / "... exited with code 3".
-// The same for a child that ended during an episode: a clean exit (code 0) of a lane node then
-// means that a signal stopped it, and the text says so instead of "exited with code 0".
+// "plant node (lane 0, pid 123) was killed by signal 9 (SIGKILL)" / "... exited with code 3" /
+// "... was stopped by signal 15 (SIGTERM) (it exited cleanly with code 143)" (a lane node's
+// exit code after a stop signal, stopped_exit_code). The same for a child that ended during an
+// episode, with " during the episode"; a lane node's code 0 then also says that a node exits 0
+// only when its owner shuts it down.
 std::string describe_exit_during_episode(const Child& c, std::uint32_t lane);
 std::string describe_exit(const Child& c);
 // The same with the lane given (for children whose lane field is not set).

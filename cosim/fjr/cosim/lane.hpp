@@ -46,7 +46,7 @@ struct NodeOptions {
 };
 
 // The node programs' main loops: serve episode after episode on one participant until
-// Control(shutdown) for the lane, SIGINT or SIGTERM. Return the process exit code.
+// Control(shutdown) for the lane (exit code 0), SIGINT, SIGTERM or SIGHUP (128 + the signal).
 int run_node(NodeRole role, const NodeOptions& opt);
 
 // The node programs' command line (node_cli.cpp):

@@ -45,7 +45,8 @@ class Node {
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
 
-  // Serves episodes until Control(shutdown) or a stop signal; returns the exit code.
+  // Serves episodes until Control(shutdown) or a stop signal; returns the exit code: 0 after
+  // the owner's shutdown, stopped_exit_code(signal) (128 + signal) after a stop signal.
   int run();
 
  protected:
