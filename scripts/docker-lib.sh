@@ -33,7 +33,7 @@ fjr_sudo() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
 # `docker` alone may be a client without an engine: the daemon comes with docker.io.
 fjr_docker_install() {
   local missing=()
-  if ! command -v dockerd >/dev/null 2>&1 && ! docker info >/dev/null 2>&1; then
+  if ! command -v dockerd >/dev/null 2>&1 && ! timeout 20 docker info >/dev/null 2>&1; then
     missing+=(docker.io)
   elif ! command -v docker >/dev/null 2>&1; then
     missing+=(docker.io)
@@ -61,12 +61,12 @@ fjr_engine_start_once() {
   # it running until fjr_engine_stop, so that the cleanup can still talk to it.
   setsid dockerd --iptables=false --ip-masq=false --ip-forward=false --bridge=none >>"$log" 2>&1 &
   FJR_DOCKERD_PID=$!
-  for _ in $(seq 1 60); do
-    docker info >/dev/null 2>&1 && return 0
+  for _ in $(seq 1 90); do
+    timeout 5 docker info >/dev/null 2>&1 && return 0
     kill -0 "$FJR_DOCKERD_PID" 2>/dev/null || break
     sleep 0.5
   done
-  echo "dockerd did not answer within 30 s (see $log)" >&2
+  echo "dockerd did not answer within 45 s (see $log)" >&2
   fjr_engine_stop
   return 1
 }
@@ -76,7 +76,7 @@ fjr_engine_start_once() {
 # builds use the host network); its log goes to $1. Sets FJR_DOCKERD_PID. Two attempts.
 fjr_engine_start() {
   local log="$1"
-  docker info >/dev/null 2>&1 && return 0
+  timeout 20 docker info >/dev/null 2>&1 && return 0
   command -v dockerd >/dev/null 2>&1 || { echo "no dockerd: install docker.io" >&2; return 1; }
   fjr_log "starting dockerd --iptables=false --ip-masq=false --ip-forward=false --bridge=none (log: $log)"
   fjr_retry 2 5 fjr_engine_start_once "$log"
