@@ -273,6 +273,19 @@ std::optional<double> scalar_to_double(const std::string& text) {
   return v;
 }
 
+// A path in the scenario file `where` (dds.profile, dds.security): a relative one is relative
+// to that file's folder; the result is absolute, so that scenario.resolved.yaml reruns from
+// any directory. "" stays "".
+std::string path_of_scenario(const std::string& where, const std::string& p) {
+  namespace fs = std::filesystem;
+  if (p.empty()) return p;
+  std::error_code ec;
+  fs::path r(p);
+  if (r.is_relative() && fs::is_regular_file(fs::path(where), ec))
+    r = fs::path(where).parent_path() / r;
+  return fs::absolute(r, ec).lexically_normal().string();
+}
+
 double read_number(const Ctx& c, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar() || is_quoted(n)) c.fail(key, "a number", describe(n));
   auto v = scalar_to_double(n.Scalar());
@@ -663,27 +676,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
       DdsConfig& d = s.dds;
       if (dm.has("domain"))
         d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
-      if (dm.has("profile")) {
-        d.profile = read_string(c, dm.get("profile"), "dds.profile");
-        // A relative profile path is relative to the scenario file.
-        namespace fs = std::filesystem;
-        std::error_code ec;
-        if (!d.profile.empty() && fs::path(d.profile).is_relative() &&
-            fs::is_regular_file(fs::path(where), ec))
-          d.profile = (fs::path(where).parent_path() / d.profile).lexically_normal().string();
-        // Absolute, so that scenario.resolved.yaml reruns from any directory.
-        if (!d.profile.empty() && fs::path(d.profile).is_relative())
-          d.profile = fs::absolute(d.profile, ec).lexically_normal().string();
-      }
-      if (dm.has("security")) {
-        d.security = read_string(c, dm.get("security"), "dds.security");
-        namespace fs = std::filesystem;
-        std::error_code ec;
-        if (!d.security.empty() && fs::path(d.security).is_relative() &&
-            fs::is_regular_file(fs::path(where), ec))
-          d.security = (fs::path(where).parent_path() / d.security).string();
-        if (!d.security.empty()) d.security = fs::absolute(d.security).lexically_normal().string();
-      }
+      if (dm.has("profile"))
+        d.profile = path_of_scenario(where, read_string(c, dm.get("profile"), "dds.profile"));
+      if (dm.has("security"))
+        d.security = path_of_scenario(where, read_string(c, dm.get("security"), "dds.security"));
       if (dm.has("network")) {
         MapReader nm(
             c, dm.get("network"), "dds.network",

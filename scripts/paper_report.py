@@ -121,32 +121,30 @@ def figures(plt, out, traces, radius):
         ax.legend()
         save(fig, name, caption)
 
+    def positions_velocities(top, bottom, t, name, caption):
+        """Positions above velocities against t; each a list of (values, line style, label)."""
+        fig, ax = plt.subplots(2, 1, sharex=True, figsize=(8, 5.5))
+        for a, series, ylabel in ((ax[0], top, "position [rad]"),
+                                  (ax[1], bottom, "velocity [rad/s]")):
+            for y, style, label in series:
+                a.plot(t, y, style, label=label)
+            a.set_ylabel(ylabel)
+            a.grid(True, alpha=0.3)
+            a.legend()
+        ax[1].set_xlabel("t [s]")
+        save(fig, name, caption)
+
     d = traces.get("r10_continuous")
     if d:
-        fig, ax = plt.subplots(2, 1, sharex=True, figsize=(8, 5.5))
-        ax[0].plot(d["t"], d["x1"], label="x1 (link)")
-        ax[0].plot(d["t"], d["x3"], "--", label="x3 (motor)")
-        ax[0].set_ylabel("position [rad]")
-        ax[1].plot(d["t"], d["x2"], label="x2 (link)")
-        ax[1].plot(d["t"], d["x4"], "--", label="x4 (motor)")
-        ax[1].set_ylabel("velocity [rad/s]")
-        ax[1].set_xlabel("t [s]")
-        for a in ax:
-            a.grid(True, alpha=0.3)
-            a.legend()
-        save(fig, "fig02_states.png", "Fig. 2: link and motor positions and velocities (R = 10)")
-        fig, ax = plt.subplots(2, 1, sharex=True, figsize=(8, 5.5))
-        ax[0].plot(d["t"], d["x1"], label="x1")
-        ax[0].plot(d["t"], d["x_d"], "--", label="x_d")
-        ax[0].set_ylabel("position [rad]")
-        ax[1].plot(d["t"], d["x2"], label="x2")
-        ax[1].plot(d["t"], xd_dot(d["t"]), "--", label="x_d'")
-        ax[1].set_ylabel("velocity [rad/s]")
-        ax[1].set_xlabel("t [s]")
-        for a in ax:
-            a.grid(True, alpha=0.3)
-            a.legend()
-        save(fig, "fig03_link_vs_reference.png", "Fig. 3: link and reference trajectory (R = 10)")
+        t = d["t"]
+        positions_velocities([(d["x1"], "-", "x1 (link)"), (d["x3"], "--", "x3 (motor)")],
+                             [(d["x2"], "-", "x2 (link)"), (d["x4"], "--", "x4 (motor)")],
+                             t, "fig02_states.png",
+                             "Fig. 2: link and motor positions and velocities (R = 10)")
+        positions_velocities([(d["x1"], "-", "x1"), (d["x_d"], "--", "x_d")],
+                             [(d["x2"], "-", "x2"), (xd_dot(t), "--", "x_d'")],
+                             t, "fig03_link_vs_reference.png",
+                             "Fig. 3: link and reference trajectory (R = 10)")
         errors(d, [1, 2], "fig04_e1_e2_r10.png", "Fig. 4: tracking errors e1, e2 (R = 10)")
         errors(d, [3], "fig05_e3_r10.png", "Fig. 5: tracking error e3 (R = 10)")
         errors(d, [4], "fig06_e4_r10.png", "Fig. 6: tracking error e4 (R = 10)")

@@ -238,16 +238,8 @@ TEST(Garbage, FiveHundredEpisodesUnderGarbageOnEveryTopicWithoutACrash) {
   // The lane's nodes, children of this test (killed by pid at the end if still there).
   std::vector<std::string> args = {"--lane", "0"};
   for (auto& f : node_flags(dds, false)) args.push_back(f);
-  std::vector<Child> children;
   pid_t pgid = 0;
-  for (const char* role : {"plant", "reference", "controller"}) {
-    Child c;
-    c.node = role;
-    c.lane = 0;
-    c.pid = spawn_child(find_node(std::string("fjr-") + role), args, pgid);
-    if (pgid == 0) pgid = c.pid;
-    children.push_back(c);
-  }
+  std::vector<Child> children = start_lane_nodes({"plant", "reference", "controller"}, args, pgid);
   Garbage garbage(s);
 
   ClientRunOptions o;

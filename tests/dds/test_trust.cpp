@@ -94,15 +94,9 @@ TEST(Trust, ForgedPlantStateEndsTheEpisodeRejectedNamingTheWriter) {
 TEST(Trust, SecondPlantOnAFreeLaneIsRefusedNamingBoth) {
   const int domain = kDomainBase + 3;
   const std::vector<std::string> args = {"--lane", "0", "--domain", std::to_string(domain)};
-  std::vector<Child> cs;
   pid_t pgid = 0;
-  for (const char* role : {"plant", "plant", "reference", "controller"}) {
-    Child c;
-    c.node = role;
-    c.pid = spawn_child(find_node(std::string("fjr-") + role), args, pgid);
-    if (pgid == 0) pgid = c.pid;
-    cs.push_back(c);
-  }
+  std::vector<Child> cs =
+      start_lane_nodes({"plant", "plant", "reference", "controller"}, args, pgid);
   std::string error;
   Status st = Status::ok;
   {
@@ -142,16 +136,8 @@ TEST(Trust, TwoRunsOnOneDomainAndLaneGiveTheirSoloBits) {
 TEST(Trust, OnlyTheOwnersShutdownExitsZeroAStopSignalExits128PlusIt) {
   const int domain = kDomainBase + 5;
   const std::vector<std::string> args = {"--lane", "0", "--domain", std::to_string(domain)};
-  std::vector<Child> cs;
   pid_t pgid = 0;
-  for (const char* role : {"plant", "reference", "controller"}) {
-    Child c;
-    c.node = role;
-    c.lane = 0;
-    c.pid = spawn_child(find_node(std::string("fjr-") + role), args, pgid);
-    if (pgid == 0) pgid = c.pid;
-    cs.push_back(c);
-  }
+  std::vector<Child> cs = start_lane_nodes({"plant", "reference", "controller"}, args, pgid);
   {
     DdsOptions dds;
     dds.domain_id = domain;

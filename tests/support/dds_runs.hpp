@@ -37,6 +37,22 @@ inline std::function<std::string(Status&)> fail_when_a_child_exits(std::vector<C
   };
 }
 
+// The node programs fjr-<role> of lane 0 with `args`, children of the test in one process group
+// (pgid: 0 makes the first child's the group; it is set to that group).
+inline std::vector<Child> start_lane_nodes(const std::vector<std::string>& roles,
+                                           const std::vector<std::string>& args, pid_t& pgid) {
+  std::vector<Child> cs;
+  for (const auto& role : roles) {
+    Child c;
+    c.node = role;
+    c.lane = 0;
+    c.pid = spawn_child(find_node("fjr-" + role), args, pgid);
+    if (pgid == 0) pgid = c.pid;
+    cs.push_back(c);
+  }
+  return cs;
+}
+
 // scenarios/paper_r10.yaml on its own DDS domain.
 inline Scenario paper(int domain) {
   Scenario s = load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/paper_r10.yaml");
