@@ -24,8 +24,11 @@ class ControllerNode final : public Node {
   explicit ControllerNode(const NodeOptions& o)
       : Node(NodeRole::controller, o),
         cmd_w_(p_, topics::command, part_, TopicClass::step),
-        result_w_(p_, topics::result, part_, TopicClass::control),
-        trace_w_(p_, topics::trace, part_, TopicClass::stream),
+        result_w_(p_, topics::result, part_, record_writer_qos(TopicClass::control, p_.options())),
+        // The whole episode's trace stays for a late recorder (--trace-history chunks).
+        trace_w_(p_, topics::trace, part_,
+                 record_writer_qos(TopicClass::stream, p_.options(),
+                                   std::max(o.trace_history_chunks, kMinTraceHistoryChunks))),
         state_r_(
             p_, topics::state, part_, TopicClass::step,
             [this](const wire::PlantState& s, const dds::SampleInfo& i) { on_state(s, i); },

@@ -356,6 +356,17 @@ dds::DataWriterQos writer_qos(TopicClass c, const DdsOptions& o) {
   return q;
 }
 
+dds::DataWriterQos record_writer_qos(TopicClass c, const DdsOptions& o, std::int32_t depth) {
+  dds::DataWriterQos q = writer_qos(c, o);
+  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  if (depth > 0) {
+    q.history().depth = depth;
+    q.resource_limits().max_samples = depth;
+    q.resource_limits().max_samples_per_instance = depth;
+  }
+  return q;
+}
+
 dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   common(q, o);

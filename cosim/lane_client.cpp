@@ -36,7 +36,7 @@ struct LaneClient::Impl {
         scope(s),
         part(lane_partition(l, s)),
         self_prefix(p.prefix_hex()),
-        spec_w(p, topics::spec, part, TopicClass::control),
+        spec_w(p, topics::spec, part, record_writer_qos(TopicClass::control, p.options())),
         ctl_w(p, topics::control, part, TopicClass::control),
         ack_r(p, topics::ack, part, TopicClass::control,
               [this](const wire::Ack& a, const dds::SampleInfo& i) { on_ack(a, i); }),

@@ -137,8 +137,19 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       Child c;
       c.node = names[i];
       std::vector<std::string> a = args;
-      if (names[i] == "controller")
+      if (names[i] == "controller") {
         a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
+        // The trace writer keeps this episode's whole trace for a late recorder (bounded, as
+        // the trace itself, by trace_max_bytes).
+        if (trace_every > 0 && !trace_members.empty()) {
+          const std::int64_t chunks =
+              trace_chunks_of(s.episode.steps, trace_every, trace_members.size());
+          if (chunks > kMinTraceHistoryChunks) {
+            a.push_back("--trace-history");
+            a.push_back(std::to_string(chunks));
+          }
+        }
+      }
       c.pid = spawn_child(exes[i], a, pgid);
       if (pgid == 0) pgid = c.pid;
       children.push_back(c);

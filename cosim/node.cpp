@@ -83,7 +83,8 @@ Node::Node(NodeRole role, const NodeOptions& opt)
       p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane), true),
       part_(lane_partition(opt.lane, opt.scope)),
       ack_w_(p_, topics::ack, part_, TopicClass::control),
-      status_w_(p_, topics::status, status_partition(opt.scope), TopicClass::status) {
+      status_w_(p_, topics::status, status_partition(opt.scope),
+                record_writer_qos(TopicClass::status, p_.options())) {
   if (!opt.owner.empty()) {
     owner_ = opt.owner;
     owner_fixed_ = true;

@@ -96,6 +96,9 @@ int node_main(NodeRole role, int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     app.add_option("--test-delay-us", o.test_delay_us, "test hook: how late, in microseconds")
         ->check(CLI::Range(0, 10'000'000));
+    app.add_option("--trace-history", o.trace_history_chunks,
+                   "trace chunks (256 rows) kept for a recorder that joins late (default 64)")
+        ->check(CLI::Range(1, 1'000'000));
   }
   add_scope_flag(app, o.scope);
   app.add_option(

@@ -23,16 +23,22 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "../support/dds_runs.hpp"
 #include "fjr/controller/backstepping.hpp"
 #include "fjr/cosim/dds.hpp"
+#include "fjr/cosim/lane.hpp"
+#include "fjr/cosim/lane_client.hpp"
 #include "fjr/cosim/launcher.hpp"
+#include "fjr/cosim/wire_convert.hpp"
 #include "fjr/plant/plant.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
+#include "fjrPubSubTypes.h"
 
 namespace {
 
@@ -392,6 +398,120 @@ TEST(Distributed, SampledPlantsAreTheSameBitsOverDdsAsInProcess) {
     EXPECT_EQ(d.out.members[m].status, Status::ok) << m << ": " << d.out.members[m].reason;
     expect_member_identical(ip, d, m, m);
   }
+}
+
+// ------------------------------------------------------------------ the episode record
+
+// A recorder that joins after the episode ended and asks for transient-local durability gets
+// the episode record from the writers' history: the spec, the controller's result, every
+// node's latest status and the whole trace (T = 20 s: 79 chunks, more than the default 64),
+// bit for bit what the client received.
+TEST(Distributed, ALateTransientLocalRecorderGetsTheWholeEpisodeRecord) {
+  Scenario s = paper(kDomainBase + 13);
+  s.episode.steps = 20000;
+  const DdsOptions opts = dds_options_of(s);
+  const std::int64_t chunks = trace_chunks_of(s.episode.steps, 1, 1);
+  ASSERT_GT(chunks, kMinTraceHistoryChunks);
+  std::vector<std::string> args = {"--lane", "0"};
+  for (auto& f : node_flags(opts, false)) args.push_back(f);
+  pid_t pgid = 0;
+  std::vector<Child> cs = start_lane_nodes({"plant", "reference"}, args, pgid);
+  args.push_back("--trace-history");
+  args.push_back(std::to_string(chunks));
+  cs.push_back(start_lane_nodes({"controller"}, args, pgid)[0]);
+
+  Trace trace;
+  EpisodeOutcome out;
+  std::mutex mu;
+  std::map<std::uint32_t, std::vector<TraceRow>> rec_chunks;  // chunk index -> rows
+  std::vector<MemberResult> rec_result;
+  std::set<std::uint8_t> rec_status_roles;
+  int rec_specs = 0;
+  std::uint64_t nonce = 0;
+  {
+    Participant p(opts, "test-client", true);
+    LaneClient client(p, 0);
+    p.enable();
+    ClientRunOptions o;
+    o.trace_members = {0};
+    o.trace_every = 1;
+    o.check = fail_when_a_child_exits(cs);
+    out = client.run(
+        s.episode, [&](std::uint32_t m, const TraceRow& r) { trace[m].push_back(r); }, o);
+    nonce = client.nonce();
+    ASSERT_EQ(out.members.size(), 1u);
+    ASSERT_EQ(out.members[0].status, Status::ok) << out.members[0].reason;
+
+    // The recorder: a participant created now, its readers transient-local.
+    Participant q(opts, "test-recorder", true);
+    const auto durable = [&](TopicClass c) {
+      fjr::dds::DataReaderQos r = reader_qos(c, opts);
+      r.durability().kind = fjr::dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      return r;
+    };
+    const std::string part = lane_partition(0);
+    Reader<wire::TraceChunkPubSubType> trace_r(
+        q, topics::trace, part, durable(TopicClass::stream),
+        [&](const wire::TraceChunk& c, const fjr::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> g(mu);
+          if (c.header().run_nonce() != nonce || c.member() != 0) return;
+          auto& rows = rec_chunks[c.chunk_index()];
+          rows.clear();
+          for (const auto& r : c.rows()) rows.push_back(from_wire(r));
+        });
+    Reader<wire::EpisodeResultPubSubType> result_r(
+        q, topics::result, part, durable(TopicClass::control),
+        [&](const wire::EpisodeResult& r, const fjr::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> g(mu);
+          if (r.header().run_nonce() != nonce || r.header().source_role() != wire::ROLE_CONTROLLER)
+            return;
+          rec_result.clear();
+          for (const auto& m : r.members()) rec_result.push_back(from_wire(m));
+        });
+    Reader<wire::LaneStatusPubSubType> status_r(
+        q, topics::status, status_partition(), durable(TopicClass::status),
+        [&](const wire::LaneStatus& st, const fjr::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> g(mu);
+          rec_status_roles.insert(st.header().source_role());
+        });
+    Reader<wire::EpisodeSpecPubSubType> spec_r(
+        q, topics::spec, part, durable(TopicClass::control),
+        [&](const wire::EpisodeSpec& w, const fjr::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> g(mu);
+          if (w.header().run_nonce() == nonce) ++rec_specs;
+        });
+    q.enable();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> g(mu);
+        if (static_cast<std::int64_t>(rec_chunks.size()) == chunks && !rec_result.empty() &&
+            rec_status_roles.size() >= 3 && rec_specs > 0)
+          break;
+      }
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(10)) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    client.shutdown_lane();
+  }
+  wait_all(cs, 3.0);
+  stop_children(cs, pgid, 0.0);
+
+  std::lock_guard<std::mutex> g(mu);
+  EXPECT_EQ(static_cast<std::int64_t>(rec_chunks.size()), chunks);
+  EXPECT_GE(rec_status_roles.count(wire::ROLE_PLANT), 1u);
+  EXPECT_GE(rec_status_roles.count(wire::ROLE_REFERENCE), 1u);
+  EXPECT_GE(rec_status_roles.count(wire::ROLE_CONTROLLER), 1u);
+  EXPECT_GE(rec_specs, 1);
+  ASSERT_EQ(rec_result.size(), 1u);
+  EXPECT_TRUE(same_bits(rec_result[0].J, out.members[0].J));
+  std::vector<TraceRow> rows;
+  for (const auto& [index, part_rows] : rec_chunks)
+    rows.insert(rows.end(), part_rows.begin(), part_rows.end());
+  ASSERT_EQ(rows.size(), trace[0].size());
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(s.episode.steps + 1));
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    ASSERT_EQ(std::memcmp(&rows[k], &trace[0][k], sizeof(TraceRow)), 0) << "row " << k;
 }
 
 }  // namespace

@@ -161,6 +161,11 @@ enum class TopicClass {
 };
 dds::DataWriterQos writer_qos(TopicClass c, const DdsOptions& o);
 dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o);
+// The writers of the episode record (EpisodeSpec, EpisodeResult, LaneStatus, TraceChunk):
+// writer_qos(c, o) but transient-local, keeping the last `depth` samples (0: the class's
+// depth), so that a recorder that joins late and asks for transient-local durability still
+// gets them. fjr's own readers are volatile: they never see that history (docs/wire.md).
+dds::DataWriterQos record_writer_qos(TopicClass c, const DdsOptions& o, std::int32_t depth = 0);
 
 // A typed writer (PST = the generated XxxPubSubType).
 template <class PST>

@@ -33,6 +33,10 @@ namespace fjr {
 enum class NodeRole { plant, reference, controller };
 const char* to_string(NodeRole r);
 
+// The trace writer's history when no larger one is asked for: 64 chunks of 256 rows (16,384
+// steps of one traced member).
+inline constexpr int kMinTraceHistoryChunks = 64;
+
 struct NodeOptions {
   DdsOptions dds;
   std::uint32_t lane = 0;
@@ -43,6 +47,9 @@ struct NodeOptions {
   std::int64_t test_delay_us = 0;
   std::string scope;  // run scope (partitions fjr.lane.<lane>.<scope>, fjr.status.<scope>)
   std::string owner;  // GUID prefix (hex) of the only client obeyed; empty: free-standing
+  // Controller: TraceChunks its transient-local trace writer keeps for a late recorder
+  // (--trace-history N; at least kMinTraceHistoryChunks). fjr run passes the episode's count.
+  int trace_history_chunks = kMinTraceHistoryChunks;
 };
 
 // The node programs' main loops: serve episode after episode on one participant until
@@ -59,6 +66,7 @@ int run_node(NodeRole role, const NodeOptions& opt);
 //   --drop-data-percent P    fault injection: the lossy UDP test transport dropping P % of DATA
 //   --verbose                log episodes and matching on stderr
 //   --test-delay-steps K1,K2 --test-delay-us D   (controller) test hook: reply D us late at Ki
+//   --trace-history N        (controller) trace chunks kept for a late recorder (default 64)
 //   --scope ID               run scope: the partitions of one launcher's run (set by launchers)
 //   --owner GUIDPREFIX       obey only this participant (24 hex digits; set by launchers);
 //                            without it the node is free-standing and serves whoever claims it

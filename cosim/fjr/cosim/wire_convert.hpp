@@ -24,6 +24,12 @@ class WireError : public std::runtime_error {
 inline constexpr std::uint16_t kWireProtocolVersion = wire::PROTOCOL_VERSION;
 inline constexpr int kRefChunkSteps = static_cast<int>(wire::REF_CHUNK_STEPS);
 inline constexpr int kTraceChunkRows = static_cast<int>(wire::TRACE_CHUNK_ROWS);
+// The TraceChunks of one episode's whole trace: ceil((N / every + 1) / kTraceChunkRows) per
+// traced member (every >= 1).
+inline std::int64_t trace_chunks_of(std::int64_t steps, int every, std::size_t members) {
+  const std::int64_t rows = steps / every + 1;
+  return (rows + kTraceChunkRows - 1) / kTraceChunkRows * static_cast<std::int64_t>(members);
+}
 inline constexpr int kMaxSineTerms = static_cast<int>(wire::MAX_SINE_TERMS);
 
 // Identity of the messages of one episode on one lane.
