@@ -34,9 +34,13 @@ bool uses_constraints(const std::string& a) {
 
 // Barrier threshold on the normalised Routh-Hurwitz margins r_i = c_i(l) / c_i(l_0).
 constexpr double kBarrierDelta = 1e-6;
-// FJR_NEWTON's Hessian step in scaled gains: truncation O(D^2) ~ 1e-8 relative, rounding
+// The stencil's Hessian step in the search coordinates: truncation O(D^2) ~ 1e-8 relative, rounding
 // ~ 1e-16 |J| / D^2 ~ 5e-8 absolute.
 constexpr double kHessStep = 1e-4;
+// The polish's largest trust radius, in the search coordinates (it starts next to the optimum).
+constexpr double kPolishRadius = 0.05;
+// The preconditioner's eigenvalue floor, relative to the largest |eigenvalue| of H(z_0).
+constexpr double kPreconditionFloor = 1e-3;
 // phi(r) = (delta/r - 1)^2 for 0 < r < delta, else 0: C^1 at r = delta, infinite at r = 0.
 double phi(double r) {
   return r < kBarrierDelta ? std::pow(kBarrierDelta / r - 1.0, 2) : 0.0;
@@ -68,11 +72,53 @@ GainOptimizer::GainOptimizer(const Scenario& s, EpisodeEvaluator& eval)
   for (double& m : margin0_) m = std::max(std::abs(m), 1e-300);
 }
 
-Gains GainOptimizer::gains_of(const std::vector<double>& z) const {
+Gains GainOptimizer::gains_of(const std::vector<double>& y) const {
   // lambda_i = z_i s_i, s_i = max(|lambda_i(0)|, 1): every z_i is of order one.
+  // In the search coordinates y (precondition()): lambda_i = s_i sum_j M_ij y_j.
   Gains g;
-  for (std::size_t i = 0; i < 4; ++i) g[i] = z[i] * scale_[i];
+  for (std::size_t i = 0; i < 4; ++i) {
+    double zi = 0.0;
+    for (std::size_t j = 0; j < 4; ++j) zi += pc_M_[i][j] * y[j];
+    g[i] = zi * scale_[i];
+  }
   return g;
+}
+
+std::vector<double> GainOptimizer::coords_of(const Gains& g) const {
+  Eigen::Vector4d zc;
+  for (int i = 0; i < 4; ++i) zc[i] = g[i] / scale_[i];
+  Eigen::Matrix4d M;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) M(i, j) = pc_M_[i][j];
+  const Eigen::Vector4d y = M.fullPivLu().solve(zc);
+  return {y[0], y[1], y[2], y[3]};
+}
+
+bool GainOptimizer::precondition() {
+  // The search coordinates y, z = M y with M = V diag(1 / sqrt(max(|l_i|, floor))) from the
+  // stencil's Hessian at the start, H(z_0) = V diag(l) V^T (one batch of 41 members): in y the
+  // start's Hessian has eigenvalues +-1 (the floor, 1e-3 max |l_i|, keeps flat directions from
+  // being stretched without bound). In z its eigenvalues span 6 decades at the paper's gains
+  // (-770, 0.75, 3.2, 5.8e5), and L-BFGS took 211 episodes to the optimum; in y it takes ~100.
+  // The finite-difference steps and the polish's trust radius are in y as well. Not with
+  // bounds (a box in z is no box in y), an unusable stencil, or optimizer.precondition: none.
+  if (s_.optimizer.precondition != "hessian" || s_.optimizer.lower || s_.optimizer.upper)
+    return false;
+  const Model m0 = stencil_at(coords_of(best_));
+  Eigen::Matrix4d H;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      H(i, j) = m0.H[i][j];
+      if (!std::isfinite(H(i, j))) return false;
+    }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(H);
+  const Eigen::Vector4d l = es.eigenvalues();
+  const double floor = std::max(kPreconditionFloor * l.cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::Matrix4d M = es.eigenvectors();
+  for (int j = 0; j < 4; ++j) M.col(j) /= std::sqrt(std::max(std::abs(l[j]), floor));
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) pc_M_[i][j] = M(i, j);
+  return true;
 }
 
 EpisodeSpec GainOptimizer::grid_episode() const {
@@ -309,7 +355,7 @@ GainOptimizer::Model GainOptimizer::stencil_at(const std::vector<double>& z) {
   //   H_ii = (f(z + D e_i) - 2 f(z) + f(z - D e_i)) / D^2
   //   H_ij = (f(++) - f(+-) - f(-+) + f(--)) / 4 D^2
   // A stencil member that fails the Hurwitz test is not simulated (NaN); a gradient falls back
-  // to one side, a Hessian with a NaN to a multiple of the identity (in newton()).
+  // to one side, a Hessian with a NaN to steepest descent (in trust_region()).
   ++prog_.evaluation;
   const double d = s_.optimizer.fd_step, D = kHessStep;
   std::vector<std::vector<double>> pts{z};
@@ -386,36 +432,68 @@ GainOptimizer::Model GainOptimizer::stencil_at(const std::vector<double>& z) {
 
 namespace {
 
-// The Newton direction with the Hessian made positive definite: from H = V diag(l) V^T,
-// p = -V diag(1 / max(|l_i|, 1e-10 max_j |l_j|)) V^T g (negative curvature is followed with its
-// magnitude, Nocedal & Wright, Sec. 3.4).
-Eigen::Vector4d newton_direction(const Eigen::Vector4d& g, const Eigen::Matrix4d& H) {
+// The trust-region step p(Delta) = argmin_{|p| <= Delta} m(p), m(p) = g.p + p.H p / 2, solved
+// exactly in 4 dimensions (Nocedal & Wright, Sec. 4.3): from H = V diag(l) V^T and q = V^T g,
+//   p(mu) = -V diag(1 / (l_i + mu)) q,   mu >= max(0, -l_min),
+// with mu = 0 when H is positive definite and the Newton step -H^-1 g lies inside, otherwise the
+// mu with |p(mu)| = Delta (|p(mu)| falls monotonically in mu; bisection). In the "hard case"
+// (q has no component along the most negative eigenvector v) the step is p(-l_min) + tau v,
+// |p| = Delta. Negative curvature is followed to the boundary, so a saddle-shaped valley is
+// left at the full radius instead of being crept along (the |l_i| rule took 1e-3 steps here).
+Eigen::Vector4d trust_region_step(const Eigen::Vector4d& g, const Eigen::Matrix4d& H,
+                                  double delta) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(H);
-  const Eigen::Vector4d l = es.eigenvalues();
+  const Eigen::Vector4d l = es.eigenvalues();  // ascending
   const Eigen::Matrix4d V = es.eigenvectors();
-  const double floor = std::max(1e-10 * l.cwiseAbs().maxCoeff(), 1e-300);
-  Eigen::Vector4d q = V.transpose() * g;
-  for (int i = 0; i < 4; ++i) q[i] = -q[i] / std::max(std::abs(l[i]), floor);
-  return V * q;
+  const Eigen::Vector4d q = V.transpose() * g;
+  auto step = [&](double mu) {
+    Eigen::Vector4d c;
+    for (int i = 0; i < 4; ++i) c[i] = l[i] + mu > 0 ? -q[i] / (l[i] + mu) : 0.0;
+    return Eigen::Vector4d(V * c);
+  };
+  const double scale = std::max(l.cwiseAbs().maxCoeff(), 1e-300);
+  if (l[0] > 1e-12 * scale) {
+    const Eigen::Vector4d pn = step(0.0);
+    if (pn.norm() <= delta) return pn;  // the Newton step
+  }
+  double lo = std::max(0.0, -l[0]);
+  const double eps = 1e-12 * scale;
+  if (step(lo + eps).norm() < delta) {
+    // Hard case: the boundary is reached along the most negative eigenvector.
+    const Eigen::Vector4d p = step(lo + eps);
+    const double tau = std::sqrt(std::max(delta * delta - p.squaredNorm(), 0.0));
+    return p + tau * V.col(0);
+  }
+  double hi = lo + q.norm() / delta + eps;  // |p(hi)| <= |q| / (hi + l_min) <= delta
+  lo += eps;
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (step(mid).norm() > delta ? lo : hi) = mid;
+  }
+  return step(hi);
 }
 
 }  // namespace
 
-bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
-  // Newton with a batched line search, two batches per iterate:
+bool GainOptimizer::trust_region(std::vector<double>& z, double radius) {
+  // A trust-region Newton search with the radii tried as one batch, two batches per iterate:
   //   1. the stencil at z (stencil_at: f, g, H);
-  //   2. the candidates z + a_k p, a_k = 2^-k (k = 0..kLineSearch-1), p the Newton direction
-  //      (newton_direction) cut to |p| <= max_step, as ONE batch: the best of them that lowers f
-  //      is the next iterate. Near the optimum a_0 = 1 wins and the convergence is quadratic.
-  // Stops when the predicted decrease -g.p / 2 is below tol |f|, when the step taken lowered f
-  // by less than tol |f|, or when no candidate lowers f; tol = max(ftol_rel, 1e-10): below
+  //   2. the candidates z + p(Delta_k), Delta_k = Delta 2^-k (k = 0..kRadii-1, p from
+  //      trust_region_step; a Hessian with a NaN counts as 0, which gives steepest-descent steps
+  //      of length Delta_k), as ONE batch: the best of them that lowers f is the next iterate,
+  //      and the next Delta is 2 Delta_k of the winner (at most `radius`), so the next batch
+  //      brackets the radius that worked. Near the optimum the Newton step wins and the
+  //      convergence is quadratic.
+  // Stops when the predicted decrease -m(p(Delta)) is below tol |f|, when the step taken lowered
+  // f by less than tol |f|, or when no candidate lowers f; tol = max(ftol_rel, 1e-10): below
   // that, the differences of the stencil are round-off of the episodes' J, and the iterates
   // only wander (the polish used to spend ~100 batches at J equal to 10 digits).
-  constexpr int kLineSearch = 8;
+  constexpr int kRadii = 8;
   const double tol = std::max(s_.optimizer.ftol_rel, 1e-10);
   auto stop = [&] {
     return fatal_status_ != Status::ok || prog_.evaluation >= s_.optimizer.max_evals;
   };
+  double delta = radius;
   Model m = stencil_at(z);
   if (!std::isfinite(m.f)) return !stop();
   while (!stop()) {
@@ -429,23 +507,27 @@ bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
         h_ok = h_ok && std::isfinite(m.H[i][j]);
       }
     }
-    Eigen::Vector4d p = h_ok ? newton_direction(g, H) : Eigen::Vector4d(-g);
-    if (p.norm() > max_step) p *= max_step / p.norm();
-    const double pred = -0.5 * g.dot(p);
+    if (!h_ok) H.setZero();
+    const Eigen::Vector4d p0 = trust_region_step(g, H, delta);
+    const double pred = -(g.dot(p0) + 0.5 * p0.dot(H * p0));
     if (!(pred > tol * std::abs(m.f))) break;  // converged
-    // The line search, one batch (candidates that fail the Hurwitz test are never simulated).
+    // The radii, one batch (candidates that fail the Hurwitz test are never simulated).
     ++prog_.evaluation;
     std::vector<std::vector<double>> cz;
     std::vector<Gains> sim;
     std::vector<std::string> kinds;
-    double a = 1.0;
-    for (int k = 0; k < kLineSearch; ++k, a *= 0.5) {
+    std::vector<double> radii;
+    double r = delta;
+    for (int k = 0; k < kRadii; ++k, r *= 0.5) {
+      const Eigen::Vector4d p = k == 0 ? p0 : trust_region_step(g, H, r);
       std::vector<double> x = z;
-      for (int i = 0; i < 4; ++i) x[i] += a * p[i];
+      for (int i = 0; i < 4; ++i) x[i] += p[i];
+      if (!cz.empty() && x == cz.back()) continue;  // the Newton step, inside several radii
       if (!is_hurwitz(nu3_, gains_of(x))) continue;
       cz.push_back(x);
       sim.push_back(gains_of(x));
       kinds.push_back("ls" + std::to_string(k));
+      radii.push_back(std::min(r, p.norm()));
     }
     const auto ev = evaluate(sim, kinds);
     if (stop()) break;
@@ -462,6 +544,7 @@ bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
     if (best == SIZE_MAX) break;  // no candidate lowers f: as far as the grid's J allows
     const bool negligible = !(fbest < m.f - tol * std::abs(m.f));
     z = cz[best];
+    delta = std::min(2.0 * radii[best], radius);
     if (negligible) {  // converged: keep this iterate without another stencil
       if (ev[best].J < best_J_) {
         best_J_ = ev[best].J;
@@ -472,14 +555,14 @@ bool GainOptimizer::newton(std::vector<double>& z, double max_step) {
     m = stencil_at(z);
     if (!std::isfinite(m.f)) break;
   }
-  for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
+  z = coords_of(best_);
   return !stop();
 }
 
 bool GainOptimizer::search(std::vector<double>& z, OptimizeOutcome& out) {
   // The polish starts next to the optimum, where J is convex: Newton's method gets there in a
   // few batches whatever the search's algorithm.
-  if (stage_ == 1) return newton(z, 0.05);
+  if (stage_ == 1) return trust_region(z, kPolishRadius);
   const auto alg =
       static_cast<nlopt::algorithm>(nlopt_algorithm_from_string(out.algorithm.c_str()));
   for (int r = 0; r <= s_.optimizer.restarts; ++r) {
@@ -537,7 +620,7 @@ bool GainOptimizer::search(std::vector<double>& z, OptimizeOutcome& out) {
       // roundoff-limited or a failed line search: restart from the best point below
     }
     out.restarts += r > 0 ? 1 : 0;
-    for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
+    z = coords_of(best_);
     if (stop) return false;
     if (r > 0 && !(best_J_ < before - 1e-13 * std::abs(before))) break;  // a restart gained nothing
   }
@@ -580,7 +663,9 @@ OptimizeOutcome GainOptimizer::run() {
   penalty_ = 10.0 * std::abs(best_J_) + 1.0;
 
   std::vector<double> z(4);
-  for (std::size_t i = 0; i < 4; ++i) z[i] = best_[i] / scale_[i];
+  z = coords_of(best_);
+  out.preconditioned = precondition();
+  z = coords_of(best_);
   bool go_on = search(z, out);
   out.search_gains = best_;
   out.search_J = best_J_;

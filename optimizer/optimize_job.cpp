@@ -193,6 +193,8 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   oj["best_J_continuous"] = r.best_J_continuous;
   oj["finish"] = s.optimizer.finish;
   oj["polished"] = r.polished;
+  oj["precondition"] = s.optimizer.precondition;
+  oj["preconditioned"] = r.preconditioned;
   oj["search_gains"] = r.search_gains;
   oj["search_J"] = r.search_J;
   oj["search_J_grid"] = grid_json(s.optimizer.h_ns, s.optimizer.nodes);

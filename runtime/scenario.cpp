@@ -83,6 +83,7 @@ const std::vector<std::string> kAlgorithms{"LD_LBFGS", "LD_SLSQP",      "LD_MMA"
                                            "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA"};
 const std::vector<std::string> kGradients{"forward", "central"};
 const std::vector<std::string> kFinish{"polish", "none"};
+const std::vector<std::string> kPreconditions{"hessian", "none"};
 const std::vector<std::string> kSpreads{"uniform", "normal"};
 constexpr int kMaxDomain = 232;
 constexpr int kMaxLanes = 64;
@@ -742,8 +743,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
     if (m.has("optimizer")) {
       MapReader om(c, m.get("optimizer"), "optimizer",
                    {"algorithm", "gradient", "fd_step", "max_evals", "ftol_rel", "xtol_rel",
-                    "restarts", "lower", "upper", "finish", "finish_h", "finish_nodes", "hold", "h",
-                    "nodes", "objective"});
+                    "restarts", "lower", "upper", "precondition", "finish", "finish_h",
+                    "finish_nodes", "hold", "h", "nodes", "objective"});
       OptimizerConfig& o = s.optimizer;
       auto k = [&](const char* name) { return om.key(name); };
       if (om.has("algorithm")) o.algorithm = read_string(c, om.get("algorithm"), k("algorithm"));
@@ -758,6 +759,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
       if (om.has("lower")) o.lower = read_vec4(c, om.get("lower"), k("lower"));
       if (om.has("upper")) o.upper = read_vec4(c, om.get("upper"), k("upper"));
       if (om.has("finish")) o.finish = read_string(c, om.get("finish"), k("finish"));
+      if (om.has("precondition"))
+        o.precondition = read_string(c, om.get("precondition"), k("precondition"));
       if (om.has("hold"))
         o.hold = parse_hold(read_string(c, om.get("hold"), k("hold")), where, k("hold"));
       if (om.has("h")) {
@@ -1046,6 +1049,7 @@ void validate(const Scenario& s, Use use) {
     check_choice(c, o.algorithm, kAlgorithms, "optimizer.algorithm");
     check_choice(c, o.gradient, kGradients, "optimizer.gradient");
     check_choice(c, o.finish, kFinish, "optimizer.finish");
+    check_choice(c, o.precondition, kPreconditions, "optimizer.precondition");
     if (!(std::isfinite(o.fd_step) && o.fd_step > 0))
       c.fail("optimizer.fd_step", "a positive number", num(o.fd_step));
     c.check_at_least("optimizer.max_evals", o.max_evals, 1);
@@ -1250,6 +1254,7 @@ std::string resolved_yaml(const Scenario& s) {
   if (o.upper) y << "  upper: " << vec_text(*o.upper, num17) << "\n";
   y << "  hold: " << hold_word(o.hold) << "\n  h: " << num17(static_cast<double>(o.h_ns) * 1e-9)
     << "\n  nodes: " << o.nodes << "\n";
+  y << "  precondition: " << yaml_quote(o.precondition) << "\n";
   y << "  finish: " << yaml_quote(o.finish)
     << "\n  finish_h: " << num17(static_cast<double>(o.finish_h_ns) * 1e-9)
     << "\n  finish_nodes: " << o.finish_nodes << "\n";

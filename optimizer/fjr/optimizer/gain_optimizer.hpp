@@ -55,6 +55,7 @@ struct OptimizeOutcome {
   double search_J = 0.0;               // best J of the search grid (before the polish)
   Gains search_gains{};                // and its gains
   bool polished = false;
+  bool preconditioned = false;     // the search ran in Hessian-preconditioned coordinates
   double best_J_continuous = 0.0;  // the paper's J at best_gains (continuous mode)
   double start_J_continuous = 0.0;
   int evaluations = 0, episodes = 0, cached = 0, restarts = 0;
@@ -95,8 +96,9 @@ class GainOptimizer {
   using CacheKey = std::pair<std::pair<int, int>, std::array<std::uint64_t, 4>>;
   CacheKey key_of(std::size_t plant, const Gains& g) const;
   EpisodeSpec grid_episode() const;  // the scenario's episode on the current grid, no members
-  // FJR_NEWTON: the trust-region Newton search from z on the current grid.
-  bool newton(std::vector<double>& z, double radius);
+  // The polish: the trust-region Newton search from z on the current grid, the trust radii of
+  // an iterate evaluated as one batch; radius = the largest radius.
+  bool trust_region(std::vector<double>& z, double radius);
   struct Model {
     double f = 0;  // objective + barrier at the point
     std::array<double, 4> g{};
@@ -106,12 +108,18 @@ class GainOptimizer {
   // fd_step) and the Hessian by central differences (step kHessStep).
   Model stencil_at(const std::vector<double>& z);
   Gains gains_of(const std::vector<double>& z) const;
+  std::vector<double> coords_of(const Gains& g) const;  // the inverse of gains_of
+  // Sets M from the Hessian at the best gains (the start); false if it keeps M = I.
+  bool precondition();
   double barrier(const Gains& g) const;
 
   Scenario s_;
   EpisodeEvaluator& eval_;
   double nu3_;
   Gains scale_{};
+  // The search coordinates y: z = M y (M = I without a preconditioner; precondition()).
+  std::array<std::array<double, 4>, 4> pc_M_{
+      {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}};
   std::array<double, 6> margin0_{};
   // The grid of the episodes: stage 0 the search (optimizer.h), stage 1 the polish (finish_h).
   int stage_ = 0;

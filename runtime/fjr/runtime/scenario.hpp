@@ -76,6 +76,10 @@ struct OptimizerConfig {
   // ceil(ALPHA N) of the N sampled J (cvar:1 = mean).
   std::string objective = "nominal";
   std::string finish = "polish";
+  // "hessian": the search runs in coordinates where the Hessian at the start (one stencil
+  // batch) is the identity up to sign, which halves the episodes of L-BFGS here; "none": in
+  // the scaled gains z_i = lambda_i / max(|lambda_i(0)|, 1). Without effect with lower/upper.
+  std::string precondition = "hessian";
   std::int64_t finish_h_ns = 2'000'000;
   int finish_nodes = 4;
 };
