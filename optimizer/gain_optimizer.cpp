@@ -126,6 +126,7 @@ EpisodeSpec GainOptimizer::grid_episode() const {
   EpisodeSpec e = regridded(s_.episode, h_ns_);
   e.hold = s_.optimizer.hold;
   e.nodes = nodes_;
+  if (stage_ == 0) e.max_substep_s = std::max(e.max_substep_s, s_.optimizer.max_substep_s);
   return e;
 }
 

@@ -744,7 +744,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
       MapReader om(c, m.get("optimizer"), "optimizer",
                    {"algorithm", "gradient", "fd_step", "max_evals", "ftol_rel", "xtol_rel",
                     "restarts", "lower", "upper", "precondition", "finish", "finish_h",
-                    "finish_nodes", "hold", "h", "nodes", "objective"});
+                    "finish_nodes", "hold", "h", "nodes", "max_substep", "objective"});
       OptimizerConfig& o = s.optimizer;
       auto k = [&](const char* name) { return om.key(name); };
       if (om.has("algorithm")) o.algorithm = read_string(c, om.get("algorithm"), k("algorithm"));
@@ -770,6 +770,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
         o.h_ns = std::llround(h * 1e9);
       }
       if (om.has("nodes")) o.nodes = static_cast<int>(read_integer(c, om.get("nodes"), k("nodes")));
+      if (om.has("max_substep"))
+        o.max_substep_s = read_number(c, om.get("max_substep"), k("max_substep"));
       if (om.has("finish_h")) {
         const double h = read_number(c, om.get("finish_h"), k("finish_h"));
         if (!(std::isfinite(h) && h > 0 && h < 1e3))
@@ -1059,6 +1061,8 @@ void validate(const Scenario& s, Use use) {
     if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
       c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
     c.check_range("optimizer.nodes", o.nodes, 1, kMaxNodes);
+    if (!(std::isfinite(o.max_substep_s) && o.max_substep_s > 0))
+      c.fail("optimizer.max_substep", "a positive number of seconds", num(o.max_substep_s));
     // The optimiser's episodes are the scenario's on its grid: the same disturbance (see
     // regrid_problem).
     if (const std::string p = regrid_problem(s.episode, o.h_ns); !p.empty())
@@ -1253,7 +1257,7 @@ std::string resolved_yaml(const Scenario& s) {
   if (o.lower) y << "  lower: " << vec_text(*o.lower, num17) << "\n";
   if (o.upper) y << "  upper: " << vec_text(*o.upper, num17) << "\n";
   y << "  hold: " << hold_word(o.hold) << "\n  h: " << num17(static_cast<double>(o.h_ns) * 1e-9)
-    << "\n  nodes: " << o.nodes << "\n";
+    << "\n  nodes: " << o.nodes << "\n  max_substep: " << num17(o.max_substep_s) << "\n";
   y << "  precondition: " << yaml_quote(o.precondition) << "\n";
   y << "  finish: " << yaml_quote(o.finish)
     << "\n  finish_h: " << num17(static_cast<double>(o.finish_h_ns) * 1e-9)

@@ -67,6 +67,11 @@ struct OptimizerConfig {
   Hold hold = Hold::affine;
   std::int64_t h_ns = 10'000'000;
   int nodes = 6;
+  // The plant's RK4 substep in the search's episodes is at most this, and never finer than the
+  // scenario's max_substep: 1 ms cuts the search's substeps 3x (15 instead of 44 per 10 ms
+  // step at 6 nodes) and moves its J by ~1e-9; the polish and every reported J use the
+  // scenario's max_substep.
+  double max_substep_s = 1e-3;
   // The finish: "polish" runs the local search once more from the best gains on the finer grid
   // finish_h / finish_nodes (same hold), so the answer is the optimum of a J closer to the
   // continuous one; "none" stops at the optimum of the grid h. finish_h defaults like h, from
