@@ -171,7 +171,6 @@ DdsOptions dds_options_of(const Scenario& s) {
       throw InputError(where, "dds.profile", "an existing Fast DDS XML profile file", dds.profile);
   }
   dds.network = s.dds.network;
-  dds.foreign_writers = s.dds.observers > 0;  // their Acks reach the launcher over UDP
   if (const auto p = network_problem(dds.network))
     throw InputError(where, "dds.network." + p->key, p->expected, p->got);
   if (const std::string p = network_options_problem(dds); !p.empty())

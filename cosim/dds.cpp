@@ -1,11 +1,9 @@
 #include "fjr/cosim/dds.hpp"
 
-#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
-#include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <algorithm>
@@ -14,7 +12,6 @@
 #include <cstdio>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
-#include <memory>
 #include <random>
 
 #include "fjr/cosim/network.hpp"
@@ -23,7 +20,6 @@
 namespace fjr {
 
 using eprosima::fastrtps::Duration_t;
-namespace rtps = eprosima::fastrtps::rtps;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 Transport parse_transport(const std::string& text) {
@@ -91,42 +87,6 @@ std::string Participant::prefix_hex() const {
   return fjr::prefix_hex(dp_->guid().guidPrefix);
 }
 
-namespace {
-
-// This host's shared-memory unicast locator, port 0 (Fast DDS puts in the participant's port).
-// Only the SHM transport knows how it names this host; a transport object that is never
-// initialised (no segment, no port) tells it.
-rtps::Locator_t shm_unicast_locator() {
-  static const rtps::Locator_t loc = [] {
-    const eprosima::fastdds::rtps::SharedMemTransportDescriptor d;
-    const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> t(d.create_transport());
-    rtps::LocatorList_t l;
-    t->getDefaultUnicastLocators(l, 0);
-    return *l.begin();
-  }();
-  return loc;
-}
-
-rtps::Locator_t udp_loopback_locator() {
-  rtps::Locator_t l(LOCATOR_KIND_UDPv4, 0);
-  rtps::IPLocator::setIPv4(l, 127, 0, 0, 1);
-  return l;
-}
-
-}  // namespace
-
-bool shm_first(const DdsOptions& o) {
-  return o.profile.empty() && o.drop_data_percent <= 0 && o.transport == Transport::shm_udp &&
-         !o.network.any() && !o.foreign_writers;
-}
-
-void announce_udp_too(dds::RTPSEndpointQos& e, const DdsOptions& o) {
-  if (!shm_first(o)) return;
-  e.unicast_locator_list.clear();
-  e.unicast_locator_list.push_back(shm_unicast_locator());
-  e.unicast_locator_list.push_back(udp_loopback_locator());
-}
-
 dds::DomainParticipantQos loopback_participant_qos(Transport t, const std::string& name,
                                                    double drop_data_percent) {
   dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
@@ -187,18 +147,6 @@ Participant::Participant(const DdsOptions& opt, const std::string& name, bool de
   if (opt.profile.empty()) {
     q = loopback_participant_qos(opt.transport, name, opt.drop_data_percent);
     apply_network(q, opt);  // interfaces, peers, Discovery Server (network.cpp)
-    if (shm_first(opt)) {
-      // Shared memory first: Fast DDS 2.9 sends every sample to every unicast locator a reader
-      // announces, so a reader with an SHM and a UDP locator gets each sample twice, at twice
-      // the cost (B = 1 round trip 94-114 us against 45 us with SHM alone, bench_dds_loop). The
-      // participant's user-data locator is SHM only; discovery keeps UDP, so a participant of
-      // another vendor still finds the lane, our writers send to its UDP locators, and our
-      // reliable writers announce UDP too for its ACKNACKs (announce_udp_too). Not with
-      // dds.network (other hosts) nor where foreign participants write to this one
-      // (DdsOptions::foreign_writers: the launcher of a run with dds.observers, for their Acks).
-      q.wire_protocol().default_unicast_locator_list.clear();
-      q.wire_protocol().default_unicast_locator_list.push_back(shm_unicast_locator());
-    }
   } else if (opt.drop_data_percent > 0) {
     throw DdsError("drop_data_percent needs the built-in loopback profile, not '" + opt.profile +
                    "'");
@@ -405,8 +353,6 @@ dds::DataWriterQos writer_qos(TopicClass c, const DdsOptions& o) {
   q.resource_limits().max_samples = q.history().depth;
   q.resource_limits().max_instances = 1;
   q.resource_limits().max_samples_per_instance = q.history().depth;
-  // A foreign reliable reader (an observer of another vendor) sends its ACKNACKs over UDP.
-  if (q.reliability().kind == dds::RELIABLE_RELIABILITY_QOS) announce_udp_too(q.endpoint(), o);
   return q;
 }
 

@@ -73,9 +73,6 @@ struct DdsOptions {
   // gives fjr-optimizer one it chose (make_guid_prefix), so that the lanes it starts before
   // the optimiser can be told their owner.
   std::string guid_prefix;
-  // Participants of other vendors write to this one (the launcher with dds.observers > 0: the
-  // observers' Acks), so its readers announce UDP as well as shared memory (see shm_first).
-  bool foreign_writers = false;
 };
 
 // The participant QoS of the built-in loopback-only profile (participant lease 3 s).
@@ -162,12 +159,6 @@ enum class TopicClass {
   control,  // EpisodeSpec, Control, Ack, EpisodeResult: reliable, fast heartbeats
   status,   // LaneStatus: reliable, the latest per writer, readers keep many writers
 };
-// Shared memory first (the built-in loopback profile with shm+udp, no dds.network, no
-// foreign_writers): user data between fjr participants goes through shared memory only, UDP
-// serves discovery and a participant of another vendor (see loopback_participant_qos).
-bool shm_first(const DdsOptions& o);
-// With shm_first: the endpoint announces UDP on 127.0.0.1 besides shared memory.
-void announce_udp_too(dds::RTPSEndpointQos& e, const DdsOptions& o);
 dds::DataWriterQos writer_qos(TopicClass c, const DdsOptions& o);
 dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o);
 // The writers of the episode record (EpisodeSpec, EpisodeResult, LaneStatus, TraceChunk):
