@@ -10,6 +10,10 @@
 # Build from the repository root (the engine here runs without iptables, hence host network):
 #   docker build --network host -t fjr:latest -f docker/Dockerfile .
 FROM debian:12 AS build
+# Every layer of fjr's images carries org.fjr.stage, so that scripts/test-docker can remove the
+# untagged ones it leaves (the classic builder keeps the build stage and the layers of an
+# interrupted build): docker image prune --filter label=org.fjr.stage.
+LABEL org.fjr.stage=build
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
 # The package layer depends on scripts/setup only, so source changes do not repeat it.
@@ -21,11 +25,9 @@ RUN FJR_CMAKE_ARGS="-DFJR_BUILD_TESTS=OFF -DFJR_BUILD_BENCH=OFF" scripts/setup -
  && cmake --install build --prefix /opt/fjr --strip \
  && sh /opt/runtime-install.sh list /opt/fjr/bin > /opt/runtime-packages.txt \
  && echo "runtime packages: $(tr '\n' ' ' < /opt/runtime-packages.txt)"
-# The build stage's image is left untagged by the classic builder: the label lets
-# scripts/test-docker remove it (docker image prune --filter label=org.fjr.stage=build).
-LABEL org.fjr.stage=build
 
 FROM debian:12 AS runtime
+LABEL org.fjr.stage=runtime
 ENV DEBIAN_FRONTEND=noninteractive
 COPY --from=build /opt/runtime-packages.txt /opt/runtime-install.sh /tmp/fjr-runtime/
 RUN sh /tmp/fjr-runtime/runtime-install.sh install /tmp/fjr-runtime/runtime-packages.txt \

@@ -33,7 +33,7 @@ fjr_sudo() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
 # `docker` alone may be a client without an engine: the daemon comes with docker.io.
 fjr_docker_install() {
   local missing=()
-  if ! command -v dockerd >/dev/null 2>&1 && ! timeout 20 docker info >/dev/null 2>&1; then
+  if ! command -v dockerd >/dev/null 2>&1 && ! timeout --foreground 20 docker info >/dev/null 2>&1; then
     missing+=(docker.io)
   elif ! command -v docker >/dev/null 2>&1; then
     missing+=(docker.io)
@@ -43,8 +43,8 @@ fjr_docker_install() {
   command -v debootstrap >/dev/null 2>&1 || missing+=(debootstrap)
   [ "${#missing[@]}" -eq 0 ] && return 0
   fjr_log "installing Debian packages: ${missing[*]}"
-  fjr_retry 3 10 fjr_sudo timeout 300 apt-get update -qq || { echo "apt-get update failed" >&2; return 1; }
-  fjr_retry 3 10 fjr_sudo env DEBIAN_FRONTEND=noninteractive timeout 600 \
+  fjr_retry 3 10 fjr_sudo timeout --foreground 300 apt-get update -qq || { echo "apt-get update failed" >&2; return 1; }
+  fjr_retry 3 10 fjr_sudo env DEBIAN_FRONTEND=noninteractive timeout --foreground 600 \
     apt-get install -y -qq --no-install-recommends -o Acquire::Retries=3 "${missing[@]}" >/dev/null ||
     { echo "apt-get install ${missing[*]} failed" >&2; return 1; }
 }
@@ -62,7 +62,7 @@ fjr_engine_start_once() {
   setsid dockerd --iptables=false --ip-masq=false --ip-forward=false --bridge=none >>"$log" 2>&1 &
   FJR_DOCKERD_PID=$!
   for _ in $(seq 1 90); do
-    timeout 5 docker info >/dev/null 2>&1 && return 0
+    timeout --foreground 5 docker info >/dev/null 2>&1 && return 0
     kill -0 "$FJR_DOCKERD_PID" 2>/dev/null || break
     sleep 0.5
   done
@@ -76,7 +76,7 @@ fjr_engine_start_once() {
 # builds use the host network); its log goes to $1. Sets FJR_DOCKERD_PID. Two attempts.
 fjr_engine_start() {
   local log="$1"
-  timeout 20 docker info >/dev/null 2>&1 && return 0
+  timeout --foreground 20 docker info >/dev/null 2>&1 && return 0
   command -v dockerd >/dev/null 2>&1 || { echo "no dockerd: install docker.io" >&2; return 1; }
   fjr_log "starting dockerd --iptables=false --ip-masq=false --ip-forward=false --bridge=none (log: $log)"
   fjr_retry 2 5 fjr_engine_start_once "$log"
@@ -111,7 +111,7 @@ fjr_debootstrap_tar() {
   mirror=$(fjr_debian_mirror)
   root=$(mktemp -d /tmp/fjr-debian12.XXXXXX)
   fjr_log "debootstrap --variant=minbase bookworm from $mirror (log: $root.log)"
-  if ! timeout 900 debootstrap --variant=minbase bookworm "$root" "$mirror" >"$root.log" 2>&1; then
+  if ! timeout --foreground 900 debootstrap --variant=minbase bookworm "$root" "$mirror" >"$root.log" 2>&1; then
     tail -n 5 "$root.log" >&2
     echo "debootstrap failed (see $root.log)" >&2
     rm -rf "$root"
@@ -137,7 +137,7 @@ fjr_debootstrap_tar() {
 fjr_base_image() {
   docker image inspect debian:12 >/dev/null 2>&1 && return 0
   fjr_log "docker pull debian:12"
-  if timeout 90 docker pull -q debian:12 >/dev/null 2>&1; then FJR_BASE_MADE=1; return 0; fi
+  if timeout --foreground 90 docker pull -q debian:12 >/dev/null 2>&1; then FJR_BASE_MADE=1; return 0; fi
   local tar="$FJR_CACHE_DIR/debian12-minbase.tar"
   if [ -f "$tar" ] && [ -n "$(find "$tar" -mtime -"$FJR_BASE_CACHE_DAYS" 2>/dev/null)" ]; then
     fjr_log "the pull failed: importing debian:12 from the cached debootstrap tarball $tar"
@@ -145,7 +145,7 @@ fjr_base_image() {
     fjr_log "the pull failed: making debian:12 with debootstrap"
     fjr_retry 2 10 fjr_debootstrap_tar "$tar" || return 1
   fi
-  timeout 300 docker import "$tar" debian:12 >/dev/null || { echo "docker import $tar failed" >&2; return 1; }
+  timeout --foreground 300 docker import "$tar" debian:12 >/dev/null || { echo "docker import $tar failed" >&2; return 1; }
   FJR_BASE_MADE=1
 }
 
@@ -193,7 +193,7 @@ fjr_image_build_staged() {
   local stage="$1"
   fjr_base_image || return 1
   fjr_log "docker build -t $FJR_IMAGE -f docker/Dockerfile.host $stage (network host)"
-  fjr_retry 2 10 env DOCKER_BUILDKIT=0 timeout "${FJR_BUILD_TIMEOUT:-1200}" \
+  fjr_retry 2 10 env DOCKER_BUILDKIT=0 timeout --foreground "${FJR_BUILD_TIMEOUT:-1200}" \
     docker build --network host -t "$FJR_IMAGE" "$stage"
 }
 
@@ -212,7 +212,7 @@ fjr_image_build() {
     source)
       fjr_base_image || return 1
       fjr_log "docker build -t $FJR_IMAGE -f docker/Dockerfile (from source, network host)"
-      fjr_retry 2 10 env DOCKER_BUILDKIT=0 timeout "${FJR_BUILD_TIMEOUT:-3600}" \
+      fjr_retry 2 10 env DOCKER_BUILDKIT=0 timeout --foreground "${FJR_BUILD_TIMEOUT:-3600}" \
         docker build --network host -t "$FJR_IMAGE" -f "$root/docker/Dockerfile" "$root"
       ;;
     *) echo "fjr_image_build: host or source, not '$how'" >&2; return 2 ;;
