@@ -5,7 +5,7 @@
 # cross it, so every participant announces itself to the fixed addresses of
 # profiles/fastdds_remote_plant.xml (unicast initial peers). fjr-optimizer on the controller
 # side runs a short R = 10 gain optimisation (scenarios/remote_plant.yaml: no restarts, at most
-# 30 evaluations, 23 episodes) over that one lane; the loop's resends keep every J
+# 30 evaluations, about 30 episodes) over that one lane; the loop's resends keep every J
 # bit-identical to the in-process run. Results: $FJR_OUT/remote-plant/ (summary.json,
 # history.csv, trace.csv, plots, router.txt: the router's counters).
 # Both networks are internal; the containers that set routes or firewall rules have NET_ADMIN.

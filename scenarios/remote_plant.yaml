@@ -1,6 +1,6 @@
 # docker/remote-plant.yaml's scenario: the paper's R = 10 case with the remote-plant profile
 # (UDP on the containers' interfaces, unicast initial peers at the demo's fixed addresses) and a
-# short optimisation: no restarts, at most 30 evaluations, no polish (23 episodes), enough for
+# short optimisation: no restarts, at most 30 evaluations, no polish (about 30 episodes), enough for
 # the router to drop some thousand datagrams that the loop's resends repair. Not for use on a
 # bare host over DDS (the peers are the demo's); `fjr optimize --in-process` of it is the
 # demo's reference.
