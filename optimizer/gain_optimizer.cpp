@@ -663,10 +663,8 @@ OptimizeOutcome GainOptimizer::run() {
   best_ = out.start;
   penalty_ = 10.0 * std::abs(best_J_) + 1.0;
 
-  std::vector<double> z(4);
-  z = coords_of(best_);
   out.preconditioned = precondition();
-  z = coords_of(best_);
+  std::vector<double> z = coords_of(best_);
   bool go_on = search(z, out);
   out.search_gains = best_;
   out.search_J = best_J_;

@@ -36,6 +36,13 @@ Json plant_json(const PlantParams& p) {
   return {{"k", p.k}, {"Mgl", p.Mgl}, {"Jm", p.Jm}, {"I", p.I}, {"gravity_sign", p.gravity_sign}};
 }
 
+// A summary section: its "about" first, then the keys of body in their order.
+Json with_about(const char* about, const Json& body) {
+  Json j = {{"about", about}};
+  for (const auto& [k, v] : body.items()) j[k] = v;
+  return j;
+}
+
 std::string errno_text() {
   return std::strerror(errno);
 }
@@ -120,22 +127,16 @@ Json summary_json(const SummaryInfo& info) {
   if (info.continuous_reference) j["continuous_reference"] = Json(*info.continuous_reference);
   if (info.timing) j["timing"] = timing_json(*info.timing);
   if (!info.plots.empty()) j["plots"] = info.plots;
-  if (info.transport) {
-    Json tj = {{"about",
-                "how the distributed run travelled: per lane its hosts, transports, timings "
-                "(_s seconds, _us microseconds) and per node its DDS counters"}};
-    const Json body(*info.transport);
-    for (const auto& [k, v] : body.items()) tj[k] = v;
-    j["transport"] = std::move(tj);
-  }
-  if (info.uncertainty) {
-    Json uj = {{"about",
-                "the gains on the sampled plants of `uncertainty:`: distributions of J and of "
-                "the tube times (s) over the members"}};
-    const Json body(*info.uncertainty);
-    for (const auto& [k, v] : body.items()) uj[k] = v;
-    j["uncertainty"] = std::move(uj);
-  }
+  if (info.transport)
+    j["transport"] = with_about(
+        "how the distributed run travelled: per lane its hosts, transports, timings "
+        "(_s seconds, _us microseconds) and per node its DDS counters",
+        Json(*info.transport));
+  if (info.uncertainty)
+    j["uncertainty"] = with_about(
+        "the gains on the sampled plants of `uncertainty:`: distributions of J and of the tube "
+        "times (s) over the members",
+        Json(*info.uncertainty));
   return j;
 }
 
