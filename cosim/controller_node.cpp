@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "fjr/controller/controller_role.hpp"
+#include "fjr/core/pacing.hpp"
 #include "fjr/cosim/node.hpp"
 #include "fjr/cosim/reference_window.hpp"
 #include "fjr/cosim/resend_backoff.hpp"
@@ -68,6 +69,9 @@ class ControllerNode final : public Node {
     expect_ = 0;
     plant_lost_at_ = 0;
     t_first_ = 0;
+    t_last_state_ = 0;
+    step_ns_.clear();
+    step_ns_.reserve(static_cast<std::size_t>(std::min<std::int64_t>(spec_.steps, 1 << 20)));
     episode_cnt_ = wire::CounterSet{};
     const bool traced = !trace_members_.empty() && trace_every_ > 0;
     trace_.reset(traced ? trace_members_ : std::vector<std::uint32_t>{});
@@ -140,8 +144,13 @@ class ControllerNode final : public Node {
       }
     ++cnt_.accepted();
     ++episode_cnt_.accepted();
-    if (k == 0) t_first_ = monotonic_ns();
-    refs_.waiting_from(monotonic_ns());
+    const std::int64_t now = monotonic_ns();
+    if (k == 0) t_first_ = now;
+    // One lock-step step: PlantState(k-1) to PlantState(k) (bounded memory: the first 2^20).
+    if (t_last_state_ != 0 && step_ns_.size() < step_ns_.capacity())
+      step_ns_.push_back(now - t_last_state_);
+    t_last_state_ = now;
+    refs_.waiting_from(now);
     try_step();
   }
 
@@ -212,6 +221,9 @@ class ControllerNode final : public Node {
     r.trace_chunks(trace_.chunks());
     r.wall_ns(t_first_ ? monotonic_ns() - t_first_ : 0);
     r.steps_done(expect_);
+    std::sort(step_ns_.begin(), step_ns_.end());
+    r.step_median_ns(quantile(step_ns_, 0.5));
+    r.step_p99_ns(quantile(step_ns_, 0.99));
     episode_cnt_.resends(resends_);
     r.counters(episode_cnt_);
     result_w_.write(r);
@@ -263,7 +275,8 @@ class ControllerNode final : public Node {
   std::optional<PlantStateData> pending_;
   std::int64_t expect_ = 0;
   wire::ControlCommand cmd_out_;
-  std::int64_t last_progress_ = 0, t_first_ = 0;
+  std::int64_t last_progress_ = 0, t_first_ = 0, t_last_state_ = 0;
+  std::vector<std::int64_t> step_ns_;  // PlantState(k-1) to PlantState(k), this episode
   ResendBackoff resend_;
   std::uint64_t resends_ = 0;
   std::int64_t plant_lost_at_ = 0;  // when the plant's liveliness expired; 0: alive

@@ -1,10 +1,12 @@
 #include "fjr/cosim/dds.hpp"
 
+#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <cstdio>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
+#include <memory>
 #include <random>
 
 #include "fjr/cosim/network.hpp"
@@ -291,6 +294,32 @@ Duration_t dur_ns(std::int64_t ns) {
                     static_cast<std::uint32_t>(ns % 1'000'000'000));
 }
 
+// This host's shared-memory unicast locator on PORT. Only the SHM transport knows how it names
+// this host: a transport object that is never initialised (no segment, no port) tells it.
+eprosima::fastrtps::rtps::Locator_t shm_unicast_locator(std::uint32_t port) {
+  static const eprosima::fastrtps::rtps::Locator_t host = [] {
+    const eprosima::fastdds::rtps::SharedMemTransportDescriptor d;
+    const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> t(d.create_transport());
+    eprosima::fastrtps::rtps::LocatorList_t l;
+    t->getDefaultUnicastLocators(l, 0);
+    return *l.begin();
+  }();
+  eprosima::fastrtps::rtps::Locator_t l = host;
+  l.port = port;
+  return l;
+}
+
+// A shared-memory port of this process's own for one step reader: unique on the host while the
+// process lives (it is made of the pid), 64 per process. Fast DDS opens an endpoint's explicit
+// port exclusively and, unlike the participant's ports, does not move to another one when it is
+// taken, so the port must be free: the participants' own ports are below 65536 (7400 + 250 d +
+// ...), these start at 2^20. A port with port 0 is not filled in with the participant's port for
+// SHM (both processes of a ping-pong then opened port 0 and one of them heard nothing).
+std::uint32_t private_shm_port() {
+  static std::atomic<std::uint32_t> next{0};
+  return (1u << 20) + static_cast<std::uint32_t>(getpid()) * 64u + next++ % 64u;
+}
+
 template <class Q>
 void common(Q& q, const DdsOptions& o) {
   q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
@@ -367,6 +396,11 @@ dds::DataWriterQos record_writer_qos(TopicClass c, const DdsOptions& o, std::int
   return q;
 }
 
+bool step_reader_shm_only(const DdsOptions& o) {
+  return o.profile.empty() && o.drop_data_percent <= 0 && o.transport == Transport::shm_udp &&
+         !o.network.any() && o.security.empty();
+}
+
 dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   common(q, o);
@@ -380,6 +414,10 @@ dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o) {
         q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
       }
       q.history().depth = 16;
+      if (step_reader_shm_only(o)) {
+        q.endpoint().unicast_locator_list.clear();
+        q.endpoint().unicast_locator_list.push_back(shm_unicast_locator(private_shm_port()));
+      }
       break;
     case TopicClass::stream:
       reliable_reader(q);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "fjr/core/pacing.hpp"
 #include "fjr/cosim/node.hpp"
 #include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
@@ -81,6 +83,7 @@ struct DistributedEvaluator::Impl {
   std::map<std::uint32_t, Lane> lanes;
   std::uint64_t runs = 0, reruns = 0;
   double sum_ready_s = 0, sum_loop_s = 0, sum_wall_s = 0;  // over all runs
+  std::vector<std::int64_t> step_median_ns;                // each run's median step
   std::size_t rr = 0;  // round-robin offset over the usable lanes
 
   void log(const std::string& m) const {
@@ -292,6 +295,8 @@ struct DistributedEvaluator::Impl {
           if (rerun) ++reruns;
           sum_ready_s += cs.ready_s;
           sum_loop_s += cs.loop_wall_s;
+          if (cs.step_median_us > 0)
+            step_median_ns.push_back(std::llround(cs.step_median_us * 1e3));
           sum_wall_s += o.wall_s;
         }
         lk.lock();
@@ -460,10 +465,14 @@ std::uint64_t DistributedEvaluator::episodes_run() const {
 std::string DistributedEvaluator::timing_text() const {
   std::lock_guard<std::mutex> g(impl_->lanes_mu);
   const double n = impl_->runs > 0 ? static_cast<double>(impl_->runs) : 1.0;
-  char b[256];
-  std::snprintf(
-      b, sizeof b, "per lane run: %.1f ms in all, %.1f ms to ready, %.1f ms stepping (controller)",
-      1e3 * impl_->sum_wall_s / n, 1e3 * impl_->sum_ready_s / n, 1e3 * impl_->sum_loop_s / n);
+  std::vector<std::int64_t> med = impl_->step_median_ns;
+  std::sort(med.begin(), med.end());
+  char b[320];
+  std::snprintf(b, sizeof b,
+                "per lane run: %.1f ms in all, %.1f ms to ready, %.1f ms stepping (controller), "
+                "%.1f us per step (median of the runs' median steps)",
+                1e3 * impl_->sum_wall_s / n, 1e3 * impl_->sum_ready_s / n,
+                1e3 * impl_->sum_loop_s / n, 1e-3 * static_cast<double>(quantile(med, 0.5)));
   return b;
 }
 

@@ -1,7 +1,9 @@
 // bench_dds_loop: in one run, (1) a raw Fast DDS ping-pong between two processes with the
-// loop's message sizes and QoS, for B = 1, 9, 64, best effort and reliable; (2) when the
-// lock-step nodes are built, the distributed episode's time per step for B = 1, 9, 64, and the
-// ratios to the raw round trip. Loopback only (the project's participant), domain --domain.
+// loop's message sizes and QoS, for B = 1, 9, 64, best effort and reliable, over each
+// loopback-only transport (shm+udp, udp, shm); (2) when the lock-step nodes are built, the
+// distributed episode's step time over --transport (median per step, measured by the
+// controller, p99 and mean) for B = 1, 9, 64, and its ratios to the same transport's raw round
+// trip and to the fastest raw round trip of (1). Loopback only, domain --domain.
 //
 //   bench_dds_loop [--domain 90] [--round-trips 5000] [--transport shm+udp|udp|shm]
 //                  [--no-data-sharing] [--steps 5000] [--no-loop] [--no-raw]
@@ -132,44 +134,68 @@ int main(int argc, char** argv) {
   install_stop_handlers();
   if (a.pong) return bench::run_pong(a.dds, 600.0);
 
-  std::printf("bench_dds_loop: loopback, transport %s, data-sharing %s, domain %d\n",
+  std::printf("bench_dds_loop: loopback, loop transport %s, data-sharing %s, domain %d\n",
               to_string(a.dds.transport), a.dds.data_sharing ? "auto" : "off", a.dds.domain_id);
   std::printf(
       "raw ping-pong: ControlCommand(B) -> PlantState(B, 2 nodes), reply inside the "
-      "reader callback, %d round trips after %d warm-up\n",
+      "reader callback, %d round trips after %d warm-up, for each loopback-only transport\n",
       a.round_trips, 200);
-  std::printf("%-12s %4s %12s %12s %12s\n", "qos", "B", "median_us", "p99_us", "mean_us");
-  double raw_median[2][3] = {};
-  (void)raw_median;
+  std::printf("%-9s %-12s %4s %12s %12s %12s\n", "transport", "qos", "B", "median_us", "p99_us",
+              "mean_us");
   const int Bs[3] = {1, 9, 64};
-  for (int ri = 0; ri < (a.no_raw ? 0 : 2); ++ri) {
-    const LoopReliability rel = ri == 0 ? LoopReliability::best_effort : LoopReliability::reliable;
-    pid_t pong = start_pong(a, rel);
-    try {
-      for (int bi = 0; bi < 3; ++bi) {
-        bench::PingPongConfig cfg;
-        cfg.dds = a.dds;
-        cfg.dds.loop = rel;
-        cfg.members = Bs[bi];
-        cfg.round_trips = a.round_trips;
-        bench::LatencyStats st = bench::run_ping(cfg);
-        raw_median[ri][bi] = st.median_us;
-        std::printf("%-12s %4d %12.1f %12.1f %12.1f\n", ri == 0 ? "best_effort" : "reliable",
-                    Bs[bi], st.median_us, st.p99_us, st.mean_us);
-        std::fflush(stdout);
+  // raw[transport][B]: best-effort medians (the loop's QoS), for the ratios below.
+  const Transport kTransports[3] = {Transport::shm_udp, Transport::udp, Transport::shm};
+  double raw[3][3] = {};
+  for (int ti = 0; ti < (a.no_raw ? 0 : 3); ++ti) {
+    Args at = a;
+    at.dds.transport = kTransports[ti];
+    for (int ri = 0; ri < 2; ++ri) {
+      const LoopReliability rel =
+          ri == 0 ? LoopReliability::best_effort : LoopReliability::reliable;
+      pid_t pong = start_pong(at, rel);
+      try {
+        for (int bi = 0; bi < 3; ++bi) {
+          bench::PingPongConfig cfg;
+          cfg.dds = at.dds;
+          cfg.dds.loop = rel;
+          cfg.members = Bs[bi];
+          cfg.round_trips = a.round_trips;
+          bench::LatencyStats st = bench::run_ping(cfg);
+          if (ri == 0) raw[ti][bi] = st.median_us;
+          std::printf("%-9s %-12s %4d %12.1f %12.1f %12.1f\n", to_string(kTransports[ti]),
+                      ri == 0 ? "best_effort" : "reliable", Bs[bi], st.median_us, st.p99_us,
+                      st.mean_us);
+          std::fflush(stdout);
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_dds_loop: %s\n", e.what());
+        stop_child(pong);
+        return 3;
       }
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "bench_dds_loop: %s\n", e.what());
       stop_child(pong);
-      return 3;
+      if (stop_requested()) return 130;
     }
-    stop_child(pong);
-    if (stop_requested()) return 130;
   }
+  // The fastest best-effort raw round trip at each B, and the loop transport's own.
+  double fastest[3] = {}, own[3] = {};
+  const char* fastest_name[3] = {"-", "-", "-"};
+  for (int bi = 0; bi < 3; ++bi)
+    for (int ti = 0; ti < 3; ++ti) {
+      if (raw[ti][bi] <= 0) continue;
+      if (kTransports[ti] == a.dds.transport) own[bi] = raw[ti][bi];
+      if (fastest[bi] == 0 || raw[ti][bi] < fastest[bi]) {
+        fastest[bi] = raw[ti][bi];
+        fastest_name[bi] = to_string(kTransports[ti]);
+      }
+    }
 
 #if FJR_BENCH_HAS_LAUNCHER
-  // One lock-step episode of B members; its time per step in microseconds (< 0: failed).
-  auto loop_step_us = [&](int B, const std::string& security) {
+  // One lock-step episode of B members: its time per step, the mean (wall / steps) and the
+  // controller's per-step median and p99, in microseconds (mean < 0: failed).
+  struct StepUs {
+    double mean = -1, median = 0, p99 = 0;
+  };
+  auto loop_step = [&](int B, const std::string& security) {
     Scenario s;
     s.name = "bench";
     s.episode.steps = a.steps;
@@ -183,26 +209,37 @@ int main(int argc, char** argv) {
     std::ostringstream progress;
     LaunchStats ls;
     EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, LaunchOptions{}, &ls);
+    StepUs r;
     if (out.members.empty() || out.members[0].status != Status::ok) {
       std::fprintf(stderr, "bench_dds_loop: distributed run failed: %s\n",
                    out.members.empty() ? "no result" : out.members[0].reason.c_str());
-      return -1.0;
+      return r;
     }
-    return ls.loop_wall_s * 1e6 / static_cast<double>(a.steps + 1);
+    r.mean = ls.loop_wall_s * 1e6 / static_cast<double>(a.steps + 1);
+    r.median = ls.step_median_us;
+    r.p99 = ls.step_p99_us;
+    return r;
+  };
+  auto loop_step_us = [&](int B, const std::string& security) {
+    return loop_step(B, security).mean;
   };
   if (!a.no_loop) {
     std::printf(
-        "\nlock-step loop: paper R=10 scenario, zoh, h = 1 ms, %d steps, 3 node processes "
-        "(the loop uses best effort with its own resends)\n",
-        a.steps);
-    std::printf("%4s %14s %14s %16s %14s\n", "B", "step_us", "raw_rt_us", "step/raw_rt", "vs B=1");
+        "\nlock-step loop over %s: paper R=10 scenario, zoh, h = 1 ms, %d steps, 3 node "
+        "processes (best effort with the loop's own resends); step = PlantState(k-1) to "
+        "PlantState(k) at the controller, median over the steps; ratios of medians\n",
+        to_string(a.dds.transport), a.steps);
+    std::printf("%4s %10s %10s %10s %12s %14s %18s %8s\n", "B", "median_us", "p99_us", "mean_us",
+                "raw_own_us", "step/raw_own", "step/fastest_raw", "vs B=1");
     double step_b1 = 0;
     for (int bi = 0; bi < 3; ++bi) {
-      const double step_us = loop_step_us(Bs[bi], "");
-      if (step_us < 0) return 3;
-      if (bi == 0) step_b1 = step_us;
-      std::printf("%4d %14.1f %14.1f %16.2f %14.2f\n", Bs[bi], step_us, raw_median[0][bi],
-                  step_us / raw_median[0][bi], step_us / step_b1);
+      const StepUs st = loop_step(Bs[bi], "");
+      if (st.mean < 0) return 3;
+      if (bi == 0) step_b1 = st.median;
+      auto ratio = [](double x, double y) { return y > 0 ? x / y : 0.0; };
+      std::printf("%4d %10.1f %10.1f %10.1f %12.1f %14.2f %11.2f (%s) %8.2f\n", Bs[bi], st.median,
+                  st.p99, st.mean, own[bi], ratio(st.median, own[bi]),
+                  ratio(st.median, fastest[bi]), fastest_name[bi], ratio(st.median, step_b1));
       std::fflush(stdout);
     }
   }

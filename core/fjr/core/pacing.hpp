@@ -57,6 +57,9 @@ class Pacer {
   std::int64_t t0_ = 0;
 };
 
+// Nearest-rank quantile of sorted values: v[ceil(q n) - 1] (0 when v is empty).
+std::int64_t quantile(const std::vector<std::int64_t>& sorted, double q);
+
 // Upper edges of the lateness histogram [us]; the last bin is everything above.
 inline constexpr std::array<std::int64_t, 11> kLatenessEdgesUs = {
     10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000, 100000};
