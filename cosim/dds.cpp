@@ -414,6 +414,9 @@ dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o) {
         q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
       }
       q.history().depth = 16;
+      // Fast DDS 2.9 sends a sample to every locator a reader announces: with the
+      // participant's SHM + UDP pair each step sample went twice, at twice the round trip.
+      // Only fjr's own nodes on this host write these topics, so shared memory alone serves.
       if (step_reader_shm_only(o)) {
         q.endpoint().unicast_locator_list.clear();
         q.endpoint().unicast_locator_list.push_back(shm_unicast_locator(private_shm_port()));

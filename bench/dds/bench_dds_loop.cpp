@@ -7,7 +7,8 @@
 //
 //   bench_dds_loop [--domain 90] [--round-trips 5000] [--transport shm+udp|udp|shm]
 //                  [--no-data-sharing] [--steps 5000] [--no-loop] [--no-raw]
-//                  [--security DIR [--repeats 3]]
+//                  [--security DIR] [--repeats 3]
+//   --repeats N: lock-step episodes per B (their median is printed).
 //   --security DIR: also the lock-step loop with DDS-Security on (DIR from `fjr security
 //   init`), B = 1 and 9, against the same loop unsecured, episodes interleaved, medians of
 //   --repeats episodes each, and the ratio secured / unsecured.
@@ -136,58 +137,47 @@ int main(int argc, char** argv) {
 
   std::printf("bench_dds_loop: loopback, loop transport %s, data-sharing %s, domain %d\n",
               to_string(a.dds.transport), a.dds.data_sharing ? "auto" : "off", a.dds.domain_id);
-  std::printf(
-      "raw ping-pong: ControlCommand(B) -> PlantState(B, 2 nodes), reply inside the "
-      "reader callback, %d round trips after %d warm-up, for each loopback-only transport\n",
-      a.round_trips, 200);
-  std::printf("%-9s %-12s %4s %12s %12s %12s\n", "transport", "qos", "B", "median_us", "p99_us",
-              "mean_us");
   const int Bs[3] = {1, 9, 64};
-  // raw[transport][B]: best-effort medians (the loop's QoS), for the ratios below.
   const Transport kTransports[3] = {Transport::shm_udp, Transport::udp, Transport::shm};
-  double raw[3][3] = {};
-  for (int ti = 0; ti < (a.no_raw ? 0 : 3); ++ti) {
-    Args at = a;
-    at.dds.transport = kTransports[ti];
-    for (int ri = 0; ri < 2; ++ri) {
-      const LoopReliability rel =
-          ri == 0 ? LoopReliability::best_effort : LoopReliability::reliable;
-      pid_t pong = start_pong(at, rel);
-      try {
-        for (int bi = 0; bi < 3; ++bi) {
-          bench::PingPongConfig cfg;
-          cfg.dds = at.dds;
-          cfg.dds.loop = rel;
-          cfg.members = Bs[bi];
-          cfg.round_trips = a.round_trips;
-          bench::LatencyStats st = bench::run_ping(cfg);
-          if (ri == 0) raw[ti][bi] = st.median_us;
-          std::printf("%-9s %-12s %4d %12.1f %12.1f %12.1f\n", to_string(kTransports[ti]),
-                      ri == 0 ? "best_effort" : "reliable", Bs[bi], st.median_us, st.p99_us,
-                      st.mean_us);
-          std::fflush(stdout);
+  // One round of raw ping-pongs: every transport, best effort and reliable, every B.
+  std::vector<bench::LatencyStats> raw_runs[3][2][3];  // [transport][qos][B], one per round
+  // Round r starts with transport r mod 3, so that no transport always comes first (after the
+  // previous round's loop episodes).
+  auto raw_round = [&](int r) -> int {
+    for (int tj = 0; tj < 3; ++tj) {
+      const int ti = (tj + r) % 3;
+      Args at = a;
+      at.dds.transport = kTransports[ti];
+      for (int ri = 0; ri < 2; ++ri) {
+        const LoopReliability rel =
+            ri == 0 ? LoopReliability::best_effort : LoopReliability::reliable;
+        pid_t pong = start_pong(at, rel);
+        try {
+          for (int bi = 0; bi < 3; ++bi) {
+            bench::PingPongConfig cfg;
+            cfg.dds = at.dds;
+            cfg.dds.loop = rel;
+            cfg.members = Bs[bi];
+            cfg.round_trips = a.round_trips;
+            raw_runs[ti][ri][bi].push_back(bench::run_ping(cfg));
+          }
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "bench_dds_loop: %s\n", e.what());
+          stop_child(pong);
+          return 3;
         }
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench_dds_loop: %s\n", e.what());
         stop_child(pong);
-        return 3;
-      }
-      stop_child(pong);
-      if (stop_requested()) return 130;
-    }
-  }
-  // The fastest best-effort raw round trip at each B, and the loop transport's own.
-  double fastest[3] = {}, own[3] = {};
-  const char* fastest_name[3] = {"-", "-", "-"};
-  for (int bi = 0; bi < 3; ++bi)
-    for (int ti = 0; ti < 3; ++ti) {
-      if (raw[ti][bi] <= 0) continue;
-      if (kTransports[ti] == a.dds.transport) own[bi] = raw[ti][bi];
-      if (fastest[bi] == 0 || raw[ti][bi] < fastest[bi]) {
-        fastest[bi] = raw[ti][bi];
-        fastest_name[bi] = to_string(kTransports[ti]);
+        if (stop_requested()) return 130;
       }
     }
+    return 0;
+  };
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  auto ratio = [](double x, double y) { return y > 0 ? x / y : 0.0; };
 
 #if FJR_BENCH_HAS_LAUNCHER
   // One lock-step episode of B members: its time per step, the mean (wall / steps) and the
@@ -223,25 +213,87 @@ int main(int argc, char** argv) {
   auto loop_step_us = [&](int B, const std::string& security) {
     return loop_step(B, security).mean;
   };
+  std::vector<StepUs> loop_runs[3];
+#endif
+
+  // Rounds: the raw ping-pongs, then the loop episodes, --repeats times, so that both see the
+  // same phases of a noisy machine; every figure below is a median over the rounds.
+  for (int r = 0; r < a.repeats; ++r) {
+    std::fprintf(stderr, "bench_dds_loop: round %d of %d\n", r + 1, a.repeats);
+    if (!a.no_raw)
+      if (int rc = raw_round(r); rc != 0) return rc;
+#if FJR_BENCH_HAS_LAUNCHER
+    if (!a.no_loop)
+      for (int bi = 0; bi < 3; ++bi) {
+        const StepUs st = loop_step(Bs[bi], "");
+        if (st.mean < 0) return 3;
+        loop_runs[bi].push_back(st);
+        if (stop_requested()) return 130;
+      }
+#endif
+  }
+
+  double raw[3][3] = {};  // [transport][B]: best-effort medians (the loop's QoS)
+  if (!a.no_raw) {
+    std::printf(
+        "raw ping-pong: ControlCommand(B) -> PlantState(B, 2 nodes), reply inside the reader "
+        "callback, %d round trips after %d warm-up, each loopback-only transport; medians over "
+        "%d rounds of each round's median, p99 and mean\n",
+        a.round_trips, 200, a.repeats);
+    std::printf("%-9s %-12s %4s %12s %12s %12s\n", "transport", "qos", "B", "median_us", "p99_us",
+                "mean_us");
+    for (int ti = 0; ti < 3; ++ti)
+      for (int ri = 0; ri < 2; ++ri)
+        for (int bi = 0; bi < 3; ++bi) {
+          std::vector<double> md, p99, mean;
+          for (const auto& st : raw_runs[ti][ri][bi]) {
+            md.push_back(st.median_us);
+            p99.push_back(st.p99_us);
+            mean.push_back(st.mean_us);
+          }
+          if (ri == 0) raw[ti][bi] = median(md);
+          std::printf("%-9s %-12s %4d %12.1f %12.1f %12.1f\n", to_string(kTransports[ti]),
+                      ri == 0 ? "best_effort" : "reliable", Bs[bi], median(md), median(p99),
+                      median(mean));
+        }
+  }
+  // The fastest best-effort raw round trip at each B, and the loop transport's own.
+  double fastest[3] = {}, own[3] = {};
+  const char* fastest_name[3] = {"-", "-", "-"};
+  for (int bi = 0; bi < 3; ++bi)
+    for (int ti = 0; ti < 3; ++ti) {
+      if (raw[ti][bi] <= 0) continue;
+      if (kTransports[ti] == a.dds.transport) own[bi] = raw[ti][bi];
+      if (fastest[bi] == 0 || raw[ti][bi] < fastest[bi]) {
+        fastest[bi] = raw[ti][bi];
+        fastest_name[bi] = to_string(kTransports[ti]);
+      }
+    }
+
+#if FJR_BENCH_HAS_LAUNCHER
   if (!a.no_loop) {
     std::printf(
         "\nlock-step loop over %s: paper R=10 scenario, zoh, h = 1 ms, %d steps, 3 node "
         "processes (best effort with the loop's own resends); step = PlantState(k-1) to "
-        "PlantState(k) at the controller, median over the steps; ratios of medians\n",
-        to_string(a.dds.transport), a.steps);
+        "PlantState(k) at the controller; medians over %d rounds of each episode's median, p99 "
+        "and mean; ratios of medians\n",
+        to_string(a.dds.transport), a.steps, a.repeats);
+    auto median_of = [&](const std::vector<StepUs>& v, double StepUs::*f) {
+      std::vector<double> x;
+      for (const auto& e : v) x.push_back(e.*f);
+      return median(x);
+    };
     std::printf("%4s %10s %10s %10s %12s %14s %18s %8s\n", "B", "median_us", "p99_us", "mean_us",
                 "raw_own_us", "step/raw_own", "step/fastest_raw", "vs B=1");
-    double step_b1 = 0;
+    const double step_b1 = median_of(loop_runs[0], &StepUs::median);
     for (int bi = 0; bi < 3; ++bi) {
-      const StepUs st = loop_step(Bs[bi], "");
-      if (st.mean < 0) return 3;
-      if (bi == 0) step_b1 = st.median;
-      auto ratio = [](double x, double y) { return y > 0 ? x / y : 0.0; };
-      std::printf("%4d %10.1f %10.1f %10.1f %12.1f %14.2f %11.2f (%s) %8.2f\n", Bs[bi], st.median,
-                  st.p99, st.mean, own[bi], ratio(st.median, own[bi]),
-                  ratio(st.median, fastest[bi]), fastest_name[bi], ratio(st.median, step_b1));
-      std::fflush(stdout);
+      const double med = median_of(loop_runs[bi], &StepUs::median);
+      std::printf("%4d %10.1f %10.1f %10.1f %12.1f %14.2f %11.2f (%s) %8.2f\n", Bs[bi], med,
+                  median_of(loop_runs[bi], &StepUs::p99), median_of(loop_runs[bi], &StepUs::mean),
+                  own[bi], ratio(med, own[bi]), ratio(med, fastest[bi]), fastest_name[bi],
+                  ratio(med, step_b1));
     }
+    std::fflush(stdout);
   }
   if (!a.security.empty()) {
     std::printf(
@@ -250,10 +302,6 @@ int main(int argc, char** argv) {
         "steps, median of %d interleaved episodes each\n",
         a.security.c_str(), a.steps, a.repeats);
     std::printf("%4s %16s %14s %10s\n", "B", "unsecured_us", "secured_us", "ratio");
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v[v.size() / 2];
-    };
     for (int B : {1, 9}) {
       std::vector<double> plain, sec;
       for (int r = 0; r < a.repeats; ++r) {

@@ -514,4 +514,72 @@ TEST(Distributed, ALateTransientLocalRecorderGetsTheWholeEpisodeRecord) {
     ASSERT_EQ(std::memcmp(&rows[k], &trace[0][k], sizeof(TraceRow)), 0) << "row " << k;
 }
 
+// The step readers of the default profile (shm+udp) announce one shared-memory locator of
+// their own, so a step sample travels once; every other reader, and every other transport
+// choice, keeps the participant's locators.
+TEST(DdsQos, OnlyTheStepReadersOfTheDefaultProfileAnnounceASharedMemoryLocatorOfTheirOwn) {
+  DdsOptions o;
+  const auto first = reader_qos(TopicClass::step, o).endpoint().unicast_locator_list;
+  const auto second = reader_qos(TopicClass::step, o).endpoint().unicast_locator_list;
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(first.begin()->kind, LOCATOR_KIND_SHM);
+  EXPECT_GE(first.begin()->port, 1u << 20);  // above every participant's own port
+  EXPECT_NE(first.begin()->port, second.begin()->port);
+  for (TopicClass c : {TopicClass::stream, TopicClass::control, TopicClass::status})
+    EXPECT_TRUE(reader_qos(c, o).endpoint().unicast_locator_list.empty());
+  DdsOptions udp = o, shm = o, remote = o, secured = o, profile = o, lossy = o;
+  udp.transport = Transport::udp;
+  shm.transport = Transport::shm;
+  remote.network.interfaces.push_back("10.77.0.1");
+  secured.security = "/some/dir";
+  profile.profile = "some.xml";
+  lossy.drop_data_percent = 5;
+  for (const DdsOptions& x : {udp, shm, remote, secured, profile, lossy})
+    EXPECT_TRUE(reader_qos(TopicClass::step, x).endpoint().unicast_locator_list.empty());
+}
+
+// What that means on the wire: a participant that has only UDP (as an observer of another
+// vendor has) still reads a default participant's PlantState, while its own PlantState no
+// longer reaches a default step reader, which only fjr's own nodes on this host write to.
+TEST(Distributed, AUdpOnlyParticipantReadsTheDefaultStepWritersButCannotWriteToTheirReaders) {
+  DdsOptions def;
+  def.domain_id = kDomainBase + 14;
+  DdsOptions udp = def;
+  udp.transport = Transport::udp;
+  Participant a(def, "test-default", true), b(udp, "test-udp-only", true);
+  const std::string part = "fjr.test.step";
+  std::atomic<int> a_got{0}, b_got{0};
+  Writer<wire::PlantStatePubSubType> a_w(a, topics::state, part, TopicClass::step);
+  Reader<wire::PlantStatePubSubType> a_r(
+      a, topics::state, part, TopicClass::step,
+      [&](const wire::PlantState& s, const fjr::dds::SampleInfo&) {
+        if (s.header().source_role() == wire::ROLE_OBSERVER) ++a_got;
+      });
+  Writer<wire::PlantStatePubSubType> b_w(b, topics::state, part, TopicClass::step);
+  Reader<wire::PlantStatePubSubType> b_r(
+      b, topics::state, part, TopicClass::step,
+      [&](const wire::PlantState& s, const fjr::dds::SampleInfo&) {
+        if (s.header().source_role() == wire::ROLE_PLANT) ++b_got;
+      });
+  a.enable();
+  b.enable();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((a_w.matched() < 2 || b_w.matched() < 2) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(a_w.matched(), 2);  // matched: discovery goes over UDP as before
+  ASSERT_EQ(b_w.matched(), 2);
+  wire::PlantState from_a, from_b;
+  from_a.header().source_role(wire::ROLE_PLANT);
+  from_b.header().source_role(wire::ROLE_OBSERVER);
+  // Best effort: send for a while, long after the first sample could have arrived.
+  for (int i = 0; i < 100; ++i) {
+    a_w.write(from_a);
+    b_w.write(from_b);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GT(b_got.load(), 50);  // the default writer sends to the UDP-only reader's UDP locator
+  EXPECT_EQ(a_got.load(), 0);   // the UDP-only writer has no way to the SHM-only reader
+}
+
 }  // namespace
