@@ -441,10 +441,10 @@ const std::vector<std::string>& security_roles() {
 
 // What each participant creates (cosim/lane.cpp, cosim/distributed_evaluator.cpp):
 //  every lane node: writes Ack and LaneStatus, reads EpisodeSpec and Control;
-//  plant: writes PlantState, reads ControlCommand; reference: writes ReferenceSample, reads
-//  Ack; controller: writes ControlCommand, EpisodeResult, TraceChunk, reads PlantState and
-//  ReferenceSample; launcher and optimizer (lane clients): write EpisodeSpec and Control,
-//  read Ack, EpisodeResult, TraceChunk and LaneStatus.
+//  plant: writes PlantState and (in real time) EpisodeResult, reads ControlCommand;
+//  reference: writes ReferenceSample, reads Ack; controller: writes ControlCommand,
+//  EpisodeResult, TraceChunk, reads PlantState and ReferenceSample; launcher and optimizer (lane
+//  clients): write EpisodeSpec and Control, read Ack, EpisodeResult, TraceChunk and LaneStatus.
 RoleGrant role_grant(const std::string& role) {
   RoleGrant g;
   auto node = [&] {
@@ -453,7 +453,7 @@ RoleGrant role_grant(const std::string& role) {
   };
   if (role == "plant") {
     node();
-    g.publish.push_back(topics::state);
+    g.publish.insert(g.publish.end(), {topics::state, topics::result});
     g.subscribe.push_back(topics::command);
   } else if (role == "reference") {
     node();

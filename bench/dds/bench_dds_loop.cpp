@@ -201,7 +201,8 @@ int main(int argc, char** argv) {
     EpisodeOutcome out = run_distributed(s, {}, {}, 0, progress, LaunchOptions{}, &ls);
     StepUs r;
     if (out.members.empty() || out.members[0].status != Status::ok) {
-      std::fprintf(stderr, "bench_dds_loop: distributed run failed: %s\n",
+      std::fprintf(stderr, "bench_dds_loop: distributed run (B = %d, %s) failed: %s\n", B,
+                   security.empty() ? "unsecured" : "secured",
                    out.members.empty() ? "no result" : out.members[0].reason.c_str());
       return r;
     }

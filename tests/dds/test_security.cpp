@@ -185,6 +185,7 @@ TEST(Security, PermissionsGrantEachRoleExactlyItsTopics) {
     return sec.find(std::string("<topic>") + topic + "</topic>") != std::string::npos;
   };
   EXPECT_TRUE(has(section("plant", "publish"), topics::state));
+  EXPECT_TRUE(has(section("plant", "publish"), topics::result));  // its real-time result
   EXPECT_TRUE(has(section("plant", "subscribe"), topics::command));
   EXPECT_FALSE(has(section("plant", "publish"), topics::command));
   EXPECT_FALSE(has(section("plant", "subscribe"), topics::state));
