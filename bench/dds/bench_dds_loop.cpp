@@ -6,7 +6,7 @@
 // trip and to the fastest raw round trip of (1). Loopback only, domain --domain.
 //
 //   bench_dds_loop [--domain 90] [--round-trips 5000] [--transport shm+udp|udp|shm]
-//                  [--no-data-sharing] [--steps 5000] [--no-loop] [--no-raw]
+//                  [--data-sharing|--no-data-sharing] [--steps 5000] [--no-loop] [--no-raw]
 //                  [--security DIR] [--repeats 3]
 //   --repeats N: lock-step episodes per B (their median is printed).
 //   --security DIR: also the lock-step loop with DDS-Security on (DIR from `fjr security
@@ -69,6 +69,8 @@ Args parse(int argc, char** argv) {
       a.steps = std::stoi(next());
     else if (s == "--transport")
       a.dds.transport = parse_transport(next());
+    else if (s == "--data-sharing")
+      a.dds.data_sharing = true;
     else if (s == "--no-data-sharing")
       a.dds.data_sharing = false;
     else if (s == "--reliable")
@@ -91,7 +93,7 @@ pid_t start_pong(const Args& a, LoopReliability rel) {
   std::vector<std::string> args = {"/proc/self/exe", "--pong",
                                    "--domain",       std::to_string(a.dds.domain_id),
                                    "--transport",    to_string(a.dds.transport)};
-  if (!a.dds.data_sharing) args.push_back("--no-data-sharing");
+  args.push_back(a.dds.data_sharing ? "--data-sharing" : "--no-data-sharing");
   if (rel == LoopReliability::reliable) args.push_back("--reliable");
   std::vector<char*> argv;
   for (auto& s : args) argv.push_back(s.data());
