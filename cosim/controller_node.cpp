@@ -20,6 +20,9 @@ namespace fjr {
 
 namespace {
 
+// Step times the controller keeps per episode for EpisodeResult.step_median_ns (8 MiB at most).
+constexpr std::int64_t kMaxStepSamples = std::int64_t{1} << 20;
+
 class ControllerNode final : public Node {
  public:
   explicit ControllerNode(const NodeOptions& o)
@@ -71,7 +74,7 @@ class ControllerNode final : public Node {
     t_first_ = 0;
     t_last_state_ = 0;
     step_ns_.clear();
-    step_ns_.reserve(static_cast<std::size_t>(std::min<std::int64_t>(spec_.steps, 1 << 20)));
+    step_ns_.reserve(static_cast<std::size_t>(std::min(spec_.steps, kMaxStepSamples)));
     episode_cnt_ = wire::CounterSet{};
     const bool traced = !trace_members_.empty() && trace_every_ > 0;
     trace_.reset(traced ? trace_members_ : std::vector<std::uint32_t>{});
@@ -146,8 +149,8 @@ class ControllerNode final : public Node {
     ++episode_cnt_.accepted();
     const std::int64_t now = monotonic_ns();
     if (k == 0) t_first_ = now;
-    // One lock-step step: PlantState(k-1) to PlantState(k) (bounded memory: the first 2^20).
-    if (t_last_state_ != 0 && step_ns_.size() < step_ns_.capacity())
+    // One lock-step step: PlantState(k-1) to PlantState(k), the first kMaxStepSamples.
+    if (t_last_state_ != 0 && static_cast<std::int64_t>(step_ns_.size()) < kMaxStepSamples)
       step_ns_.push_back(now - t_last_state_);
     t_last_state_ = now;
     refs_.waiting_from(now);

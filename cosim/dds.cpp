@@ -320,6 +320,13 @@ std::uint32_t private_shm_port() {
   return (1u << 20) + static_cast<std::uint32_t>(getpid()) * 64u + next++ % 64u;
 }
 
+// Whether the step readers (PlantState, ControlCommand) announce one shared-memory locator of
+// their own instead of the participant's SHM + UDP pair: on the built-in shm+udp profile only.
+bool step_reader_shm_only(const DdsOptions& o) {
+  return o.profile.empty() && o.drop_data_percent <= 0 && o.transport == Transport::shm_udp &&
+         !o.network.any() && o.security.empty();
+}
+
 template <class Q>
 void common(Q& q, const DdsOptions& o) {
   q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
@@ -394,11 +401,6 @@ dds::DataWriterQos record_writer_qos(TopicClass c, const DdsOptions& o, std::int
     q.resource_limits().max_samples_per_instance = depth;
   }
   return q;
-}
-
-bool step_reader_shm_only(const DdsOptions& o) {
-  return o.profile.empty() && o.drop_data_percent <= 0 && o.transport == Transport::shm_udp &&
-         !o.network.any() && o.security.empty();
 }
 
 dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o) {

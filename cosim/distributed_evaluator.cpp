@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -295,8 +294,7 @@ struct DistributedEvaluator::Impl {
           if (rerun) ++reruns;
           sum_ready_s += cs.ready_s;
           sum_loop_s += cs.loop_wall_s;
-          if (cs.step_median_us > 0)
-            step_median_ns.push_back(std::llround(cs.step_median_us * 1e3));
+          if (cs.step_median_ns > 0) step_median_ns.push_back(cs.step_median_ns);
           sum_wall_s += o.wall_s;
         }
         lk.lock();

@@ -532,8 +532,8 @@ struct LaneClient::Impl {
       stats->ready_s = ready_s;
       stats->loop_wall_s = static_cast<double>(r.wall_ns()) * 1e-9;
       stats->steps_done = r.steps_done();
-      stats->step_median_us = static_cast<double>(r.step_median_ns()) * 1e-3;
-      stats->step_p99_us = static_cast<double>(r.step_p99_ns()) * 1e-3;
+      stats->step_median_ns = r.step_median_ns();
+      stats->step_p99_ns = r.step_p99_ns();
       stats->trace_rows = rows;
       stats->controller_counters = r.counters();
       stats->nodes = std::move(reports);

@@ -309,8 +309,8 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         stats->ready_s = cs.ready_s;
         stats->loop_wall_s = cs.loop_wall_s;
         stats->steps_done = cs.steps_done;
-        stats->step_median_us = cs.step_median_us;
-        stats->step_p99_us = cs.step_p99_us;
+        stats->step_median_ns = cs.step_median_ns;
+        stats->step_p99_ns = cs.step_p99_ns;
         stats->trace_rows = cs.trace_rows;
         stats->controller_resends = cs.controller_counters.resends();
         stats->controller_stale = cs.controller_counters.stale();

@@ -209,8 +209,8 @@ int main(int argc, char** argv) {
       return r;
     }
     r.mean = ls.loop_wall_s * 1e6 / static_cast<double>(a.steps + 1);
-    r.median = ls.step_median_us;
-    r.p99 = ls.step_p99_us;
+    r.median = static_cast<double>(ls.step_median_ns) * 1e-3;
+    r.p99 = static_cast<double>(ls.step_p99_ns) * 1e-3;
     return r;
   };
   auto loop_step_us = [&](int B, const std::string& security) {

@@ -161,9 +161,6 @@ enum class TopicClass {
 };
 dds::DataWriterQos writer_qos(TopicClass c, const DdsOptions& o);
 dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o);
-// Whether the step readers (PlantState, ControlCommand) announce one shared-memory locator of
-// their own instead of the participant's SHM + UDP pair (see reader_qos).
-bool step_reader_shm_only(const DdsOptions& o);
 // The writers of the episode record (EpisodeSpec, EpisodeResult, LaneStatus, TraceChunk):
 // writer_qos(c, o) but transient-local, keeping the last `depth` samples (0: the class's
 // depth), so that a recorder that joins late and asks for transient-local durability still

@@ -65,8 +65,8 @@ struct ClientRunStats {
   double ready_s = 0;      // spec to all ready
   double loop_wall_s = 0;  // controller: first state to result
   std::int64_t steps_done = 0;
-  // Controller: median / p99 of one lock-step step (EpisodeResult.step_median_ns).
-  double step_median_us = 0, step_p99_us = 0;
+  // Controller: median / p99 of one lock-step step (EpisodeResult.step_median_ns, _p99_ns).
+  std::int64_t step_median_ns = 0, step_p99_ns = 0;
   std::uint64_t trace_rows = 0;
   wire::CounterSet controller_counters;  // the controller's, for this episode
   NodeReports nodes;                     // filled when the episode ran to its result

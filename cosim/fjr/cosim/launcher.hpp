@@ -40,7 +40,7 @@ struct LaunchStats {
   double loop_wall_s = 0;  // controller: PlantState(0) to the result
   std::int64_t steps_done = 0;
   // Controller: median / p99 of one lock-step step, per step (ClientRunStats).
-  double step_median_us = 0, step_p99_us = 0;
+  std::int64_t step_median_ns = 0, step_p99_ns = 0;
   std::uint64_t trace_rows = 0;
   std::uint64_t controller_resends = 0, controller_stale = 0, controller_duplicates = 0;
   // The lane's `transport` entry of summary.json: hosts, transports, ready time, step time
