@@ -5,6 +5,7 @@ add_library(fjr_lane_logic STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/reference_window.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trace_chunker.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/realtime_plant.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/malformed_log.cpp
 
   ${CMAKE_CURRENT_SOURCE_DIR}/lane_identity.cpp)
 target_include_directories(fjr_lane_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -17,6 +18,7 @@ add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/network.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/wire_convert.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/wire_check.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/node_cli.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/plant_node.cpp

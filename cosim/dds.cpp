@@ -140,7 +140,7 @@ std::pair<std::string, std::string> split_profile(const std::string& p) {
 }  // namespace
 
 Participant::Participant(const DdsOptions& opt, const std::string& name, bool defer_enable)
-    : opt_(opt) {
+    : opt_(opt), malformed_(std::make_shared<MalformedLog>(name)) {
   auto* f = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos q;
   if (!(opt.drop_data_percent >= 0 && opt.drop_data_percent <= 100))

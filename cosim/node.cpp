@@ -158,8 +158,14 @@ void Node::send_ack(std::uint8_t kind, const EpisodeKey& key, std::int64_t step,
   a.kind(kind);
   a.code(code);
   a.detail(detail.substr(0, 255));
-  a.counters(cnt_);
+  a.counters(counters_now());
   ack_w_.write(a);
+}
+
+wire::CounterSet Node::counters_now() const {
+  wire::CounterSet c = cnt_;
+  c.malformed(c.malformed() + p_.malformed()->count());
+  return c;
 }
 
 void Node::try_ready() {
@@ -372,7 +378,7 @@ void Node::publish_status(std::uint8_t forced) {
     s.state(forced == wire::LANE_STOPPING   ? wire::LANE_STOPPING
             : (have_episode_ && !finished_) ? wire::LANE_BUSY
                                             : wire::LANE_IDLE);
-    s.counters(cnt_);
+    s.counters(counters_now());
     auto h = s.header();
     h.flags(static_cast<std::uint32_t>(std::min<std::uint64_t>(forged_, 0xffffffffu)));
     s.header(h);

@@ -12,6 +12,7 @@
 
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/node_cli.hpp"
+#include "fjr/cosim/wire_check.hpp"
 #include "fjrPubSubTypes.h"
 
 using namespace fjr;

@@ -39,3 +39,17 @@ if(FJR_FUZZ_LIBFUZZER)
                    ${FJR_SOURCE_ROOT}/scenarios)
   set_tests_properties(FuzzScenarioLibFuzzer PROPERTIES TIMEOUT 180 LABELS fuzz)
 endif()
+
+# FuzzWireDecode (issue 21, "Hostile bytes"): fuzz_wire.cpp, the decode path of every reader
+# (GuardedType, sample_defect, from_wire) over arbitrary bytes under each of the nine wire
+# types, seeded with one valid serialized sample of each, bounded by 1,000,000 inputs or 60 s.
+# Labelled `sanitize` too: CI runs it in the ASan + UBSan build.
+if(FJR_WITH_DDS)
+  add_executable(fuzz_wire_driver fuzz_driver.cpp fuzz_wire.cpp)
+  target_link_libraries(fuzz_wire_driver PRIVATE fjr_cosim)
+  fjr_target_warnings(fuzz_wire_driver)
+  add_test(NAME FuzzWireDecode
+           COMMAND fuzz_wire_driver --iterations 1000000 --seconds 60
+                   --crash-file ${CMAKE_CURRENT_BINARY_DIR}/fuzz_wire_crash.bin)
+  set_tests_properties(FuzzWireDecode PROPERTIES TIMEOUT 180 LABELS sanitize)
+endif()

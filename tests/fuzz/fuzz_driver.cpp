@@ -32,6 +32,11 @@
 #include <vector>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
+// A target may bring its own starting inputs (fuzz_wire.cpp: one serialized sample of every
+// wire type); they then replace the hand-written YAML ones below.
+__attribute__((weak)) std::vector<std::string> fjr_fuzz_seeds();
+// And a summary of what became of the inputs, printed at the end.
+__attribute__((weak)) std::string fjr_fuzz_report();
 
 namespace {
 
@@ -53,8 +58,7 @@ extern "C" void on_fatal_signal(int sig) {
     }
     ::close(fd);
   }
-  static const char msg[] =
-      "fuzz_scenario_driver: the failing input was written to the crash file\n";
+  static const char msg[] = "fuzz driver: the failing input was written to the crash file\n";
   [[maybe_unused]] const ssize_t ignored = ::write(2, msg, sizeof msg - 1);
   std::signal(sig, SIG_DFL);
   std::raise(sig);
@@ -451,6 +455,7 @@ class Mutator {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const std::string name = fs::path(argv[0]).filename().string();
   std::string seeds_dir;
   long long iterations = 20000;
   double seconds = 60.0;
@@ -460,7 +465,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
       if (i + 1 >= argc) {
-        std::cerr << "fuzz_scenario_driver: " << a << " needs a value\n";
+        std::cerr << name << ": " << a << " needs a value\n";
         std::exit(2);
       }
       return argv[++i];
@@ -495,7 +500,7 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  std::vector<std::string> pool = hand_written();
+  std::vector<std::string> pool = fjr_fuzz_seeds ? fjr_fuzz_seeds() : hand_written();
   std::size_t n_seed_files = 0;
   if (!seeds_dir.empty()) {
     std::vector<fs::path> paths;
@@ -524,8 +529,9 @@ int main(int argc, char** argv) {
     run_one(mut.mutate(pool));
     ++runs;
   }
-  std::cout << "fuzz_scenario_driver: " << runs << " inputs (" << n_seed_files << " seed files, "
-            << pool.size() - n_seed_files << " hand-written) in " << elapsed() << " s, rng seed "
-            << rng_seed << ": no crash\n";
+  std::cout << name << ": " << runs << " inputs (" << n_seed_files << " seed files, "
+            << pool.size() - n_seed_files << (fjr_fuzz_seeds ? " built-in" : " hand-written")
+            << ") in " << elapsed() << " s, rng seed " << rng_seed << ": no crash\n";
+  if (fjr_fuzz_report) std::cout << fjr_fuzz_report();
   return 0;
 }

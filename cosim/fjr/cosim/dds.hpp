@@ -26,6 +26,7 @@
 #include "fjr/core/network_options.hpp"
 #include "fjr/core/stop.hpp"  // the stop flag every node loop polls
 #include "fjr/cosim/lane_identity.hpp"
+#include "fjr/cosim/malformed_log.hpp"
 
 namespace fjr {
 
@@ -113,11 +114,14 @@ class Participant {
   void delete_writer(dds::Publisher* p, dds::DataWriter* w);
   // Expires when the participant is closed or destroyed.
   std::weak_ptr<void> open_token() const { return open_; }
+  // Samples every Reader of this participant dropped as malformed (malformed_log.hpp).
+  const std::shared_ptr<MalformedLog>& malformed() const { return malformed_; }
 
  private:
   DdsOptions opt_;
   dds::DomainParticipant* dp_ = nullptr;
   std::shared_ptr<void> open_ = std::make_shared<int>(0);
+  std::shared_ptr<MalformedLog> malformed_;
   std::vector<std::shared_ptr<void>> kept_listeners_;
   std::mutex mu_;
   std::vector<std::pair<std::string, dds::Publisher*>> pubs_;
@@ -167,6 +171,45 @@ dds::DataReaderQos reader_qos(TopicClass c, const DdsOptions& o);
 // gets them. fjr's own readers are volatile: they never see that history (docs/wire.md).
 dds::DataWriterQos record_writer_qos(TopicClass c, const DdsOptions& o, std::int32_t depth = 0);
 
+namespace detail {
+// What the last GuardedType::deserialize that failed on this thread said, and how many failed:
+// the Reader reads it around each take (deserialization runs on the taking thread).
+struct DecodeFailures {
+  std::uint64_t count = 0;
+  std::string what;
+};
+inline thread_local DecodeFailures decode_failures;
+}  // namespace detail
+
+// The generated type support with a decoder that never throws: bytes that Fast CDR refuses
+// (any exception: a bad encapsulation, a bool byte other than 0/1, a length past the payload's
+// end, memory) make deserialize return false, which Fast DDS 2.9 answers by dropping the
+// sample from the reader's history (ReadTakeCommand). An exception thrown instead escapes
+// take_next_sample on the middleware's thread and ends the process. Every topic of a
+// Participant registers this type, whether a Reader or a Writer comes first.
+template <class PST>
+class GuardedType : public PST {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      if (PST::deserialize(payload, data)) return true;
+      failed("the payload ends before the sample does");
+    } catch (const std::exception& e) {
+      failed(e.what());
+    } catch (...) {
+      failed("an exception that is not a std::exception");
+    }
+    return false;
+  }
+
+ private:
+  static void failed(const char* what) {
+    auto& f = detail::decode_failures;
+    ++f.count;
+    f.what = std::string(what).substr(0, 160);  // Fast CDR's own text, never the payload
+  }
+};
+
 // A typed writer (PST = the generated XxxPubSubType).
 template <class PST>
 class Writer {
@@ -177,7 +220,7 @@ class Writer {
   Writer(Participant& p, const char* topic, const std::string& partition,
          const dds::DataWriterQos& qos)
       : p_(&p), open_(p.open_token()), listener_(std::make_shared<L>()) {
-    dds::Topic* t = p.topic(topic, new PST());
+    dds::Topic* t = p.topic(topic, new GuardedType<PST>());
     pub_ = p.publisher(partition);
     w_ = pub_->create_datawriter(t, qos, listener_.get(), dds::StatusMask::publication_matched());
     if (!w_) throw DdsError(std::string("cannot create the writer of ") + topic);
@@ -209,7 +252,10 @@ class Writer {
 
 // A typed reader that hands every valid sample to a callback on Fast DDS's receive threads
 // (several may run at once: the callback must guard shared state). Never create or delete
-// entities inside the callback.
+// entities inside the callback. Nothing from the wire reaches the callback unchecked: a sample
+// that does not decode (GuardedType) or breaks the wire's rules (sample_defect(const T&), found
+// by argument-dependent lookup: wire_check.hpp for fjr's types) is dropped and counted in the
+// participant's MalformedLog, and an exception from the callback itself is caught there too.
 template <class PST>
 class Reader {
  public:
@@ -225,7 +271,9 @@ class Reader {
       : p_(&p), open_(p.open_token()), listener_(std::make_shared<L>()) {
     listener_->cb = std::move(cb);
     listener_->live = std::move(live);
-    dds::Topic* t = p.topic(topic, new PST());
+    listener_->topic = topic;
+    listener_->malformed = p.malformed();
+    dds::Topic* t = p.topic(topic, new GuardedType<PST>());
     auto mask = dds::StatusMask::data_available()
                 << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
     sub_ = p.subscriber(partition);
@@ -260,17 +308,39 @@ class Reader {
     std::atomic<int> alive{0};
     std::recursive_mutex mu;  // guards cb, live and sample
     T sample;
+    std::string topic;
+    std::shared_ptr<MalformedLog> malformed;
     void detach() {
       std::lock_guard<std::recursive_mutex> g(mu);
       cb = nullptr;
       live = nullptr;
       unmatched = nullptr;
     }
+    // A failed decode drops that sample inside take_next_sample, which then goes on to the next
+    // one: the writer of the first untaken sample, peeked before the take, is the one named.
     void on_data_available(dds::DataReader* r) override {
       std::lock_guard<std::recursive_mutex> g(mu);
-      dds::SampleInfo info;
-      while (r->take_next_sample(&sample, &info) == ReturnCode_OK()) {
-        if (info.valid_data && cb) cb(sample, info);
+      dds::SampleInfo info, first;
+      auto& failures = detail::decode_failures;
+      for (;;) {
+        const bool peeked = r->get_first_untaken_info(&first) == ReturnCode_OK();
+        const std::uint64_t before = failures.count;
+        const bool got = r->take_next_sample(&sample, &info) == ReturnCode_OK();
+        if (failures.count != before)
+          malformed->drop(topic, peeked ? writer_guid_text(first) : "(unknown)", failures.what,
+                          failures.count - before);
+        if (!got) break;
+        if (!info.valid_data || !cb) continue;
+        if (const char* defect = sample_defect(sample)) {
+          malformed->drop(topic, writer_guid_text(info), defect);
+          continue;
+        }
+        try {
+          cb(sample, info);
+        } catch (const std::exception& e) {
+          malformed->drop(topic, writer_guid_text(info),
+                          std::string("refused by its handler: ") + e.what());
+        }
       }
     }
     void on_subscription_matched(dds::DataReader*,

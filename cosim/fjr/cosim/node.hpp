@@ -73,6 +73,9 @@ class Node {
   void send_ack(std::uint8_t kind, const EpisodeKey& key, std::int64_t step, std::int64_t code,
                 const std::string& detail);
   void end_episode() { finished_ = true; }
+  // cnt_ with the samples every reader of the participant dropped undecoded (dds.hpp) added
+  // to malformed. Called with mu_ held.
+  wire::CounterSet counters_now() const;
   std::string lane_text() const { return "lane " + std::to_string(opt_.lane); }
 
   NodeOptions opt_;

@@ -13,6 +13,7 @@
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
 #include "fjr/core/trace_row.hpp"
+#include "fjr/cosim/wire_check.hpp"  // the Reader checks every sample with sample_defect
 
 namespace fjr {
 

@@ -1,0 +1,106 @@
+#include "fjr/cosim/malformed_log.hpp"
+
+#include <time.h>
+
+#include <iostream>
+#include <utility>
+
+namespace fjr {
+
+namespace {
+std::int64_t monotonic_now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+// Printable ASCII only: a reason or writer text never carries a byte that could break a log.
+std::string printable(const std::string& s) {
+  std::string out = s.substr(0, 200);
+  for (char& c : out)
+    if (c < 0x20 || c > 0x7e) c = '?';
+  return out;
+}
+
+}  // namespace
+
+MalformedLog::MalformedLog(std::string who, Clock clock, Sink sink)
+    : who_(std::move(who)), clock_(std::move(clock)), sink_(std::move(sink)) {
+  if (!clock_) clock_ = monotonic_now_ns;
+  if (!sink_) sink_ = [](const std::string& line) { std::cerr << line << std::endl; };
+}
+
+void MalformedLog::drop(const std::string& topic, const std::string& writer,
+                        const std::string& reason, std::uint64_t n) {
+  std::string line;
+  {
+    std::lock_guard<std::mutex> g(mu_);
+    count_ += n;
+    const std::int64_t now = clock_();
+    if (writers_.size() >= kMaxWriters && writers_.find(writer) == writers_.end()) {
+      // A stranger that makes writer after writer: forget the quiet ones, then everyone.
+      for (auto it = writers_.begin(); it != writers_.end();)
+        it = (now - it->second.last_log_ns >= kLogIntervalNs) ? writers_.erase(it) : std::next(it);
+      if (writers_.size() >= kMaxWriters) writers_.clear();
+    }
+    PerWriter& w = writers_[writer];
+    w.since_log += n;
+    if (w.logged && now - w.last_log_ns < kLogIntervalNs) return;
+    line = who_ + ": dropped " + std::to_string(w.since_log) + " malformed " + topic +
+           " sample(s) from writer " + printable(writer) + " (" + printable(reason) + "); " +
+           std::to_string(count_) + " malformed in all";
+    w.logged = true;
+    w.last_log_ns = now;
+    w.since_log = 0;
+    ++lines_;
+  }
+  sink_(line);
+}
+
+std::uint64_t MalformedLog::count() const {
+  std::lock_guard<std::mutex> g(mu_);
+  return count_;
+}
+
+std::uint64_t MalformedLog::lines_logged() const {
+  std::lock_guard<std::mutex> g(mu_);
+  return lines_;
+}
+
+bool valid_utf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned c = p[i];
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t len = 0;
+    unsigned cp = 0;
+    if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+      cp = c & 0x1F;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      cp = c & 0x0F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      cp = c & 0x07;
+    } else {
+      return false;  // a continuation byte first, C0/C1 (overlong) or F5..FF
+    }
+    if (i + len > n) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((p[i + k] & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (p[i + k] & 0x3F);
+    }
+    if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) ||
+        (cp >= 0xD800 && cp <= 0xDFFF))
+      return false;
+    i += len;
+  }
+  return true;
+}
+
+}  // namespace fjr
