@@ -94,6 +94,12 @@ add_executable(fjr-forger fjr_forger.cpp)
 target_link_libraries(fjr-forger PRIVATE fjr_cosim)
 set_target_properties(fjr-forger PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
 fjr_target_warnings(fjr-forger)
+# The stranger of the hostile-bytes tests: raw malformed samples under every fjr type name.
+add_executable(fjr-raw-flood fjr_raw_flood.cpp)
+target_link_libraries(fjr-raw-flood PRIVATE fjr_cosim)
+target_include_directories(fjr-raw-flood PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
+set_target_properties(fjr-raw-flood PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
+fjr_target_warnings(fjr-raw-flood)
 add_executable(test_trust test_trust.cpp)
 target_link_libraries(test_trust PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
 target_include_directories(test_trust PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
@@ -110,3 +116,14 @@ if(TARGET fjr)
   add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer)
   fjr_dds_test(test_network network "dds;integration;network" 300)
 endif()
+# Hostile bytes (issue 21): raw malformed samples under every fjr type name on every topic, during
+# `fjr run`, `fjr optimize`, a secured run (plant certificate) and fjr-listen; domains 216..219.
+add_executable(test_hostile_bytes test_hostile_bytes.cpp)
+target_link_libraries(test_hostile_bytes PRIVATE fjr_cosim GTest::gtest GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
+target_include_directories(test_hostile_bytes PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
+target_compile_definitions(test_hostile_bytes PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
+add_dependencies(test_hostile_bytes fjr fjr-plant fjr-reference fjr-controller fjr-optimizer
+                 fjr-listen fjr-raw-flood)
+fjr_dds_test(test_hostile_bytes dds "dds;integration" 600
+             SANITIZE "HostileBytes.Every*:HostileBytes.RawSamplesOnEvery*:HostileBytes.RawSamplesWithThePlant*")

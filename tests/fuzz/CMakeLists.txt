@@ -42,11 +42,13 @@ endif()
 
 # FuzzWireDecode (issue 21, "Hostile bytes"): fuzz_wire.cpp, the decode path of every reader
 # (GuardedType, sample_defect, from_wire) over arbitrary bytes under each of the nine wire
-# types, seeded with one valid serialized sample of each, bounded by 1,000,000 inputs or 60 s.
+# types, seeded with a valid sample and the hostile payloads of each (tests/support/
+# wire_samples.hpp), bounded by 1,000,000 inputs or 60 s.
 # Labelled `sanitize` too: CI runs it in the ASan + UBSan build.
 if(FJR_WITH_DDS)
   add_executable(fuzz_wire_driver fuzz_driver.cpp fuzz_wire.cpp)
   target_link_libraries(fuzz_wire_driver PRIVATE fjr_cosim)
+  target_include_directories(fuzz_wire_driver PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
   fjr_target_warnings(fuzz_wire_driver)
   add_test(NAME FuzzWireDecode
            COMMAND fuzz_wire_driver --iterations 1000000 --seconds 60

@@ -5,7 +5,8 @@
 // apply (which may refuse with WireError, as they do on the wire). Anything else thrown, or any
 // crash, is a finding: the driver (fuzz_driver.cpp) or libFuzzer reports it.
 //
-// fjr_fuzz_seeds(): one valid sample of every type, serialized, as the driver's corpus.
+// fjr_fuzz_seeds(): a valid sample of every type and the hostile payloads of
+// tests/support/wire_samples.hpp, as the driver's corpus.
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -15,6 +16,7 @@
 #include "fjr/cosim/wire_check.hpp"
 #include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
+#include "wire_samples.hpp"
 
 namespace {
 
@@ -91,16 +93,6 @@ void decode_any(unsigned which, const std::uint8_t* p, std::size_t n) {
 }
 constexpr unsigned kTypes = 9;
 
-template <class PST>
-std::string serialized(unsigned which, typename PST::type& sample) {
-  PST type;
-  SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
-  type.serialize(&sample, &payload);
-  std::string out(1, static_cast<char>(which));
-  out.append(reinterpret_cast<const char*>(payload.data), payload.length);
-  return out;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -126,74 +118,11 @@ std::string fjr_fuzz_report() {
 
 std::vector<std::string> fjr_fuzz_seeds() {
   std::vector<std::string> seeds;
-  w::MsgHeader h = fjr::make_header(w::ROLE_PLANT, fjr::EpisodeKey{1, 77, 3}, 5);
-  {
-    fjr::EpisodeSpec plain;
-    plain.members.resize(2);
-    w::EpisodeSpec s;
-    fjr::to_wire(plain, s);
-    s.header(h);
-    s.trace().members({0, 1});
-    s.trace().every(1);
-    seeds.push_back(serialized<w::EpisodeSpecPubSubType>(0, s));
-  }
-  {
-    w::Control c;
-    c.header(h);
-    c.kind(w::CONTROL_CLAIM);
-    c.reason("host=h;pid=1");
-    seeds.push_back(serialized<w::ControlPubSubType>(1, c));
-  }
-  {
-    w::Ack a;
-    a.header(h);
-    a.kind(w::ACK_CLAIMED);
-    a.detail("host=h;pid=1");
-    seeds.push_back(serialized<w::AckPubSubType>(2, a));
-  }
-  {
-    w::PlantState s;
-    s.header(h);
-    s.members().resize(2);
-    s.members()[0].nodes(std::vector<double>(8, 0.5));
-    seeds.push_back(serialized<w::PlantStatePubSubType>(3, s));
-  }
-  {
-    w::ControlCommand c;
-    c.header(h);
-    c.members().resize(3);
-    seeds.push_back(serialized<w::ControlCommandPubSubType>(4, c));
-  }
-  {
-    w::ReferenceSample r;
-    r.header(h);
-    r.steps().resize(2);
-    r.steps()[1].nodes(std::vector<double>(12, 1.5));
-    seeds.push_back(serialized<w::ReferenceSamplePubSubType>(5, r));
-  }
-  {
-    w::EpisodeResult r;
-    r.header(h);
-    r.reason("ok");
-    r.members().resize(2);
-    r.members()[0].reason("fine");
-    r.timing().miss_steps({1, 2});
-    r.timing().latency_series_ns({3, 4, 5});
-    seeds.push_back(serialized<w::EpisodeResultPubSubType>(6, r));
-  }
-  {
-    w::TraceChunk t;
-    t.header(h);
-    t.rows().resize(3);
-    seeds.push_back(serialized<w::TraceChunkPubSubType>(7, t));
-  }
-  {
-    w::LaneStatus s;
-    s.header(h);
-    s.pid(42);
-    s.host("host");
-    s.version("0.6");
-    seeds.push_back(serialized<w::LaneStatusPubSubType>(8, s));
+  const auto samples = fjr::testing::wire_samples();  // in decode_any's order
+  for (std::size_t i = 0; i < samples.size() && i < kTypes; ++i) {
+    const std::string selector(1, static_cast<char>(i));
+    seeds.push_back(selector + samples[i].valid);
+    for (const auto& h : samples[i].hostile) seeds.push_back(selector + h);
   }
   return seeds;
 }

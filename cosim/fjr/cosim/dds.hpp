@@ -183,14 +183,19 @@ inline thread_local DecodeFailures decode_failures;
 
 // The generated type support with a decoder that never throws: bytes that Fast CDR refuses
 // (any exception: a bad encapsulation, a bool byte other than 0/1, a length past the payload's
-// end, memory) make deserialize return false, which Fast DDS 2.9 answers by dropping the
-// sample from the reader's history (ReadTakeCommand). An exception thrown instead escapes
-// take_next_sample on the middleware's thread and ends the process. Every topic of a
-// Participant registers this type, whether a Reader or a Writer comes first.
+// end, memory), and a payload longer than the type's bounds allow, make deserialize return false,
+// which Fast DDS 2.9 answers by dropping the sample from the reader's history (ReadTakeCommand). An
+// exception thrown instead escapes take_next_sample on the middleware's thread and ends the
+// process. Every topic of a Participant registers this type, whether a Reader or a Writer comes
+// first.
 template <class PST>
 class GuardedType : public PST {
  public:
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    if (payload->length > this->m_typeSize) {  // the largest sample the IDL's bounds allow
+      failed("longer than the type's largest sample");
+      return false;
+    }
     try {
       if (PST::deserialize(payload, data)) return true;
       failed("the payload ends before the sample does");
