@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "fjr/runtime/process.hpp"
+#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 
@@ -45,6 +46,18 @@ Json with_about(const char* about, const Json& body) {
 
 std::string errno_text() {
   return std::strerror(errno);
+}
+
+// The bound of one string of summary.json (a reason naming several peers, a long path).
+constexpr std::size_t kMaxSummaryTextBytes = 4096;
+
+// Every string value in j as safe text: the summary never depends on what a peer or a path put
+// into it (a byte that is not UTF-8 made nlohmann::json's dump() throw). The keys are fjr's own.
+void make_safe(Json& j) {
+  if (j.is_string())
+    j = safe_text(j.get_ref<const std::string&>(), kMaxSummaryTextBytes);
+  else if (j.is_structured())
+    for (auto& e : j) make_safe(e);
 }
 
 }  // namespace
@@ -137,6 +150,7 @@ Json summary_json(const SummaryInfo& info) {
         "the gains on the sampled plants of `uncertainty:`: distributions of J and of the tube "
         "times (s) over the members",
         Json(*info.uncertainty));
+  make_safe(j);
   return j;
 }
 
@@ -212,7 +226,10 @@ void write_text_file(const std::string& path, const std::string& text) {
 }
 
 void write_summary_json(const std::string& path, const SummaryInfo& info) {
-  write_text_file(path, summary_json(info).dump(2) + "\n");
+  // summary_json() made every string safe; the replacing error handler is the last line of
+  // defence, so that no text can stop the summary from being written.
+  write_text_file(path,
+                  summary_json(info).dump(2, ' ', false, Json::error_handler_t::replace) + "\n");
 }
 
 Status overall_status(const std::vector<MemberResult>& results) {
@@ -319,7 +336,7 @@ void print_summary_table(std::ostream& os, const std::vector<MemberSpec>& specs,
     for (std::size_t c = 0; c < std::size(cols); ++c)
       os << (c ? "  " : "") << std::right << std::setw(cols[c].width) << row[c];
     os << '\n';
-    if (!ok && !r.reason.empty()) os << "       reason: " << r.reason << '\n';
+    if (!ok && !r.reason.empty()) os << "       reason: " << safe_text(r.reason) << '\n';
   }
   os.flags(saved_flags);
 }

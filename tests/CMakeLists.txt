@@ -1,7 +1,7 @@
 include(GoogleTest)
 # Every unit test file is its own executable over the pure-logic libraries.
 set(FJR_UNIT_TESTS test_controller test_core test_ensemble test_episode_observer test_optimizer
-                   test_output test_paper test_plant test_reference test_scenario)
+                   test_output test_paper test_plant test_reference test_scenario test_text)
 foreach(name ${FJR_UNIT_TESTS})
   add_executable(${name} unit/${name}.cpp)
   target_link_libraries(${name} PRIVATE fjr_runtime fjr_optimizer GTest::gtest GTest::gtest_main)
