@@ -218,7 +218,7 @@ class ControllerNode final : public Node {
     for (const auto& m : res)
       if (m.status != Status::ok && worst == Status::ok) worst = m.status;
     r.status(status_to_wire(failure != Status::ok ? failure : worst));
-    r.reason(reason.substr(0, 255));
+    r.reason(safe_text(reason, 255));
     r.members().resize(res.size());
     for (std::size_t m = 0; m < res.size(); ++m) to_wire(res[m], r.members()[m]);
     r.trace_chunks(trace_.chunks());

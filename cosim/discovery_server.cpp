@@ -13,6 +13,7 @@
 
 #include "fjr/cosim/network.hpp"
 #include "fjr/cosim/shm_cleanup.hpp"
+#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 
@@ -42,8 +43,8 @@ class ClientLog : public dds::DomainParticipantListener {
         return;
     }
     std::lock_guard<std::mutex> g(mu_);
-    log_ << "fjr discovery-server: " << what << ": " << info.info.m_participantName.to_string()
-         << " (" << clients_ << " now)\n"
+    log_ << "fjr discovery-server: " << what << ": "
+         << safe_text(info.info.m_participantName.to_string()) << " (" << clients_ << " now)\n"
          << std::flush;
   }
 

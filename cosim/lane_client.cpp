@@ -122,7 +122,7 @@ struct LaneClient::Impl {
         return;
       Answer& an = answers[role][writer_prefix(info)];
       an.kind = a.kind();
-      an.detail = a.detail().to_string();
+      an.detail = wire_text(a.detail());
       an.peer.role = role;
       an.peer.role_name = role_name(role);
       an.peer.guid_prefix = writer_prefix(info);
@@ -155,10 +155,10 @@ struct LaneClient::Impl {
         ready.insert(role);
         break;
       case wire::ACK_REFUSED:
-        refused = a.detail().to_string();
+        refused = wire_text(a.detail());
         break;
       case wire::ACK_ABORTED:
-        if (rejected.empty()) rejected = a.detail().to_string();
+        if (rejected.empty()) rejected = wire_text(a.detail());
         break;
       case wire::ACK_PROGRESS:
         if (a.code() == 0 && h.step() > progress_step) {
@@ -224,14 +224,14 @@ struct LaneClient::Impl {
     wire::Control c;
     c.header(make_header(wire::ROLE_CLIENT, key, -1));
     c.kind(kind);
-    c.reason(reason.substr(0, 255));
+    c.reason(safe_text(reason, 255));
     ctl_w.write(c);
   }
   void send_claim_control(std::uint8_t kind, const std::string& reason) {
     wire::Control c;
     c.header(make_header(wire::ROLE_CLIENT, EpisodeKey{lane, nonce, 0}, -1));
     c.kind(kind);
-    c.reason(reason.substr(0, 255));
+    c.reason(safe_text(reason, 255));
     ctl_w.write(c);
   }
 
@@ -468,10 +468,9 @@ struct LaneClient::Impl {
     }
     if (plant_failed()) {
       const wire::EpisodeResult pr = *plant_result;
-      send_control(wire::CONTROL_STOP, pr.reason().to_string());
+      send_control(wire::CONTROL_STOP, wire_text(pr.reason()));
       lk.unlock();
-      EpisodeOutcome out =
-          failed_outcome(B, status_from_wire(pr.status()), pr.reason().to_string());
+      EpisodeOutcome out = failed_outcome(B, status_from_wire(pr.status()), wire_text(pr.reason()));
       out.timing = from_wire(pr.timing());
       out.wall_s = elapsed();
       return out;

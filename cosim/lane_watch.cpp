@@ -25,8 +25,8 @@ struct LaneWatch::Impl {
     SeenNode& n = nodes[r];
     n.role = r;
     n.pid = s.pid();
-    n.host = s.host().to_string();
-    n.version = s.version().to_string();
+    n.host = wire_text(s.host());
+    n.version = wire_text(s.version());
     n.state = s.state();
     n.last_ns = monotonic_ns();
     ++n.heard;

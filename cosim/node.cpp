@@ -157,7 +157,7 @@ void Node::send_ack(std::uint8_t kind, const EpisodeKey& key, std::int64_t step,
   a.header(make_header(wrole_, key, step));
   a.kind(kind);
   a.code(code);
-  a.detail(detail.substr(0, 255));
+  a.detail(safe_text(detail, 255));
   a.counters(cnt_);
   ack_w_.write(a);
 }
@@ -300,7 +300,7 @@ void Node::on_control(const wire::Control& c, const dds::SampleInfo& info) {
 void Node::on_claim(const wire::Control& c, const dds::SampleInfo& info) {
   const std::string w = writer_prefix(info);
   const EpisodeKey k{opt_.lane, c.header().run_nonce(), 0};
-  auto kv = parse_kv(c.reason().to_string());
+  auto kv = parse_kv(wire_text(c.reason()));
   const std::string who = "client nonce " + std::to_string(c.header().run_nonce()) + " (host " +
                           kv["host"] + ", pid " + kv["pid"] + ", GUID prefix " + w + ")";
   if (owner_.empty()) {
@@ -383,8 +383,8 @@ void Node::publish_status(std::uint8_t forced) {
   s.member_capacity(wire::MAX_MEMBERS);
   s.node_capacity(wire::MAX_NODES);
   s.pid(static_cast<std::int32_t>(getpid()));
-  s.host(host_name().substr(0, 63));
-  s.version(std::string(kVersion).substr(0, 31));
+  s.host(safe_text(host_name(), 63));
+  s.version(safe_text(kVersion, 31));
   status_w_.write(s);
 }
 

@@ -65,7 +65,7 @@ class PlantNode final : public Node {
       w.header(make_header(wire::ROLE_PLANT, key, r.step));
       const bool ok = r.end == LoopEnd::done;
       w.status(status_to_wire(ok ? Status::ok : Status::deadline_missed));
-      w.reason(r.reason.substr(0, 255));
+      w.reason(safe_text(r.reason, 255));
       w.steps_done(r.timing.steps);
       w.wall_ns(r.timing.wall_ns);
       to_wire(r.timing, w.timing());

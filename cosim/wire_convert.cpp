@@ -309,7 +309,7 @@ CommandData from_wire(const wire::ControlCommand& in) {
 
 void to_wire(const MemberResult& in, wire::MemberResult& out) {
   out.status(status_to_wire(in.status));
-  out.reason(in.reason.substr(0, 255));
+  out.reason(safe_text(in.reason, 255));
   out.J(in.J);
   out.J_e(in.J_e);
   out.int_du2(in.int_du2);
@@ -322,7 +322,7 @@ void to_wire(const MemberResult& in, wire::MemberResult& out) {
 MemberResult from_wire(const wire::MemberResult& in) {
   MemberResult r;
   r.status = status_from_wire(in.status());
-  r.reason = in.reason().to_string();
+  r.reason = wire_text(in.reason());
   r.J = in.J();
   r.J_e = in.J_e();
   r.int_du2 = in.int_du2();

@@ -110,3 +110,14 @@ if(TARGET fjr)
   add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer)
   fjr_dds_test(test_network network "dds;integration;network" 300)
 endif()
+
+# Foreign text (a forged LaneStatus host, an Ack(BUSY) detail) never breaks summary.json:
+# `fjr run` on domain 221 against a foreign participant.
+if(TARGET fjr)
+  add_executable(test_foreign_text test_foreign_text.cpp)
+  target_link_libraries(test_foreign_text PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_foreign_text PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                                                       FJR_BINARY="$<TARGET_FILE:fjr>")
+  add_dependencies(test_foreign_text fjr fjr-plant fjr-reference fjr-controller)
+  fjr_dds_test(test_foreign_text dds "dds;integration" 300)
+endif()

@@ -13,6 +13,7 @@
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
 #include "fjr/core/trace_row.hpp"
+#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 
@@ -31,6 +32,15 @@ inline std::int64_t trace_chunks_of(std::int64_t steps, int every, std::size_t m
   return (rows + kTraceChunkRows - 1) / kTraceChunkRows * static_cast<std::int64_t>(members);
 }
 inline constexpr int kMaxSineTerms = static_cast<int>(wire::MAX_SINE_TERMS);
+
+// A string field of a received sample as safe text (fjr/runtime/text.hpp): whatever a peer put
+// there, what reaches a summary, a log or a reply is valid UTF-8 without control characters.
+// A string for a field of a sample to send goes through safe_text(s, N) (N the field's bound),
+// never through substr, which can cut a UTF-8 character in two.
+template <std::size_t N>
+std::string wire_text(const eprosima::fastrtps::fixed_string<N>& s) {
+  return safe_text(s.to_string());
+}
 
 // Identity of the messages of one episode on one lane.
 struct EpisodeKey {
