@@ -193,6 +193,9 @@ void Node::on_spec(const wire::EpisodeSpec& w, const dds::SampleInfo& info) {
     for (auto m : w.trace().members())
       if (m >= s.members.size())
         throw WireError("trace member " + std::to_string(m) + " out of range");
+    // 0: the default; the plant turns it into int64 nanoseconds (dds.step_timeout's bound).
+    if (!(w.step_timeout_s() >= 0 && w.step_timeout_s() <= kMaxWaitS))
+      throw WireError("step_timeout_s out of range: " + std::to_string(w.step_timeout_s()));
   } catch (const std::exception& e) {
     ++cnt_.malformed();
     send_ack(wire::ACK_REFUSED, k, -1, 0, std::string(to_string(role_)) + ": " + e.what());

@@ -72,6 +72,7 @@
 
 #include "fjr/core/time_grid.hpp"
 #include "fjr/runtime/output.hpp"  // hold_word
+#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 
@@ -86,6 +87,14 @@ const std::vector<std::string> kFinish{"polish", "none"};
 const std::vector<std::string> kPreconditions{"hessian", "none"};
 const std::vector<std::string> kSpreads{"uniform", "normal"};
 constexpr int kMaxDomain = 232;
+constexpr std::size_t kMaxNameBytes = 128;
+constexpr const char* kWaitBound = "a wait of at most 86400 s (one day)";
+static_assert(kMaxWaitS == 86400);
+constexpr const char* kRealtimeWallBound =
+    "a real-time factor for which the episode lasts at most 1e7 s of wall-clock time (T / rtf)";
+static_assert(kMaxRealtimeWallS == 1e7);
+const std::string kNameExpected =
+    "at most " + std::to_string(kMaxNameBytes) + " bytes of UTF-8 text without control characters";
 constexpr int kMaxLanes = 64;
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
@@ -135,6 +144,17 @@ std::string ns_to_s(std::int64_t ns) {
     s += "." + f;
   }
   return neg ? "-" + s : s;
+}
+
+// The wall-clock time of a real-time episode, T / rtf, in seconds.
+double realtime_wall_s(const EpisodeSpec& ep, double rtf) {
+  return static_cast<double>(ep.steps) * static_cast<double>(ep.h_ns) * 1e-9 / rtf;
+}
+
+std::string rtf_text(double rtf, double wall_s) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, " (T / rtf = %.3g s)", wall_s);
+  return num(rtf) + buf;
 }
 
 std::string vec_text(const Vec4& v, std::string (*f)(double)) {
@@ -366,6 +386,8 @@ Vec4 read_vec4(const Ctx& c, const YAML::Node& n, const std::string& key) {
 std::int64_t read_time_ns(const Ctx& c, const YAML::Node& n, const std::string& key) {
   const double s = read_number(c, n, key);
   auto ns = to_ns(s);
+  if (!ns && !(std::fabs(s) < 9.0e9))  // what to_ns can hold in int64 nanoseconds
+    c.fail(key, "a time in seconds of at most 9e9 s (285 years)", describe(n));
   if (!ns) c.fail(key, "a time in seconds that is a whole number of nanoseconds", describe(n));
   return *ns;
 }
@@ -517,13 +539,24 @@ std::string plant_text(const PlantParams& p) {
 
 namespace {
 // Messages are one line: a key or value from the file may hold newlines or terminal escapes
-// ("a\nb": 1, k: "3\n1", block scalars), which are shown escaped.
+// ("a\nb": 1, k: "3\n1", block scalars), which are shown escaped, and so is a byte that is not
+// UTF-8 (\xff).
 std::string one_line(const std::string& s) {
   std::string out;
   out.reserve(s.size());
-  for (char ch : s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char ch = s[i];
     const auto u = static_cast<unsigned char>(ch);
-    if (ch == '\n') {
+    if (u >= 0x80) {
+      if (const std::size_t n = utf8_length(std::string_view(s).substr(i)); n > 0) {
+        out.append(s, i, n);
+        i += n - 1;
+      } else {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\x%02x", u);
+        out += buf;
+      }
+    } else if (ch == '\n') {
       out += "\\n";
     } else if (ch == '\r') {
       out += "\\r";
@@ -580,8 +613,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
                               "pacing",     "trace_max_bytes",
                               "uncertainty"});
 
+    // Without `name:`, the file's name, made safe text (validate() checks a given name).
     s.name = m.has("name") ? read_string(c, m.get("name"), "name")
-                           : std::filesystem::path(where).stem().string();
+                           : safe_text(std::filesystem::path(where).stem().string(), kMaxNameBytes);
 
     // Time grid: T and h in seconds -> integer ns; T = steps * h exactly.
     if (m.has("h")) ep.h_ns = read_time_ns(c, m.get("h"), "h");
@@ -888,6 +922,12 @@ void validate(const Scenario& s, Use use) {
   const Ctx c = ctx_of(s);
   const EpisodeSpec& ep = s.episode;
 
+  // The name goes into summary.json, the printed table and the plot titles.
+  if (s.name.size() > kMaxNameBytes)
+    c.fail("name", kNameExpected, "a name of " + std::to_string(s.name.size()) + " bytes");
+  if (const auto p = text_problem(s.name))
+    c.fail("name", kNameExpected, "\"" + safe_text(s.name) + "\" (" + *p + ")");
+
   check_plant(c, ep.plant, "plant");
   check_plant(c, ep.model, "model");
   if (ep.h_ns <= 0) c.fail("h", "a positive step in seconds", ns_to_s(ep.h_ns));
@@ -998,12 +1038,27 @@ void validate(const Scenario& s, Use use) {
   }
   if (!(std::isfinite(dds.ready_timeout_s) && dds.ready_timeout_s > 0))
     c.fail("dds.ready_timeout", "a positive number of seconds", num(dds.ready_timeout_s));
+  if (dds.ready_timeout_s > kMaxWaitS)
+    c.fail("dds.ready_timeout", kWaitBound, num(dds.ready_timeout_s));
   if (!(std::isfinite(dds.step_timeout_s) && dds.step_timeout_s > 0))
     c.fail("dds.step_timeout", "a positive number of seconds", num(dds.step_timeout_s));
+  if (dds.step_timeout_s > kMaxWaitS)
+    c.fail("dds.step_timeout", kWaitBound, num(dds.step_timeout_s));
 
   const PacingSpec& pc = s.episode.pacing;
   if (!(std::isfinite(pc.rtf) && pc.rtf > 0 && pc.rtf <= 1000))
     c.fail("pacing.rtf", "a real-time factor in (0, 1000]", num(pc.rtf));
+  if (static_cast<double>(pc.watchdog_ns) * 1e-9 > kMaxWaitS)
+    c.fail("pacing.watchdog", kWaitBound, ns_to_s(pc.watchdog_ns));
+  if (pc.mode == PacingMode::realtime) {
+    // The plant's clock: step k starts at t0 + k h / rtf, and waits up to the watchdog.
+    const double wall_s = realtime_wall_s(s.episode, pc.rtf);
+    if (!(wall_s <= kMaxRealtimeWallS))
+      c.fail("pacing.rtf", kRealtimeWallBound, rtf_text(pc.rtf, wall_s));
+    if (pc.watchdog_ns == 0 && 10.0 * static_cast<double>(ep.h_ns) * 1e-9 > kMaxWaitS)
+      c.fail("pacing.watchdog", std::string(kWaitBound) + " (its default 10 h is longer: set it)",
+             "the default 10 h = " + num(10.0 * static_cast<double>(ep.h_ns) * 1e-9) + " s");
+  }
   // The deadline is a wall-clock budget per step, so it only binds a paced (real-time) run; in
   // lock-step it must merely be positive (a tiny h with the default deadline is fine).
   if (pc.deadline_ns <= 0 ||
@@ -1168,6 +1223,9 @@ void apply_overrides(Scenario& s, const Overrides& o, Use use) {
     c.check_at_least("--trace-every", *o.trace_every, 1);
     t.trace_every = *o.trace_every;
   }
+  if (o.realtime_rtf && !(realtime_wall_s(t.episode, *o.realtime_rtf) <= kMaxRealtimeWallS))
+    c.fail("--realtime", kRealtimeWallBound,
+           rtf_text(*o.realtime_rtf, realtime_wall_s(t.episode, *o.realtime_rtf)));
   validate(t, use);
   s = std::move(t);
 }

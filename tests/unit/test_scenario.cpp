@@ -496,6 +496,31 @@ INSTANTIATE_TEST_SUITE_P(
                 "dds.profile", "does not exist"},
         BadFile{"data_sharing_not_bool", "dds: {data_sharing: maybe}\n", "dds.data_sharing"},
         BadFile{"step_timeout_zero", "dds: {step_timeout: 0}\n", "dds.step_timeout"},
+        // Waits become int64 nanoseconds in the nodes: 1e10 s overflowed the plant's.
+        BadFile{"step_timeout_1e10", "dds: {step_timeout: 1e10}\n", "dds.step_timeout",
+                "at most 86400 s"},
+        BadFile{"step_timeout_over_a_day", "dds: {step_timeout: 86400.5}\n", "dds.step_timeout"},
+        BadFile{"ready_timeout_1e10", "dds: {ready_timeout: 1e10}\n", "dds.ready_timeout",
+                "at most 86400 s"},
+        BadFile{"watchdog_1e6", "pacing: {watchdog: 1e6}\n", "pacing.watchdog", "at most 86400 s"},
+        BadFile{"watchdog_1e10", "pacing: {watchdog: 1e10}\n", "pacing.watchdog",
+                "a time in seconds of at most 9e9 s"},
+        BadFile{"realtime_rtf_tiny", "pacing: {mode: realtime, rtf: 1e-300}\n", "pacing.rtf",
+                "T / rtf"},
+        BadFile{"realtime_default_watchdog_over_a_day",
+                "h: 9000\nT: 9000\npacing: {mode: realtime}\n", "pacing.watchdog",
+                "the default 10 h = 90000 s"},
+        // The name goes into summary.json and the plot titles.
+        BadFile{"name_not_utf8", "name: \"\xff\xfe\"\n", "name",
+                "byte 0xff at byte 0 is not UTF-8"},
+        BadFile{"name_raw_bytes", "name: a\xff\xfe\n", "name", "byte 0xff at byte 1"},
+        BadFile{"name_escape_sequence", "name: \"\\e[31mred\"\n", "name",
+                "control character U+001B at byte 0"},
+        BadFile{"name_newline", "name: \"a\\nb\"\n", "name", "control character U+000A"},
+        BadFile{"name_right_to_left_override",
+                "name: \"a\xE2\x80\xAE"
+                "b\"\n",
+                "name", "U+202E"},
         BadFile{"unknown_algorithm", "optimizer: {algorithm: LD_FOO}\n", "optimizer.algorithm",
                 "LN_COBYLA"},
         BadFile{"unknown_gradient", "optimizer: {gradient: backward}\n", "optimizer.gradient"},
@@ -507,6 +532,73 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"seed_negative", "seed: -1\n", "seed", "non-negative integer"},
         BadFile{"trace_every_zero", "trace_every: 0\n", "trace_every"}),
     [](const ::testing::TestParamInfo<BadFile>& i) { return std::string(i.param.name); });
+
+TEST(ScenarioName, IsAtMost128BytesOfUtf8WithoutControlCharacters) {
+  const std::string ok = std::string(126, 'n') + "\xC3\xA9";  // 128 bytes
+  EXPECT_EQ(parse_scenario("name: " + ok + "\n", "t.yaml").name, ok);
+  const std::string m = message_of([&] { parse_scenario("name: " + ok + "x\n", "t.yaml"); });
+  EXPECT_EQ(m,
+            "t.yaml: key 'name': expected at most 128 bytes of UTF-8 text without control "
+            "characters, got a name of 129 bytes");
+  // Printable text of any script, quotes, colons and TeX stay as they are.
+  for (const std::string n :
+       {"every: thing \"quoted\"", "$\\frac{$", "r\xC3\xA9sum\xC3\xA9 \xE2\x89\xA5 1", ""}) {
+    const Scenario s = parse_scenario("name: '" + n + "'\n", "t.yaml");
+    EXPECT_EQ(s.name, n);
+    EXPECT_EQ(parse_scenario(resolved_yaml(s), "t.yaml").name, n);
+  }
+  // The message shows the name as safe text and the bad byte escaped: one line of UTF-8.
+  const std::string b = message_of([] { parse_scenario("name: \"\xff\xfe\"\n", "t.yaml"); });
+  EXPECT_EQ(b,
+            "t.yaml: key 'name': expected at most 128 bytes of UTF-8 text without control "
+            "characters, got \"\xEF\xBF\xBD\xEF\xBF\xBD\" (byte 0xff at byte 0 is not UTF-8)");
+}
+
+TEST(ScenarioMessages, EscapeBytesThatAreNotUtf8) {
+  // Any key: the value is echoed with the byte escaped, valid characters as they are.
+  const std::string m =
+      message_of([] { parse_scenario("dds: {transport: \"\xC3\xA9\xff\"}\n", "t.yaml"); });
+  EXPECT_NE(m.find("got \"\xC3\xA9\\xff\""), std::string::npos) << m;
+}
+
+TEST(ScenarioName, DefaultsToTheFileNameAsSafeText) {
+  // Without `name:`, a file name that is not UTF-8 is no input error: it is made safe text.
+  const std::string path = write_file("bad\xff\xfe.yaml", "T: 7\n");
+  const Scenario s = load_scenario(path);
+  EXPECT_EQ(s.name, "bad\xEF\xBF\xBD\xEF\xBF\xBD");
+  EXPECT_EQ(parse_scenario(resolved_yaml(s), "t.yaml").name, s.name);
+}
+
+TEST(ScenarioWaits, AreBoundedByADayAndTheRealTimeEpisodeByItsWallClock) {
+  EXPECT_EQ(parse_scenario("dds: {step_timeout: 86400, ready_timeout: 86400}\n", "t.yaml")
+                .dds.step_timeout_s,
+            86400.0);
+  EXPECT_EQ(parse_scenario("pacing: {watchdog: 86400}\n", "t.yaml").episode.pacing.watchdog_ns,
+            86'400'000'000'000);
+  // Real time: T / rtf up to 1e7 s of wall-clock time.
+  EXPECT_NO_THROW(parse_scenario("T: 7\npacing: {mode: realtime, rtf: 1e-6}\n", "t.yaml"));
+  const std::string m =
+      message_of([] { parse_scenario("T: 7\npacing: {mode: realtime, rtf: 6e-7}\n", "t.yaml"); });
+  EXPECT_NE(m.find("key 'pacing.rtf'"), std::string::npos) << m;
+  // The same rtf in lock step paces nothing.
+  EXPECT_NO_THROW(parse_scenario("T: 7\npacing: {rtf: 6e-7}\n", "t.yaml"));
+  Overrides slow;
+  slow.realtime_rtf = 1e-9;
+  Scenario paced = parse_scenario("T: 7\n", "t.yaml");
+  EXPECT_EQ(message_of([&] { apply_overrides(paced, slow); }),
+            "command line: key '--realtime': expected a real-time factor for which the episode "
+            "lasts at most 1e7 s of wall-clock time (T / rtf), got 1e-09 (T / rtf = 7e+09 s)");
+  // --realtime on a scenario whose step timeout is too long: refused before anything runs.
+  Scenario s = parse_scenario("T: 7\n", "t.yaml");
+  s.dds.step_timeout_s = 1e10;
+  Overrides o;
+  o.realtime_rtf = 1.0;
+  const std::string r = message_of([&] { apply_overrides(s, o); });
+  EXPECT_NE(
+      r.find("key 'dds.step_timeout': expected a wait of at most 86400 s (one day), got 1e+10"),
+      std::string::npos)
+      << r;
+}
 
 // ------------------------------------------------------------------------------------------------
 // Bad overrides: each throws an InputError naming "command line" and the flag.

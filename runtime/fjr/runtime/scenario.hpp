@@ -22,6 +22,14 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
 };
 
+// The longest wait a scenario may ask for (dds.ready_timeout, dds.step_timeout,
+// pacing.watchdog): one day. The processes turn waits into int64 nanoseconds (a deadline on
+// CLOCK_MONOTONIC, a std::chrono wait), which overflow at 292 years; 1e10 s made the plant's
+// first-command wait negative.
+inline constexpr double kMaxWaitS = 86400;
+// The longest wall-clock time of a real-time episode, T / pacing.rtf (about 116 days).
+inline constexpr double kMaxRealtimeWallS = 1e7;
+
 // Settings of the distributed mode (lanes of processes over Fast DDS).
 struct DdsConfig {
   int domain_id = 42;
