@@ -28,6 +28,7 @@
 #include "fjr/cosim/launcher.hpp"
 #include "fjr/cosim/network.hpp"
 #include "fjr/cosim/optimize_launcher.hpp"
+#include "fjr/cosim/profile_check.hpp"
 #include "fjr/cosim/security.hpp"
 #endif
 
@@ -66,6 +67,11 @@ void apply_dds_flags(Scenario& s, const DdsFlags& f, Use use) {
                                        (hash == std::string::npos ? "" : p.substr(hash));
     if (!fs::is_regular_file(file, ec))
       throw InputError("command line", "--profile", "an existing Fast DDS XML profile file", p);
+#ifdef FJR_WITH_DDS
+    if (const std::string why = profile_problem(s.dds.profile); !why.empty())
+      throw InputError("command line", "--profile",
+                       "a Fast DDS XML profile file that Fast DDS loads", p + ": " + why);
+#endif
   }
   const bool profile = !s.dds.profile.empty();
   if (f.transport && profile)
@@ -506,7 +512,11 @@ int main(int argc, char** argv) {
 #endif
     if (*val) {
       const Use use = vfor == "run" ? Use::run : vfor == "optimize" ? Use::optimize : Use::all;
-      std::cout << resolved_yaml(load_scenario(vpath, use));
+      const Scenario s = load_scenario(vpath, use);
+#ifdef FJR_WITH_DDS
+      (void)dds_options_of(s);  // what the launchers check before they start anything
+#endif
+      std::cout << resolved_yaml(s);
       return 0;
     }
   } catch (const InputError& e) {

@@ -15,6 +15,7 @@ fjr_target_warnings(fjr_lane_logic)
 add_library(fjr_cosim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/dds.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/network.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/profile_check.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/wire_convert.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/node.cpp

@@ -10,12 +10,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "fjr/core/stop.hpp"
 #include "fjr/cosim/network.hpp"
+#include "fjr/cosim/profile_check.hpp"
 
 namespace fjr {
 
@@ -169,6 +171,9 @@ DdsOptions dds_options_of(const Scenario& s) {
     std::error_code ec;
     if (!fs::is_regular_file(file, ec))
       throw InputError(where, "dds.profile", "an existing Fast DDS XML profile file", dds.profile);
+    if (const std::string p = profile_problem(dds.profile); !p.empty())
+      throw InputError(where, "dds.profile", "a Fast DDS XML profile file that Fast DDS loads",
+                       "\"" + dds.profile + "\": " + p);
   }
   dds.network = s.dds.network;
   if (const auto p = network_problem(dds.network))

@@ -6,7 +6,9 @@
 
 #include "fjr/cosim/lane.hpp"
 #include "fjr/cosim/network.hpp"
+#include "fjr/cosim/profile_check.hpp"
 #include "fjr/runtime/scenario.hpp"
+#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 
@@ -49,6 +51,9 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
 std::string dds_flags_problem(const CLI::App& app, const DdsOptions& dds) {
   if (app.count("--transport") > 0 && !dds.profile.empty())
     return "--transport cannot be combined with --profile (the profile sets the transports)";
+  if (!dds.profile.empty())
+    if (const std::string p = profile_problem(dds.profile); !p.empty())
+      return "--profile " + safe_text(dds.profile) + ": " + p;
   return network_options_problem(dds);
 }
 

@@ -64,7 +64,8 @@ class SignalScope {
 };
 
 // The DDS options of a scenario's `dds:` section, checked: a bad transport, a missing profile
-// file or a domain id out of range is an InputError naming the key (exit code 2).
+// file or one that Fast DDS does not load (profile_problem), or a domain id out of range is an
+// InputError naming the key (exit code 2).
 DdsOptions dds_options_of(const Scenario& s);
 // The node flags for those options: --domain D --transport T [--profile ABS] [--no-data-sharing]
 // [--verbose when verbose or $FJR_NODE_VERBOSE is set]. Lane flags are added by the caller.
