@@ -145,7 +145,7 @@ int cmd_paper(const PaperArgs& a) {
   }
   std::cerr << "fjr paper: writing the report ..." << std::flush;
   const int rc =
-      run_logged({"python3", report.string(), a.out}, fs::path(a.out) / "report_log.txt");
+      run_logged({"python3", report.string(), "--", a.out}, fs::path(a.out) / "report_log.txt");
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
   char buf[64];
   std::snprintf(buf, sizeof buf, " done in %.1f s total", s);

@@ -360,7 +360,8 @@ PlotResult write_plots(const std::string& dir) {
     r.summary = "failed: plot script plot_run.py not found";
   } else {
     // An argument vector, no shell: `dir` reaches the script exactly as given.
-    const ProgramResult p = run_program({"python3", script, dir}, 120.0);
+    // "--": a folder named like an option ("-h") is still the folder.
+    const ProgramResult p = run_program({"python3", script, "--", dir}, 120.0);
     if (p.ok() && fs::exists(fs::path(dir) / "states.png")) {
       r.ok = true;
       r.summary = "written";

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the paper report from the run folders that `fjr paper --out DIR` made.
 
-    scripts/paper_report.py DIR
+    scripts/paper_report.py [--] DIR
 
 Reads DIR/<case>/summary.json and DIR/<case>/trace.csv for the cases r10_continuous,
 r01_continuous, noise_continuous, r10_in_process, r10_distributed, r10_optimum and r01_optimum
@@ -195,7 +195,10 @@ def html_table(head, rows):
 
 
 def main(argv):
-    if len(argv) != 2 or argv[1] in ("-h", "--help"):
+    folder_follows = len(argv) == 3 and argv[1] == "--"  # fjr paper passes "--" before DIR
+    if folder_follows:
+        argv = [argv[0], argv[2]]
+    if len(argv) != 2 or (not folder_follows and argv[1] in ("-h", "--help")):
         print(__doc__.strip())
         return 0 if len(argv) == 2 else 2
     out = argv[1]

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Plots one run directory of `fjr run ... --out DIR`.
 
-    scripts/plot_run.py DIR [--trace FILE]
+    scripts/plot_run.py [--] DIR [--trace FILE]
+
+(fjr passes "--" before DIR, so that a folder named like an option, "-h", is still the folder.)
 
 Reads DIR/trace.csv (header t,x1,x2,x3,x4,x_d,e1,e2,e3,e4,u,u_ss) and, for the titles and the
 tube radius, DIR/summary.json and DIR/scenario.resolved.yaml when they exist. Writes
@@ -99,10 +101,17 @@ def title_of(summary, run_dir):
     return " | ".join(parts)
 
 
+def literal(text):
+    """text as matplotlib shows it literally: a scenario name or a folder such as "$\\frac{$" is
+    no mathtext (an unescaped pair of "$" is, and a bad one makes savefig fail)."""
+    return str(text).replace("$", r"\$")
+
+
 def save_figure(plt, fig, run_dir, name, title=None):
-    """Writes fig to run_dir/name (120 dpi) under the title, closes it, returns the path."""
+    """Writes fig to run_dir/name (120 dpi) under the title (shown literally), closes it,
+    returns the path."""
     if title is not None:
-        fig.suptitle(title)
+        fig.suptitle(literal(title))
     fig.tight_layout()
     path = os.path.join(run_dir, name)
     fig.savefig(path, dpi=120)
@@ -112,7 +121,10 @@ def save_figure(plt, fig, run_dir, name, title=None):
 
 def main(argv):
     args = argv[1:]
-    if not args or args[0] in ("-h", "--help"):
+    folder_follows = bool(args) and args[0] == "--"
+    if folder_follows:
+        args = args[1:]
+    if not args or (not folder_follows and args[0] in ("-h", "--help")):
         print(__doc__.strip())
         return 0 if args else 2
     run_dir = args[0]
@@ -261,7 +273,7 @@ def plot_latency(plt, lat, run_dir, title, summary):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper right")
     lat_s = timing.get("latency_us", {})
-    ax.set_title(f"{title}\nmedian {lat_s.get('median', 0):.1f} us, p99 {lat_s.get('p99', 0):.1f} us, "
+    ax.set_title(f"{literal(title)}\nmedian {lat_s.get('median', 0):.1f} us, p99 {lat_s.get('p99', 0):.1f} us, "
                  f"max {lat_s.get('max', 0):.1f} us, {timing.get('misses', 0)} misses")
     return save_figure(plt, fig, run_dir, "latency.png")
 
