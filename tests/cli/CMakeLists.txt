@@ -44,3 +44,13 @@ add_test(NAME CliSummariesMatchTheSchema
          COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_summary_schema.py
                  $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} 227)
 set_tests_properties(CliSummariesMatchTheSchema PROPERTIES TIMEOUT 400 LABELS cli)
+# Inputs that used to escape exit code 2, and text that broke the plots (issue 21, item 5).
+set(FJR_INPUTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_inputs.py)
+foreach(inputs_case
+        profile_fast_dds_cannot_load_is_refused huge_waits_are_refused
+        name_not_utf8_is_refused_before_the_run out_named_like_an_option_gets_its_plots
+        tex_in_a_title_is_plotted_literally)
+  add_test(NAME CliInputs.${inputs_case}
+           COMMAND ${FJR_PYTHON3} ${FJR_INPUTS} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${inputs_case})
+  set_tests_properties(CliInputs.${inputs_case} PROPERTIES TIMEOUT 240 LABELS cli)
+endforeach()
