@@ -112,9 +112,28 @@ bool all_exited(std::vector<Child>& cs) {
   return true;
 }
 
+bool is_stopped(pid_t pid) {
+  // /proc/PID/stat: "PID (COMM) S ...", COMM may hold spaces and parentheses: the state follows
+  // the last ')'.
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(f, line)) return false;
+  const auto close = line.rfind(')');
+  if (close == std::string::npos || close + 2 >= line.size()) return false;
+  const char state = line[close + 2];
+  return state == 'T' || state == 't';
+}
+
 void wait_all(std::vector<Child>& cs, double seconds) {
   const auto dead = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!all_exited(cs) && std::chrono::steady_clock::now() < dead)
+  // A stopped child (SIGSTOP, a debugger) cannot exit until it is continued: once every child
+  // left is one, waiting longer is pointless.
+  auto only_stopped_left = [&] {
+    for (const auto& c : cs)
+      if (!c.exited && c.pid > 0 && !is_stopped(c.pid)) return false;
+    return true;
+  };
+  while (!all_exited(cs) && std::chrono::steady_clock::now() < dead && !only_stopped_left())
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
@@ -123,6 +142,7 @@ void stop_children(std::vector<Child>& cs, pid_t pgid, double grace_s) {
   wait_all(cs, grace_s);
   if (!all_exited(cs) && pgid > 0) {
     kill(-pgid, SIGTERM);
+    kill(-pgid, SIGCONT);  // a stopped child takes the SIGTERM only once it runs again
     wait_all(cs, 3.0);
   }
   if (!all_exited(cs) && pgid > 0) {

@@ -285,7 +285,8 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
           std::this_thread::sleep_for(std::chrono::seconds(1));
       }
       // Every node's counters after the episode: wait (up to 0.6 s) for one more status
-      // announcement of each live node (they come every 0.25 s).
+      // announcement of each live node (they come every 0.25 s); a node silent for a second
+      // already (stopped, hung) is not waited for.
       std::map<std::string, std::uint64_t> heard_before;
       for (const char* r : kRoles)
         if (auto n = watch.node(r)) heard_before[r] = n->heard;
@@ -294,7 +295,9 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         bool all = true;
         for (const char* r : kRoles) {
           auto n = watch.node(r);
-          if (n && n->state != wire::LANE_STOPPING && n->heard <= heard_before[r]) all = false;
+          if (n && n->state != wire::LANE_STOPPING && n->heard <= heard_before[r] &&
+              monotonic_ns() - n->last_ns < 1'000'000'000)
+            all = false;
         }
         if (all || std::chrono::steady_clock::now() > cdead) break;
         std::this_thread::sleep_for(std::chrono::milliseconds(10));

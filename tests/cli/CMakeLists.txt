@@ -30,7 +30,8 @@ foreach(case_domain
         "run_lanes_refused_in_one_line:0"
         "kill9_leaves_no_scenario_file_in_temp:224"
         "sigterm_node_reported_as_stopped_by_signal:225"
-        "step_timeout_message_states_dds_step_timeout:226")
+        "step_timeout_message_states_dds_step_timeout:226"
+        "sigstop_node_ends_the_run_within_the_status_timeout:223")
   string(REPLACE ":" ";" pair "${case_domain}")
   list(GET pair 0 rough_case)
   list(GET pair 1 rough_domain)

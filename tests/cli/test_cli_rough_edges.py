@@ -11,7 +11,10 @@
   sigterm_node_reported_as_stopped_by_signal   (DDS) a plant stopped by SIGTERM mid-episode is
       reported as stopped by a signal, never "exited with code 0";
   step_timeout_message_states_dds_step_timeout   (DDS) a SIGSTOPped controller: the reason
-      names the configured dds.step_timeout (0.1 s), not only the client's longer limit.
+      names the configured dds.step_timeout (0.1 s), not only the client's longer limit;
+  sigstop_node_ends_the_run_within_the_status_timeout   (DDS) a SIGSTOPped plant is named as
+      lost within the status timeout (2.5 s, statuses every 0.25 s) and `fjr` exits within 1.5 s
+      after that (it took 8.3 s: it waited for the stopped child as for a running one).
 
 usage: test_cli_rough_edges.py FJR_BINARY SOURCE_ROOT CASE DOMAIN
 """
@@ -270,6 +273,46 @@ def case_step_timeout(fjr, src, dom, tmp, fails):
     fails.append("the client's no-progress message never came first in 3 attempts")
 
 
+def case_sigstop(fjr, src, dom, tmp, fails):
+    run, out = long_run(fjr, src, dom, tmp)
+    pids = started_pids(run)
+    ready = run.wait_line(r"ready in", 30)
+    if not pids or not ready:
+        run.proc.kill()
+        run.finish(10)
+        fails.append(f"the lane did not get ready: {run.stderr()[-300:]!r}")
+        return
+    time.sleep(0.3)
+    plant = pids[0]
+    t0 = time.monotonic()
+    os.kill(plant, signal.SIGSTOP)  # a child of the fjr we started
+    try:
+        lost = run.wait_line(r"plant of lane 0 .* lost: no lane status for 2\.5 s", 30)
+        t_lost = time.monotonic() - t0
+        rc = run.finish(60)
+        t_exit = time.monotonic() - t0
+    finally:
+        if pid_alive(plant):
+            os.kill(plant, signal.SIGCONT)
+    status, reason = summary_reason(out)
+    print(f"named after {t_lost:.2f} s, fjr exited after {t_exit:.2f} s, exit {rc}: {reason}")
+    # Statuses come every 0.25 s: the last one up to 0.25 s before the SIGSTOP, the check every
+    # 10 ms. Then fjr stops the lane, computes the continuous reference and writes the summary.
+    if not lost or t_lost > 2.5 + 0.3:
+        fails.append(f"the plant was not named lost within 2.8 s ({t_lost:.2f} s): "
+                     f"{run.stderr()[-400:]!r}")
+    if rc != 3 or status != "peer_lost" or "plant of lane 0" not in reason:
+        fails.append(f"exit {rc}, status {status!r}, reason {reason!r}")
+    if t_exit > t_lost + 1.5:
+        fails.append(f"fjr exited {t_exit - t_lost:.2f} s after naming the stopped plant "
+                     f"(at most 1.5 s): {run.stderr()[-400:]!r}")
+    end = time.time() + 10
+    while time.time() < end and any(pid_alive(p) for p in pids):
+        time.sleep(0.05)
+    if any(pid_alive(p) for p in pids):
+        fails.append(f"node processes left: {[p for p in pids if pid_alive(p)]}")
+
+
 CASES = {
     "progress_one_line_per_update_off_a_terminal": case_progress,
     "resume_mismatch_names_the_key_before_any_lane": case_resume,
@@ -277,6 +320,7 @@ CASES = {
     "kill9_leaves_no_scenario_file_in_temp": case_kill9,
     "sigterm_node_reported_as_stopped_by_signal": case_sigterm,
     "step_timeout_message_states_dds_step_timeout": case_step_timeout,
+    "sigstop_node_ends_the_run_within_the_status_timeout": case_sigstop,
 }
 
 

@@ -43,10 +43,14 @@ pid_t spawn_child(const std::string& exe, const std::vector<std::string>& args, 
 // Reaps the children that have exited (non-blocking).
 void poll_children(std::vector<Child>& cs);
 bool all_exited(std::vector<Child>& cs);
-// Polls until all have exited or `seconds` have passed.
+// True while the process is stopped (state T or t in /proc/PID/stat: SIGSTOP, a debugger).
+bool is_stopped(pid_t pid);
+// Polls until all have exited, `seconds` have passed, or every child left is stopped (it cannot
+// exit before it is continued).
 void wait_all(std::vector<Child>& cs, double seconds);
-// Stops every child: waits grace_s (they were asked to shut down), then SIGTERM, then SIGKILL,
-// each for the whole process group pgid, then each straggler by pid; reaps them all.
+// Stops every child: waits grace_s (they were asked to shut down), then SIGTERM and SIGCONT (a
+// stopped child then takes the SIGTERM), then SIGKILL, each for the whole process group pgid,
+// then each straggler by pid; reaps them all.
 void stop_children(std::vector<Child>& cs, pid_t pgid, double grace_s);
 
 // Installs the stop handlers (install_stop_handlers) for its lifetime and restores the
