@@ -11,7 +11,9 @@ namespace fjr {
 // "not XML: ...", "not a Fast DDS profile file: its root element is <x>, not <dds> or
 // <profiles>", "Fast DDS refused it: <its parser's message>", "no participant profile named
 // 'NAME' in it". The profile stays loaded in this process's Fast DDS (as a participant made
-// with it would load it anyway).
+// with it would load it anyway). Fast DDS's log is reset to its default consumer afterwards: a
+// <log> section of the profile does not apply in the process that checked it (the nodes load
+// the file themselves).
 std::string profile_problem(const std::string& profile);
 
 }  // namespace fjr
