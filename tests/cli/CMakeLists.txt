@@ -30,7 +30,8 @@ foreach(case_domain
         "run_lanes_refused_in_one_line:0"
         "kill9_leaves_no_scenario_file_in_temp:224"
         "sigterm_node_reported_as_stopped_by_signal:225"
-        "step_timeout_message_states_dds_step_timeout:226")
+        "step_timeout_message_states_dds_step_timeout:226"
+        "sigstop_node_ends_the_run_within_the_status_timeout:223")
   string(REPLACE ":" ";" pair "${case_domain}")
   list(GET pair 0 rough_case)
   list(GET pair 1 rough_domain)
@@ -44,3 +45,13 @@ add_test(NAME CliSummariesMatchTheSchema
          COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_summary_schema.py
                  $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} 227)
 set_tests_properties(CliSummariesMatchTheSchema PROPERTIES TIMEOUT 400 LABELS cli)
+# Inputs that used to escape exit code 2, and text that broke the plots (issue 21, item 5).
+set(FJR_INPUTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_inputs.py)
+foreach(inputs_case
+        profile_fast_dds_cannot_load_is_refused huge_waits_are_refused
+        name_not_utf8_is_refused_before_the_run out_named_like_an_option_gets_its_plots
+        tex_in_a_title_is_plotted_literally)
+  add_test(NAME CliInputs.${inputs_case}
+           COMMAND ${FJR_PYTHON3} ${FJR_INPUTS} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${inputs_case})
+  set_tests_properties(CliInputs.${inputs_case} PROPERTIES TIMEOUT 240 LABELS cli)
+endforeach()
