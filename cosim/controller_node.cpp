@@ -76,6 +76,7 @@ class ControllerNode final : public Node {
     step_ns_.clear();
     step_ns_.reserve(static_cast<std::size_t>(std::min(spec_.steps, kMaxStepSamples)));
     episode_cnt_ = wire::CounterSet{};
+    resends_ = 0;  // this episode's, not the node's lifetime's
     const bool traced = !trace_members_.empty() && trace_every_ > 0;
     trace_.reset(traced ? trace_members_ : std::vector<std::uint32_t>{});
     if (traced)

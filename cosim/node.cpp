@@ -370,6 +370,7 @@ bool Node::from_peer(std::uint8_t role, const dds::SampleInfo& info, const char*
 void Node::on_forged(const std::string& message) {
   log(message);
   send_ack(wire::ACK_ABORTED, key_, -1, 1, message);
+  if (started_ && !finished_) on_abort();  // a paced plant's thread stops with the episode
   have_episode_ = false;
 }
 

@@ -12,6 +12,10 @@ namespace {
 
 class PlantNode final : public Node {
  public:
+  // The paced thread uses plant_, last_, rt_out_ and the writers: it is joined here, before any
+  // member is destroyed (members go in reverse order of declaration, rt_ is declared first so
+  // that a command still delivered by cmd_r_ while the members go never finds it destroyed).
+  ~PlantNode() override { rt_.stop(); }
   explicit PlantNode(const NodeOptions& o)
       : Node(NodeRole::plant, o),
         state_w_(p_, topics::state, part_, TopicClass::step),
@@ -165,10 +169,10 @@ class PlantNode final : public Node {
     }
   }
 
+  RealTimePlant rt_;  // first: destroyed last (the destructor has joined its thread)
   Writer<wire::PlantStatePubSubType> state_w_;
   Writer<wire::EpisodeResultPubSubType> result_w_;
   Reader<wire::ControlCommandPubSubType> cmd_r_;
-  RealTimePlant rt_;  // declared after the endpoints its thread writes to: stopped first
   wire::PlantState rt_out_;
   PlantStateData last_;
   std::int64_t rt_compute_ns_ = 0;

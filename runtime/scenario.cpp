@@ -42,7 +42,7 @@
 //   dds.external: [plant]    # roles that run elsewhere: the launchers attach to them
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
 //               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
-//               finish: continuous}
+//               finish: polish}   # polish | none
 //        # checked only when the scenario is loaded for `fjr optimize` (or `fjr validate`)
 //   trace_every: 1           # write every n-th step to trace.csv
 //   trace_max_bytes: 1000000000   # refuse a run whose trace would be larger (estimated)

@@ -301,7 +301,6 @@ class Reader {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
   int matched() const { return listener_->matched.load(); }
-  int alive() const { return listener_->alive.load(); }
   dds::DataReader* get() const { return r_; }
 
  private:
@@ -310,7 +309,6 @@ class Reader {
     LivelinessCallback live;
     std::function<void(const std::string&)> unmatched;
     std::atomic<int> matched{0};
-    std::atomic<int> alive{0};
     std::recursive_mutex mu;  // guards cb, live and sample
     T sample;
     std::string topic;
@@ -357,7 +355,6 @@ class Reader {
             eprosima::fastrtps::rtps::iHandle2GUID(s.last_publication_handle).guidPrefix));
     }
     void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
-      alive.store(s.alive_count);
       std::lock_guard<std::recursive_mutex> g(mu);
       if (live) live(s.alive_count, s.not_alive_count_change);
     }

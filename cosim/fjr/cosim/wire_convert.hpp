@@ -13,8 +13,8 @@
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
 #include "fjr/core/trace_row.hpp"
-#include "fjr/runtime/text.hpp"
 #include "fjr/cosim/wire_check.hpp"  // the Reader checks every sample with sample_defect
+#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 
