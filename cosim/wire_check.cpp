@@ -1,6 +1,6 @@
 #include "fjr/cosim/wire_check.hpp"
 
-#include "fjr/cosim/malformed_log.hpp"
+#include "fjr/runtime/text.hpp"
 
 namespace fjr::wire {
 

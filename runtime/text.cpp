@@ -105,4 +105,13 @@ std::optional<std::string> text_problem(std::string_view in) {
   return std::nullopt;
 }
 
+bool valid_utf8(std::string_view s) {
+  while (!s.empty()) {
+    const std::size_t n = utf8_length(s);
+    if (n == 0) return false;
+    s.remove_prefix(n);
+  }
+  return true;
+}
+
 }  // namespace fjr

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fjr/cosim/malformed_log.hpp"
+#include "fjr/runtime/text.hpp"
 
 namespace {
 

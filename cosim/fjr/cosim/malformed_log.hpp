@@ -45,8 +45,4 @@ class MalformedLog {
   std::unordered_map<std::string, PerWriter> writers_;
 };
 
-// The longest prefix of `s` that is valid UTF-8 (no overlong forms, no surrogates, nothing above
-// U+10FFFF) equals `s`.
-bool valid_utf8(const std::string& s);
-
 }  // namespace fjr

@@ -22,6 +22,9 @@ inline constexpr std::size_t kMaxTextBytes = 1024;
 // comes back unchanged.
 std::string safe_text(std::string_view in, std::size_t max_bytes = kMaxTextBytes);
 
+// True when all of `s` is valid UTF-8 (as utf8_length reads it; control characters allowed).
+bool valid_utf8(std::string_view s);
+
 // The length in bytes of the valid UTF-8 character that s starts with; 0 when s is empty or does
 // not start with one.
 std::size_t utf8_length(std::string_view s);
