@@ -1,10 +1,12 @@
-// The DDS-free pieces of the lane protocol: resend backoff, reference window, trace chunker.
+// The DDS-free pieces of the lane protocol: resend backoff and pacer, reference window, trace
+// chunker.
 #include <gtest/gtest.h>
 
 #include <vector>
 
 #include "fjr/cosim/reference_window.hpp"
 #include "fjr/cosim/resend_backoff.hpp"
+#include "fjr/cosim/resend_pacer.hpp"
 #include "fjr/cosim/trace_chunker.hpp"
 
 using namespace fjr;
@@ -55,6 +57,27 @@ TEST(ResendBackoff, NewMessageResetsTheIntervalToTwoMilliseconds) {
   b.sent(30 * kMs);
   EXPECT_EQ(b.interval_ns(), 2 * kMs);
   EXPECT_TRUE(b.due(32 * kMs + 1));
+}
+
+TEST(ResendPacer, FirstAtOnceThenAtMostOncePerPeriod) {
+  ResendPacer p(100 * kMs);
+  EXPECT_TRUE(p.due(5 * kMs));  // nothing sent yet
+  EXPECT_EQ(p.next_ns(5 * kMs), 5 * kMs);
+  p.sent(5 * kMs);
+  EXPECT_FALSE(p.due(5 * kMs));
+  EXPECT_FALSE(p.due(105 * kMs - 1));
+  EXPECT_TRUE(p.due(105 * kMs));
+  EXPECT_EQ(p.next_ns(50 * kMs), 105 * kMs);
+  EXPECT_EQ(p.count(), 1u);
+}
+
+// The claim and spec loops wake on every answer (here every 10 us for 2 s, the storm of
+// issue 21): the message still goes out at most once per period, about 10 a second.
+TEST(ResendPacer, WakingOnEveryAnswerSendsAboutTenASecond) {
+  ResendPacer p(100 * kMs);
+  for (std::int64_t now = 0; now <= 2000 * kMs; now += kMs / 100)
+    if (p.due(now)) p.sent(now);
+  EXPECT_EQ(p.count(), 21u);  // at 0, 100, ..., 2000 ms
 }
 
 TEST(ReferenceWindow, KeepsStepsFromExpectToLastAndCountsTheRestAsDuplicates) {
