@@ -28,7 +28,8 @@ class ControllerNode final : public Node {
   explicit ControllerNode(const NodeOptions& o)
       : Node(NodeRole::controller, o),
         cmd_w_(p_, topics::command, part_, TopicClass::step),
-        result_w_(p_, topics::result, part_, record_writer_qos(TopicClass::control, p_.options())),
+        result_w_(p_, topics::result_controller, part_,
+                  record_writer_qos(TopicClass::control, p_.options())),
         // The whole episode's trace stays for a late recorder (--trace-history chunks).
         trace_w_(p_, topics::trace, part_,
                  record_writer_qos(TopicClass::stream, p_.options(),

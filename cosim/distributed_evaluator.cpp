@@ -60,10 +60,14 @@ struct DistributedEvaluator::Impl {
 
   Impl(const DdsOptions& dds, const DistributedEvaluatorOptions& o)
       : opt(o), p(dds, "fjr-optimizer", true) {
-    status_r = std::make_unique<Reader<wire::LaneStatusPubSubType>>(
-        p, topics::status, status_partition(opt.scope), TopicClass::status,
-        [this](const wire::LaneStatus& s, const dds::SampleInfo&) { on_status(s); });
-    for (auto id : opt.prepare_lanes) add_lane(id);
+    for (std::uint8_t role : kRoles)
+      status_r.push_back(std::make_unique<Reader<wire::LaneStatusPubSubType>>(
+          p, topics::status_of(role), status_partition(opt.scope), TopicClass::status,
+          [this, role](const wire::LaneStatus& s, const dds::SampleInfo& i) {
+            on_status(s, i, role);
+          }));
+    for (auto id : opt.prepare_lanes)
+      if (in_range(id)) add_lane(id);
     p.enable();  // every endpoint exists: announce them all at once
   }
   ~Impl() {
@@ -73,10 +77,16 @@ struct DistributedEvaluator::Impl {
 
   DistributedEvaluatorOptions opt;
   Participant p;
-  std::unique_ptr<Reader<wire::LaneStatusPubSubType>> status_r;
+  std::vector<std::unique_ptr<Reader<wire::LaneStatusPubSubType>>> status_r;
 
-  mutable std::mutex seen_mu;  // guards seen (written on the receive threads)
+  mutable std::mutex seen_mu;  // guards seen, pinned and the status counts below
   std::map<std::uint32_t, std::map<std::uint8_t, Seen>> seen;
+  // The claimed participants of each lane (LaneClient::on_claimed): their status only.
+  std::map<std::uint32_t, std::map<std::uint8_t, std::string>> pinned;
+  std::uint64_t status_out_of_range = 0;  // a lane id the optimiser did not ask for
+  std::uint64_t status_foreign = 0;       // not the started process, not the pinned participant
+  std::uint64_t status_wrong_role = 0;    // a header naming another role than the topic's
+  std::set<std::string> logged;           // (lane, writer) already named in the log
 
   mutable std::mutex lanes_mu;  // guards lanes' dead flags and the counters
   std::map<std::uint32_t, Lane> lanes;
@@ -89,11 +99,52 @@ struct DistributedEvaluator::Impl {
     if (opt.log) *opt.log << "fjr-optimizer: " << m << "\n" << std::flush;
   }
 
-  void on_status(const wire::LaneStatus& s) {
-    const std::uint8_t role = s.header().source_role();
-    if (std::find(kRoles.begin(), kRoles.end(), role) == kRoles.end()) return;
+  bool in_range(std::uint32_t lane) const {
+    return lane < static_cast<std::uint32_t>(std::max(1, opt.expected_lanes));
+  }
+
+  // Under seen_mu: names an ignored writer in the log, once per lane and writer, at most 8.
+  void log_ignored(std::uint32_t lane, std::uint8_t role, const dds::SampleInfo& info,
+                   const std::string& why) {
+    const std::string key = std::to_string(lane) + "/" + writer_guid_text(info);
+    if (logged.size() >= 8 || !logged.insert(key).second) return;
+    log("ignoring the lane status of the " + std::string(role_name(role)) + " of lane " +
+        std::to_string(lane) + " from writer " + writer_guid_text(info) + ": " + why);
+  }
+
+  void on_status(const wire::LaneStatus& s, const dds::SampleInfo& info, std::uint8_t role) {
+    const std::uint32_t lane = s.header().lane();
     std::lock_guard<std::mutex> g(seen_mu);
-    Seen& e = seen[s.header().lane()][role];
+    if (s.header().source_role() != role) {
+      ++status_wrong_role;
+      return;
+    }
+    if (!in_range(lane)) {
+      ++status_out_of_range;
+      log_ignored(lane, role, info,
+                  "not a lane this optimiser asked for (lanes 0.." +
+                      std::to_string(std::max(1, opt.expected_lanes) - 1) + ")");
+      return;
+    }
+    if (auto pl = pinned.find(lane); pl != pinned.end()) {
+      if (auto pr = pl->second.find(role);
+          pr != pl->second.end() && pr->second != writer_prefix(info)) {
+        ++status_foreign;
+        log_ignored(lane, role, info, "not the participant claimed for it (" + pr->second + ")");
+        return;
+      }
+    } else if (auto el = opt.expected_nodes.find(lane); el != opt.expected_nodes.end()) {
+      if (auto er = el->second.find(role);
+          er != el->second.end() &&
+          (s.pid() != er->second.pid || s.host().to_string() != er->second.host)) {
+        ++status_foreign;
+        log_ignored(lane, role, info,
+                    "not the process started for it (pid " + std::to_string(er->second.pid) +
+                        " on " + er->second.host + ")");
+        return;
+      }
+    }
+    Seen& e = seen[lane][role];
     e.last_ns = monotonic_ns();
     e.pid = s.pid();
     e.state = s.state();
@@ -146,12 +197,21 @@ struct DistributedEvaluator::Impl {
     Lane l;
     l.id = id;
     l.client = std::make_unique<LaneClient>(p, id, opt.scope);
+    if (auto e = opt.expected_nodes.find(id); e != opt.expected_nodes.end())
+      for (const auto& [role, node] : e->second) l.client->expect(role, node);
+    // From the claim on, the lane's status counts only from its pinned participants.
+    l.client->on_claimed([this, id](const std::vector<LanePeer>& peers) {
+      std::lock_guard<std::mutex> g(seen_mu);
+      auto& pins = pinned[id];
+      for (const auto& pr : peers) pins[pr.role] = pr.guid_prefix;
+    });
     return lanes.emplace(id, std::move(l)).first->second;
   }
 
   // Creates clients for newly live lanes; returns the lanes to use now.
   std::vector<Lane*> usable_lanes() {
     for (auto id : announced_live()) {
+      if (!in_range(id)) continue;  // (on_status keeps them out of `seen` already)
       std::lock_guard<std::mutex> g(lanes_mu);
       if (!lanes.count(id)) {
         add_lane(id);
@@ -472,6 +532,43 @@ std::string DistributedEvaluator::timing_text() const {
                 1e3 * impl_->sum_wall_s / n, 1e3 * impl_->sum_ready_s / n,
                 1e3 * impl_->sum_loop_s / n, 1e-3 * static_cast<double>(quantile(med, 0.5)));
   return b;
+}
+
+std::vector<std::pair<std::string, std::uint64_t>> DistributedEvaluator::ignored() const {
+  ClientIgnored c;
+  {
+    std::lock_guard<std::mutex> g(impl_->lanes_mu);
+    for (const auto& [id, l] : impl_->lanes) {
+      const ClientIgnored x = l.client->ignored();
+      c.claim_answers += x.claim_answers;
+      c.acks += x.acks;
+      c.results += x.results;
+      c.trace += x.trace;
+      c.status += x.status;
+      c.wrong_role += x.wrong_role;
+    }
+  }
+  std::lock_guard<std::mutex> g(impl_->seen_mu);
+  return {{"lane_status_other_lanes", impl_->status_out_of_range},
+          {"lane_status_foreign", impl_->status_foreign},
+          {"lane_status_wrong_role", impl_->status_wrong_role},
+          {"claim_answers", c.claim_answers},
+          {"acks", c.acks},
+          {"results", c.results},
+          {"trace", c.trace},
+          {"client_status", c.status},
+          {"client_wrong_role", c.wrong_role}};
+}
+
+std::string DistributedEvaluator::ignored_text() const {
+  std::uint64_t total = 0;
+  std::string parts;
+  for (const auto& [what, n] : ignored()) {
+    total += n;
+    if (n > 0) parts += (parts.empty() ? "" : ", ") + what + " " + std::to_string(n);
+  }
+  return std::to_string(total) + " sample(s) ignored from participants that are not the lanes' " +
+         "nodes" + (parts.empty() ? std::string() : " (" + parts + ")");
 }
 
 std::uint64_t DistributedEvaluator::reruns() const {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include <sstream>
 
 #include "fjr/cosim/node.hpp"
+#include "fjr/cosim/resend_pacer.hpp"
 #include "fjr/cosim/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
@@ -28,6 +30,17 @@ constexpr std::array<std::uint8_t, 3> kRoles = {wire::ROLE_PLANT, wire::ROLE_REF
 std::string peer_text(const LanePeer& p) {
   return "host " + p.host + ", pid " + std::to_string(p.pid) + ", GUID prefix " + p.guid_prefix;
 }
+
+// A pid as a claim answer or a status gives it (decimal, > 0); 0 otherwise.
+std::int32_t parse_pid(const std::string& t) {
+  std::int32_t v = 0;
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  return ec == std::errc() && end == t.data() + t.size() && v > 0 ? v : 0;
+}
+
+std::int64_t to_ns(double s) {
+  return static_cast<std::int64_t>(s * 1e9);
+}
 }  // namespace
 
 struct LaneClient::Impl {
@@ -37,17 +50,28 @@ struct LaneClient::Impl {
         part(lane_partition(l, s)),
         self_prefix(p.prefix_hex()),
         spec_w(p, topics::spec, part, record_writer_qos(TopicClass::control, p.options())),
-        ctl_w(p, topics::control, part, TopicClass::control),
-        ack_r(p, topics::ack, part, TopicClass::control,
-              [this](const wire::Ack& a, const dds::SampleInfo& i) { on_ack(a, i); }),
-        result_r(
-            p, topics::result, part, TopicClass::control,
-            [this](const wire::EpisodeResult& r, const dds::SampleInfo& i) { on_result(r, i); }),
-        trace_r(p, topics::trace, part, TopicClass::stream,
-                [this](const wire::TraceChunk& c, const dds::SampleInfo& i) { on_trace(c, i); }),
-        status_r(
-            p, topics::status, status_partition(s), TopicClass::status,
-            [this](const wire::LaneStatus& st, const dds::SampleInfo& i) { on_status(st, i); }) {
+        ctl_w(p, topics::control, part, TopicClass::control) {
+    // One reader per writer role of the shared topics (topics.hpp): the topic names the role.
+    for (std::uint8_t role :
+         {wire::ROLE_PLANT, wire::ROLE_REFERENCE, wire::ROLE_CONTROLLER, wire::ROLE_OBSERVER})
+      ack_r.push_back(std::make_unique<Reader<wire::AckPubSubType>>(
+          p, topics::ack_of(role), part, TopicClass::control,
+          [this, role](const wire::Ack& a, const dds::SampleInfo& i) { on_ack(a, i, role); }));
+    for (std::uint8_t role : {wire::ROLE_PLANT, wire::ROLE_CONTROLLER})
+      result_r.push_back(std::make_unique<Reader<wire::EpisodeResultPubSubType>>(
+          p, topics::result_of(role), part, TopicClass::control,
+          [this, role](const wire::EpisodeResult& r, const dds::SampleInfo& i) {
+            on_result(r, i, role);
+          }));
+    trace_r = std::make_unique<Reader<wire::TraceChunkPubSubType>>(
+        p, topics::trace, part, TopicClass::stream,
+        [this](const wire::TraceChunk& c, const dds::SampleInfo& i) { on_trace(c, i); });
+    for (std::uint8_t role : kRoles)
+      status_r.push_back(std::make_unique<Reader<wire::LaneStatusPubSubType>>(
+          p, topics::status_of(role), status_partition(s), TopicClass::status,
+          [this, role](const wire::LaneStatus& st, const dds::SampleInfo& i) {
+            on_status(st, i, role);
+          }));
     std::random_device rd;
     nonce = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
             static_cast<std::uint64_t>(monotonic_ns()) ^
@@ -72,6 +96,8 @@ struct LaneClient::Impl {
     std::string detail;
   };
   std::map<std::uint8_t, std::map<std::string, Answer>> answers;
+  std::map<std::uint8_t, LaneNodeId> expected;  // expect(): the only process of a role
+  std::function<void(const std::vector<LanePeer>&)> claimed_cb;
   bool claimed = false;
   std::map<std::uint8_t, LanePeer> peers;  // the claimed node of each role
   // The running episode.
@@ -90,47 +116,54 @@ struct LaneClient::Impl {
     std::uint64_t forged = 0;
   };
   std::map<std::uint8_t, Seen> seen;  // status of the claimed nodes
-  std::uint64_t forged_here = 0;      // forged samples this client saw
+  ClientIgnored ignored;
+  ClientSent sent;
 
-  Reader<wire::AckPubSubType> ack_r;
-  Reader<wire::EpisodeResultPubSubType> result_r;
-  Reader<wire::TraceChunkPubSubType> trace_r;
-  Reader<wire::LaneStatusPubSubType> status_r;
+  // Last: they go first (no callback reaches the members above once they are gone).
+  std::vector<std::unique_ptr<Reader<wire::AckPubSubType>>> ack_r;
+  std::vector<std::unique_ptr<Reader<wire::EpisodeResultPubSubType>>> result_r;
+  std::unique_ptr<Reader<wire::TraceChunkPubSubType>> trace_r;
+  std::vector<std::unique_ptr<Reader<wire::LaneStatusPubSubType>>> status_r;
 
   const std::string& pin(std::uint8_t role) {
     static const std::string none;
     auto it = peers.find(role);
     return it == peers.end() ? none : it->second.guid_prefix;
   }
-  // A sample of the running episode from a writer that is not the claimed node of `role`.
-  void forged(const char* what, std::uint8_t role, const dds::SampleInfo& info) {
-    ++forged_here;
-    if (rejected.empty())
-      rejected = std::string("forged ") + what + " on lane " + std::to_string(lane) +
-                 " from writer " + writer_guid_text(info) + " (the " + role_name(role) +
-                 " of the lane is " + pin(role) + ")";
-    cv.notify_all();
+  // A sample of this lane that is not the lane's (see ClientIgnored): counted, never applied,
+  // and it does not wake the waits.
+  void ignore(std::uint64_t& counter, const dds::SampleInfo& info) {
+    ++counter;
+    if (ignored.first_writer.empty()) ignored.first_writer = writer_guid_text(info);
   }
 
-  void on_ack(const wire::Ack& a, const dds::SampleInfo& info) {
+  void on_ack(const wire::Ack& a, const dds::SampleInfo& info, std::uint8_t topic_role) {
     std::lock_guard<std::mutex> g(mu);
     const auto& h = a.header();
     const std::uint8_t role = h.source_role();
+    if (role != topic_role) {
+      if (h.lane() == lane) ignore(ignored.wrong_role, info);
+      return;
+    }
     if (a.kind() == wire::ACK_CLAIMED || a.kind() == wire::ACK_BUSY) {
-      if (h.lane() != lane || h.run_nonce() != nonce || role < wire::ROLE_PLANT ||
-          role > wire::ROLE_CONTROLLER)
+      if (h.lane() != lane || h.run_nonce() != nonce || !is_node_role(role)) return;
+      const std::string detail = a.detail().to_string();
+      auto kv = parse_kv(detail);  // "host=H;pid=P" (ACK_BUSY: and ";owner=...")
+      const std::string host = kv["host"];
+      const std::int32_t pid = parse_pid(kv["pid"]);
+      if (auto e = expected.find(role);
+          e != expected.end() && (host != e->second.host || pid != e->second.pid)) {
+        ignore(ignored.claim_answers, info);  // not the process we started
         return;
+      }
       Answer& an = answers[role][writer_prefix(info)];
       an.kind = a.kind();
-      an.detail = a.detail().to_string();
+      an.detail = kv.count("owner") ? kv["owner"] : detail;
       an.peer.role = role;
       an.peer.role_name = role_name(role);
       an.peer.guid_prefix = writer_prefix(info);
-      if (a.kind() == wire::ACK_CLAIMED) {
-        auto kv = parse_kv(an.detail);
-        an.peer.host = kv["host"];
-        an.peer.pid = std::atoi(kv["pid"].c_str());
-      }
+      an.peer.host = host;
+      an.peer.pid = pid;
       cv.notify_all();
       return;
     }
@@ -143,9 +176,9 @@ struct LaneClient::Impl {
       cv.notify_all();
       return;
     }
-    if (role < wire::ROLE_PLANT || role > wire::ROLE_CONTROLLER) return;
-    if (writer_prefix(info) != pin(role)) {
-      forged("Ack", role, info);
+    if (!is_node_role(role)) return;
+    if (!claimed || writer_prefix(info) != pin(role)) {
+      ignore(ignored.acks, info);
       return;
     }
     switch (a.kind()) {
@@ -171,13 +204,17 @@ struct LaneClient::Impl {
     }
     cv.notify_all();
   }
-  void on_result(const wire::EpisodeResult& r, const dds::SampleInfo& info) {
+  void on_result(const wire::EpisodeResult& r, const dds::SampleInfo& info,
+                 std::uint8_t topic_role) {
     std::lock_guard<std::mutex> g(mu);
+    if (r.header().source_role() != topic_role) {
+      if (r.header().lane() == lane) ignore(ignored.wrong_role, info);
+      return;
+    }
     if (!same_episode(r.header(), key)) return;
-    const std::uint8_t from =
-        r.header().source_role() == wire::ROLE_PLANT ? wire::ROLE_PLANT : wire::ROLE_CONTROLLER;
-    if (writer_prefix(info) != pin(from)) {
-      forged("EpisodeResult", from, info);
+    const std::uint8_t from = topic_role;
+    if (!claimed || writer_prefix(info) != pin(from)) {
+      ignore(ignored.results, info);
       return;
     }
     if (from == wire::ROLE_PLANT) {
@@ -190,8 +227,8 @@ struct LaneClient::Impl {
   void on_trace(const wire::TraceChunk& c, const dds::SampleInfo& info) {
     std::lock_guard<std::mutex> g(mu);
     if (!same_episode(c.header(), key)) return;
-    if (writer_prefix(info) != pin(wire::ROLE_CONTROLLER)) {
-      forged("TraceChunk", wire::ROLE_CONTROLLER, info);
+    if (!claimed || writer_prefix(info) != pin(wire::ROLE_CONTROLLER)) {
+      ignore(ignored.trace, info);
       return;
     }
     auto& e = chunks[c.chunk_index()];
@@ -200,11 +237,19 @@ struct LaneClient::Impl {
     for (const auto& r : c.rows()) e.second.push_back(from_wire(r));
     cv.notify_all();
   }
-  void on_status(const wire::LaneStatus& s, const dds::SampleInfo& info) {
+  void on_status(const wire::LaneStatus& s, const dds::SampleInfo& info, std::uint8_t topic_role) {
     if (s.header().lane() != lane) return;
     std::lock_guard<std::mutex> g(mu);
     const std::uint8_t role = s.header().source_role();
-    if (!claimed || writer_prefix(info) != pin(role)) return;  // only the claimed nodes count
+    if (role != topic_role) {
+      ignore(ignored.wrong_role, info);
+      return;
+    }
+    if (!claimed) return;
+    if (writer_prefix(info) != pin(role)) {  // only the claimed nodes count
+      ignore(ignored.status, info);
+      return;
+    }
     if (s.state() == wire::LANE_STOPPING) {
       seen.erase(role);
       const LanePeer& p = peers[role];
@@ -236,7 +281,9 @@ struct LaneClient::Impl {
   }
 
   // Under mu. Sends CONTROL_CLAIM until every role answered, then a little longer so that a
-  // second node of a role shows up; refuses busy nodes and two nodes of one role.
+  // second node of a role shows up; refuses busy nodes and two nodes of one role. The claim
+  // goes out at once and then at most every spec_resend_s (ResendPacer), however often the
+  // answers wake the wait.
   ClaimResult claim(std::unique_lock<std::mutex>& lk, const Timeouts& t,
                     const std::function<std::string(Status&)>& check) {
     ClaimResult out;
@@ -252,6 +299,7 @@ struct LaneClient::Impl {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
     double all_at = -1;
+    ResendPacer pacer(to_ns(t.spec_resend_s));
     auto fail = [&](Status st, const std::string& why) {
       send_claim_control(wire::CONTROL_RELEASE, "refused");
       answers.clear();
@@ -299,8 +347,18 @@ struct LaneClient::Impl {
         return fail(Status::timeout, "no answer to the claim from the " + missing + " of " +
                                          lane_s + " within " + secs(t.ready_s) + " s");
       }
-      send_claim_control(wire::CONTROL_CLAIM, me);
-      cv.wait_for(lk, std::chrono::duration<double>(t.spec_resend_s));
+      const std::int64_t now = monotonic_ns();
+      if (pacer.due(now)) {
+        send_claim_control(wire::CONTROL_CLAIM, me);
+        pacer.sent(now);
+        ++sent.claims;
+      }
+      // Until the next claim is due, the settle window ends or the timeout, unless an answer
+      // comes first.
+      double wake_s = static_cast<double>(pacer.next_ns(now) - now) * 1e-9;
+      if (all_at >= 0) wake_s = std::min(wake_s, all_at + t.claim_settle_s - elapsed());
+      wake_s = std::min(wake_s, t.ready_s - elapsed() + 1e-3);
+      cv.wait_for(lk, std::chrono::duration<double>(std::max(wake_s, 1e-3)));
     }
     peers.clear();
     for (auto r : kRoles) {
@@ -309,6 +367,7 @@ struct LaneClient::Impl {
     }
     seen.clear();
     claimed = true;
+    if (claimed_cb) claimed_cb(out.peers);
     return out;
   }
 
@@ -376,8 +435,10 @@ struct LaneClient::Impl {
       return failed_outcome(B, st, reason);
     };
 
-    // The ready barrier: the spec again every 100 ms until all three nodes are ready.
+    // The ready barrier: the spec at once, then again every spec_resend_s (100 ms) until all
+    // three nodes are ready; the acks that wake the wait do not make it go out sooner.
     const std::size_t observers = static_cast<std::size_t>(std::max(0, o.observers));
+    ResendPacer pacer(to_ns(t.spec_resend_s));
     while (observers_ready.size() < observers ||
            !std::all_of(kRoles.begin(), kRoles.end(), [&](auto r) { return ready.count(r); })) {
       if (!refused.empty())
@@ -394,8 +455,15 @@ struct LaneClient::Impl {
         return abort_with(Status::timeout, "no Ack(ready) from the " + missing + " of " + lane_s +
                                                " within " + secs(t.ready_s) + " s");
       }
-      spec_w.write(w);
-      cv.wait_for(lk, std::chrono::duration<double>(t.spec_resend_s));
+      const std::int64_t now = monotonic_ns();
+      if (pacer.due(now)) {
+        spec_w.write(w);
+        pacer.sent(now);
+        ++sent.specs;
+      }
+      const double wake_s = std::min(static_cast<double>(pacer.next_ns(now) - now) * 1e-9,
+                                     t.ready_s - elapsed() + 1e-3);
+      cv.wait_for(lk, std::chrono::duration<double>(std::max(wake_s, 1e-3)));
     }
     const double ready_s = elapsed();
     if (o.progress) *o.progress << "fjr: " << lane_s << " ready in " << secs(ready_s) << " s\n";
@@ -502,7 +570,7 @@ struct LaneClient::Impl {
       }
       reports.nodes.push_back(nr);
     }
-    reports.client_forged = forged_here;
+    reports.client_forged = ignored.acks + ignored.results + ignored.trace;
     lk.unlock();
     for (const auto& m : r.members()) out.members.push_back(from_wire(m));
     out.timing = timing;
@@ -582,6 +650,22 @@ void LaneClient::shutdown_lane() {
 }
 std::uint64_t LaneClient::nonce() const {
   return impl_->nonce;
+}
+void LaneClient::expect(std::uint8_t role, const LaneNodeId& id) {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  impl_->expected[role] = id;
+}
+void LaneClient::on_claimed(std::function<void(const std::vector<LanePeer>&)> f) {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  impl_->claimed_cb = std::move(f);
+}
+ClientIgnored LaneClient::ignored() const {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  return impl_->ignored;
+}
+ClientSent LaneClient::sent() const {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  return impl_->sent;
 }
 const std::string& LaneClient::scope() const {
   return impl_->scope;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "fjr/cosim/node.hpp"
 #include "fjr/cosim/wire_convert.hpp"
@@ -9,20 +10,54 @@
 
 namespace fjr {
 
-struct LaneWatch::Impl {
-  Impl(Participant& p, std::uint32_t l, const std::string& scope)
-      : lane(l),
-        status_r(p, topics::status, status_partition(scope), TopicClass::status,
-                 [this](const wire::LaneStatus& s, const dds::SampleInfo&) { on_status(s); }),
-        ack_r(p, topics::ack, lane_partition(l, scope), TopicClass::control,
-              [this](const wire::Ack& a, const dds::SampleInfo&) { on_ack(a); }) {}
+namespace {
+constexpr std::size_t kMaxWritersPerRole = 16;  // status writers remembered per role
+}  // namespace
 
-  void on_status(const wire::LaneStatus& s) {
+struct LaneWatch::Impl {
+  Impl(Participant& p, std::uint32_t l, const std::string& scope) : lane(l) {
+    for (std::uint8_t role : topics::kNodeRoles)
+      status_r.push_back(std::make_unique<Reader<wire::LaneStatusPubSubType>>(
+          p, topics::status_of(role), status_partition(scope), TopicClass::status,
+          [this, role](const wire::LaneStatus& s, const dds::SampleInfo& i) {
+            on_status(s, i, role);
+          }));
+    ack_r = std::make_unique<Reader<wire::AckPubSubType>>(
+        p, topics::ack_controller, lane_partition(l, scope), TopicClass::control,
+        [this](const wire::Ack& a, const dds::SampleInfo& i) { on_ack(a, i); });
+  }
+
+  struct Expected {
+    std::string host;
+    std::int32_t pid = 0;
+  };
+
+  void on_status(const wire::LaneStatus& s, const dds::SampleInfo& info, std::uint8_t role) {
     if (s.header().lane() != lane) return;
-    if (!is_node_role(s.header().source_role())) return;
-    const char* r = role_name(s.header().source_role());
     std::lock_guard<std::mutex> g(mu);
-    SeenNode& n = nodes[r];
+    const std::string w = writer_prefix(info);
+    if (s.header().source_role() != role) {
+      ++ignored_n;  // the header names another role than the topic's
+      return;
+    }
+    if (auto p = pins.find(role); p != pins.end() && p->second != w) {
+      ++ignored_n;
+      return;
+    }
+    const auto e = expected.find(role);
+    const bool matches =
+        e != expected.end() && s.pid() == e->second.pid && s.host().to_string() == e->second.host;
+    if (e != expected.end() && !matches) {
+      ++ignored_n;  // not the process the launcher started
+      return;
+    }
+    auto& writers = nodes[role];
+    if (!writers.count(w) && writers.size() >= kMaxWritersPerRole) {
+      ++ignored_n;
+      return;
+    }
+    const char* r = role_name(role);
+    SeenNode& n = writers[w];
     n.role = r;
     n.pid = s.pid();
     n.host = s.host().to_string();
@@ -31,27 +66,39 @@ struct LaneWatch::Impl {
     n.last_ns = monotonic_ns();
     ++n.heard;
     n.counters = s.counters();
+    n.trusted = pins.count(role) || matches;
+    latest[role] = w;
   }
 
-  // Progress acks of the controller: (step, controller's clock) of each new step reached.
-  void on_ack(const wire::Ack& a) {
+  // Progress acks of the pinned controller: (step, controller's clock) of each new step reached.
+  void on_ack(const wire::Ack& a, const dds::SampleInfo& info) {
     const auto& h = a.header();
-    if (h.lane() != lane || h.source_role() != wire::ROLE_CONTROLLER ||
-        a.kind() != wire::ACK_PROGRESS || a.code() != 0)
-      return;
+    if (h.lane() != lane || a.kind() != wire::ACK_PROGRESS || a.code() != 0) return;
     std::lock_guard<std::mutex> g(mu);
     if (nonce == 0 || h.run_nonce() != nonce) return;
+    auto p = pins.find(wire::ROLE_CONTROLLER);
+    if (h.source_role() != wire::ROLE_CONTROLLER || p == pins.end() ||
+        p->second != writer_prefix(info)) {
+      ++ignored_n;
+      return;
+    }
     auto& v = progress[h.episode()];
     if (v.empty() || h.step() > v.back().first) v.emplace_back(h.step(), h.source_time_ns());
   }
 
   std::uint32_t lane;
   mutable std::mutex mu;
-  std::map<std::string, SeenNode> nodes;
+  // Per role: the latest status of each writer, and the writer heard last.
+  std::map<std::uint8_t, std::map<std::string, SeenNode>> nodes;
+  std::map<std::uint8_t, std::string> latest;
+  std::map<std::uint8_t, Expected> expected;
+  std::map<std::uint8_t, std::string> pins;  // GUID prefix of each claimed node
+  std::uint64_t ignored_n = 0;
   std::uint64_t nonce = 0;
   std::map<std::uint64_t, std::vector<std::pair<std::int64_t, std::int64_t>>> progress;
-  Reader<wire::LaneStatusPubSubType> status_r;
-  Reader<wire::AckPubSubType> ack_r;
+  // Last: they go first.
+  std::vector<std::unique_ptr<Reader<wire::LaneStatusPubSubType>>> status_r;
+  std::unique_ptr<Reader<wire::AckPubSubType>> ack_r;
 };
 
 LaneWatch::LaneWatch(Participant& p, std::uint32_t lane, const std::string& scope)
@@ -60,14 +107,49 @@ LaneWatch::~LaneWatch() = default;
 
 std::optional<SeenNode> LaneWatch::node(const std::string& role) const {
   std::lock_guard<std::mutex> g(impl_->mu);
-  auto it = impl_->nodes.find(role);
-  if (it == impl_->nodes.end()) return std::nullopt;
-  return it->second;
+  for (std::uint8_t r : topics::kNodeRoles) {
+    if (role != role_name(r)) continue;
+    auto it = impl_->nodes.find(r);
+    if (it == impl_->nodes.end()) return std::nullopt;
+    // Pinned: that writer only. Otherwise the writer heard last (every stored one matched the
+    // expected process, if any).
+    std::string w;
+    if (auto p = impl_->pins.find(r); p != impl_->pins.end())
+      w = p->second;
+    else if (auto l = impl_->latest.find(r); l != impl_->latest.end())
+      w = l->second;
+    auto n = it->second.find(w);
+    if (n == it->second.end()) return std::nullopt;
+    return n->second;
+  }
+  return std::nullopt;
 }
 
 void LaneWatch::track_nonce(std::uint64_t nonce) {
   std::lock_guard<std::mutex> g(impl_->mu);
   impl_->nonce = nonce;
+}
+
+void LaneWatch::expect(std::uint8_t role, const std::string& host, std::int32_t pid) {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  impl_->expected[role] = Impl::Expected{host, pid};
+}
+
+void LaneWatch::pin(const std::vector<LanePeer>& peers) {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  for (const auto& p : peers) {
+    impl_->pins[p.role] = p.guid_prefix;
+    // Only the pinned writer's status is kept.
+    auto& writers = impl_->nodes[p.role];
+    for (auto it = writers.begin(); it != writers.end();)
+      it = it->first == p.guid_prefix ? std::next(it) : writers.erase(it);
+    for (auto& [w, n] : writers) n.trusted = true;
+  }
+}
+
+std::uint64_t LaneWatch::ignored() const {
+  std::lock_guard<std::mutex> g(impl_->mu);
+  return impl_->ignored_n;
 }
 
 StepTimes LaneWatch::step_times() const {

@@ -65,6 +65,33 @@ nlohmann::json counters_json(const wire::CounterSet& c) {
           {"malformed", c.malformed()}};
 }
 
+std::uint8_t wire_role_of(const std::string& role) {
+  for (std::uint8_t r : topics::kNodeRoles)
+    if (role == role_name(r)) return r;
+  return wire::ROLE_NONE;
+}
+
+// What the lane's client and status watcher ignored (ClientIgnored, LaneWatch::ignored).
+nlohmann::json ignored_json(const ClientIgnored& c, std::uint64_t watched) {
+  return {{"claim_answers", c.claim_answers},
+          {"acks", c.acks},
+          {"results", c.results},
+          {"trace", c.trace},
+          {"status", c.status},
+          {"watcher", watched},
+          {"wrong_role", c.wrong_role},
+          {"first_writer", c.first_writer}};
+}
+std::string ignored_text(const ClientIgnored& c, std::uint64_t watched) {
+  std::string t = "claim answers " + std::to_string(c.claim_answers) + ", acks " +
+                  std::to_string(c.acks) + ", results " + std::to_string(c.results) +
+                  ", trace chunks " + std::to_string(c.trace) + ", status " +
+                  std::to_string(c.status) + ", wrong role " + std::to_string(c.wrong_role) +
+                  "; status watcher (status, progress acks) " + std::to_string(watched);
+  if (!c.first_writer.empty()) t += "; first from writer " + c.first_writer;
+  return t;
+}
+
 nlohmann::json transports_json(const DdsOptions& d) {
   nlohmann::json t = nlohmann::json::array();
   if (!d.profile.empty()) {
@@ -168,6 +195,15 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       LaneClient client(p, opt.lane, scope);
       LaneWatch watch(p, opt.lane, scope);
       watch.track_nonce(client.nonce());
+      // The lane is the processes started here (and the external nodes that answer the claim):
+      // a claim answer or a status from any other process is ignored and counted.
+      const std::string here = host_name();
+      for (const auto& c : children) {
+        const std::uint8_t role = wire_role_of(c.node);
+        client.expect(role, LaneNodeId{here, c.pid});
+        watch.expect(role, here, c.pid);
+      }
+      client.on_claimed([&watch](const std::vector<LanePeer>& peers) { watch.pin(peers); });
       p.enable();
       ClientRunOptions co;
       co.timeouts = timeouts_of(s.dds);
@@ -279,6 +315,11 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                      << std::flush;
             break;
           }
+        if (const ClientIgnored ig = client.ignored(); ig.total() + watch.ignored() > 0)
+          progress << "fjr: " << lane_s
+                   << ": ignored samples from participants that are not the lane's nodes ("
+                   << ignored_text(ig, watch.ignored()) << ")\n"
+                   << std::flush;
         // Observers (dds.observers) get a second to complete their reliable record (trace
         // chunks still being repaired) before the nodes and their writers go away.
         if (s.dds.observers > 0 && !stop_requested())
@@ -320,7 +361,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         std::set<std::string> hosts;
         for (const char* r : kRoles) {
           nlohmann::json j = {{"role", r}, {"external", is_external(r)}};
-          if (auto n = watch.node(r)) {
+          if (auto n = watch.node(r); n && n->trusted) {
             j["host"] = n->host;
             j["pid"] = n->pid;
             j["version"] = n->version;
@@ -349,7 +390,8 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                                                    "per step, over blocks of 32 steps between the "
                                                    "controller's progress acks"}}
                                  : nlohmann::json(nullptr)},
-            {"nodes", std::move(nodes)}};
+            {"nodes", std::move(nodes)},
+            {"ignored", ignored_json(client.ignored(), watch.ignored())}};
       }
       // Own children exit on the shutdown; give them a moment while our participant still lives
       // (so the shutdown sample is delivered), then the participant goes.

@@ -82,8 +82,8 @@ Node::Node(NodeRole role, const NodeOptions& opt)
       wrole_(wire_role(role)),
       p_(opt.dds, std::string("fjr-") + to_string(role) + "-lane" + std::to_string(opt.lane), true),
       part_(lane_partition(opt.lane, opt.scope)),
-      ack_w_(p_, topics::ack, part_, TopicClass::control),
-      status_w_(p_, topics::status, status_partition(opt.scope),
+      ack_w_(p_, topics::ack_of(wrole_), part_, TopicClass::control),
+      status_w_(p_, topics::status_of(wrole_), status_partition(opt.scope),
                 record_writer_qos(TopicClass::status, p_.options())) {
   if (!opt.owner.empty()) {
     owner_ = opt.owner;
@@ -208,6 +208,7 @@ void Node::on_spec(const wire::EpisodeSpec& w, const dds::SampleInfo& info) {
   have_episode_ = true;
   ready_sent_ = started_ = finished_ = false;
   pinned_ = false;
+  forged_logged_ = false;
   unverified_.clear();
   try {
     on_new_episode(w);
@@ -309,7 +310,11 @@ void Node::on_claim(const wire::Control& c, const dds::SampleInfo& info) {
     if (opt_.verbose) log("claimed by " + who);
   } else if (w != owner_) {
     ++cnt_.foreign();
-    send_ack(wire::ACK_BUSY, k, -1, 0, "owned by " + owner_text_);
+    // Which node answers first (the client compares host and pid with the node it expects),
+    // then whose it is; the owner's text has no ';' (it is built from parse_kv values).
+    send_ack(wire::ACK_BUSY, k, -1, 0,
+             "host=" + host_name() + ";pid=" + std::to_string(getpid()) + ";owner=owned by " +
+                 owner_text_);
     return;
   } else if (!owner_fixed_) {
     owner_text_ = who;  // the owner's participant again (a new client on it)
@@ -355,6 +360,19 @@ bool Node::from_peer(std::uint8_t role, const dds::SampleInfo& info, const char*
   ++forged_;
   on_forged("forged " + what() + " on " + lane_text() + " from writer " + writer_guid_text(info) +
             " (the " + role_name(role) + " pinned at the ready barrier is " + pin_of(role) + ")");
+  return false;
+}
+
+bool Node::pinned_peer(std::uint8_t role, const dds::SampleInfo& info, const char* topic,
+                       std::int64_t step) {
+  if (pinned_ && writer_prefix(info) == pin_of(role)) return true;
+  ++forged_;
+  if (!forged_logged_) {
+    forged_logged_ = true;
+    log("ignored a forged " + std::string(topic) + "(" + std::to_string(step) + ") on " +
+        lane_text() + " from writer " + writer_guid_text(info) + " (the " + role_name(role) +
+        " pinned at the ready barrier is " + pin_of(role) + "); further ones are counted");
+  }
   return false;
 }
 

@@ -145,6 +145,11 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
       oargs.push_back("--origin");
       oargs.push_back(s.path);
     }
+    // The nodes started here: for their lane and role the optimiser counts only these pids.
+    for (const auto& c : lanes_c) {
+      oargs.push_back("--lane-node");
+      oargs.push_back(std::to_string(c.lane) + ":" + c.node + ":" + std::to_string(c.pid));
+    }
     if (job.resume) oargs.push_back("--resume");
     if (!external.empty()) oargs.push_back("--keep-lanes");  // never stop external nodes
     if (!job.plots) oargs.push_back("--no-plot");

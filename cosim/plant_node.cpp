@@ -15,7 +15,8 @@ class PlantNode final : public Node {
   explicit PlantNode(const NodeOptions& o)
       : Node(NodeRole::plant, o),
         state_w_(p_, topics::state, part_, TopicClass::step),
-        result_w_(p_, topics::result, part_, record_writer_qos(TopicClass::control, p_.options())),
+        result_w_(p_, topics::result_plant, part_,
+                  record_writer_qos(TopicClass::control, p_.options())),
         cmd_r_(
             p_, topics::command, part_, TopicClass::step,
             [this](const wire::ControlCommand& c, const dds::SampleInfo& i) { on_command(c, i); }) {

@@ -16,13 +16,13 @@ class ReferenceNode final : public Node {
   explicit ReferenceNode(const NodeOptions& o)
       : Node(NodeRole::reference, o),
         ref_w_(p_, topics::reference, part_, TopicClass::stream),
-        ack_r_(p_, topics::ack, part_, TopicClass::control,
+        ack_r_(p_, topics::ack_controller, part_, TopicClass::control,
                [this](const wire::Ack& a, const dds::SampleInfo& i) { on_ack(a, i); }) {}
 
  private:
-  // The ack reader matches the ack writers of all three nodes of the lane, its own included
-  // (which matches at once): only with 3 has the controller's progress path been discovered.
-  bool connected() const override { return ref_w_.matched() >= 1 && ack_r_.matched() >= 3; }
+  // The ack reader is on the controller's own ack topic: matched, the controller's progress path
+  // has been discovered.
+  bool connected() const override { return ref_w_.matched() >= 1 && ack_r_.matched() >= 1; }
   std::string match_text() const override {
     return "reference writer " + std::to_string(ref_w_.matched()) + ", ack reader " +
            std::to_string(ack_r_.matched());
@@ -50,14 +50,22 @@ class ReferenceNode final : public Node {
     if (next_ > spec_.steps) end_episode();
   }
   void on_ack(const wire::Ack& a, const dds::SampleInfo& info) {
-    if (a.kind() != wire::ACK_PROGRESS || a.header().source_role() != wire::ROLE_CONTROLLER) return;
+    // The controller's topic: a sample naming another role is malformed.
+    if (a.header().source_role() != wire::ROLE_CONTROLLER) {
+      std::lock_guard<std::mutex> g(mu_);
+      ++cnt_.received();
+      ++cnt_.malformed();
+      return;
+    }
+    if (a.kind() != wire::ACK_PROGRESS) return;
     std::lock_guard<std::mutex> g(mu_);
     if (!accept_header(a.header())) return;
-    if (!from_peer(wire::ROLE_CONTROLLER, info, "Ack(progress)", a.header().step())) return;
     if (!started_) {
       ++cnt_.stale();
       return;
     }
+    // A progress ack of another writer is counted and ignored (Node::pinned_peer).
+    if (!pinned_peer(wire::ROLE_CONTROLLER, info, "Ack(progress)", a.header().step())) return;
     ++cnt_.accepted();
     const std::int64_t k = a.header().step();
     last_progress_ = monotonic_ns();

@@ -447,25 +447,36 @@ const std::vector<std::string>& security_roles() {
 //  clients): write EpisodeSpec and Control, read Ack, EpisodeResult, TraceChunk and LaneStatus.
 RoleGrant role_grant(const std::string& role) {
   RoleGrant g;
-  auto node = [&] {
-    g.publish = {topics::ack, topics::status};
+  // A node publishes its acks and status on its own role's topics (topics.hpp), so that its
+  // certificate cannot write as another role: the readers know the writer's role from the topic.
+  auto node = [&](std::uint8_t r) {
+    g.publish = {topics::ack_of(r), topics::status_of(r)};
     g.subscribe = {topics::spec, topics::control};
   };
   if (role == "plant") {
-    node();
-    g.publish.insert(g.publish.end(), {topics::state, topics::result});
+    node(wire::ROLE_PLANT);
+    g.publish.insert(g.publish.end(), {topics::state, topics::result_plant});
     g.subscribe.push_back(topics::command);
   } else if (role == "reference") {
-    node();
+    node(wire::ROLE_REFERENCE);
     g.publish.push_back(topics::reference);
-    g.subscribe.push_back(topics::ack);
+    g.subscribe.push_back(topics::ack_controller);  // the controller's progress
   } else if (role == "controller") {
-    node();
-    g.publish.insert(g.publish.end(), {topics::command, topics::result, topics::trace});
+    node(wire::ROLE_CONTROLLER);
+    g.publish.insert(g.publish.end(), {topics::command, topics::result_controller, topics::trace});
     g.subscribe.insert(g.subscribe.end(), {topics::state, topics::reference});
   } else if (role == "launcher" || role == "optimizer") {
     g.publish = {topics::spec, topics::control};
-    g.subscribe = {topics::ack, topics::result, topics::trace, topics::status};
+    g.subscribe = {topics::ack_plant,
+                   topics::ack_reference,
+                   topics::ack_controller,
+                   topics::ack_observer,
+                   topics::result_plant,
+                   topics::result_controller,
+                   topics::trace,
+                   topics::status_plant,
+                   topics::status_reference,
+                   topics::status_controller};
   } else {
     throw InputError("security role '" + role +
                      "': expected plant, reference, controller, optimizer or launcher");
@@ -623,6 +634,15 @@ void check_security_files(const std::string& dir, const std::string& role) {
   if (subject != cert_subject)
     fail(f.permissions, "grants '" + subject + "', but the certificate " + f.certificate + " is '" +
                             cert_subject + "'");
+  // A grant signed before the shared topics were split per role (topics.hpp) lacks its role's
+  // own topics: Fast DDS would refuse the first endpoint with nothing but a log line.
+  const RoleGrant g = role_grant(role);
+  for (const auto* list : {&g.publish, &g.subscribe})
+    for (const auto& t : *list)
+      if (perm.find("<topic>" + t + "</topic>") == std::string::npos)
+        fail(f.permissions, "does not grant the topic " + t +
+                                " (signed for an older fjr): re-run `fjr security init " + dir +
+                                "` to sign it again");
   bool ok1 = false, ok2 = false;
   const std::string nb = between(perm, "<not_before>", "</not_before>");
   const std::string na = between(perm, "<not_after>", "</not_after>");

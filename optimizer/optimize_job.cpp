@@ -184,6 +184,11 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   oj["cached_evaluations"] = r.cached;
   oj["restarts"] = r.restarts;
   oj["lanes"] = evaluator.lanes();
+  if (const auto ig = evaluator.ignored(); !ig.empty()) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [what, n] : ig) j[what] = n;
+    oj["ignored"] = j;
+  }
   oj["start_gains"] = r.start;
   oj["start_J"] = r.start_J;
   oj["start_J_continuous"] = r.start_J_continuous;

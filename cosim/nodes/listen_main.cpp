@@ -13,16 +13,18 @@
 // "fjr-listen: discovered nothing: ..." or "fjr-listen: discovered N writer(s) ...".
 // Exit codes: 0 after the report (whatever it says), 2 bad input, 3 DDS failure.
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <vector>
 
 #include "fjr/core/stop.hpp"
 #include "fjr/cosim/dds.hpp"
@@ -70,46 +72,56 @@ int main(int argc, char** argv) {
   }
   install_stop_handlers();
 
-  std::array<Count, 9> counts;
-  const char* names[] = {topics::spec,   topics::control, topics::ack,
-                         topics::state,  topics::command, topics::reference,
-                         topics::result, topics::trace,   topics::status};
+  const std::vector<const char*>& names = topics::all();
+  std::vector<Count> counts(names.size());
   for (std::size_t i = 0; i < counts.size(); ++i) counts[i].topic = names[i];
   const auto start = std::chrono::steady_clock::now();
   double listened = 0;
   try {
     Participant p(opts, "fjr-listen", true);
     const std::string lanes = "fjr.lane.*", status = status_partition() + "*";
-    auto counter = [&counts](std::size_t i) {
-      return [&counts, i](const auto&, const auto&) { ++counts[i].samples; };
+    // One reader per topic, of the topic's type, with the QoS of the nodes' own readers.
+    std::vector<std::function<int()>> matched;
+    std::vector<std::shared_ptr<void>> readers;
+    auto add = [&](auto type_tag, std::size_t i, const std::string& part, TopicClass c) {
+      using PST = typename decltype(type_tag)::type;
+      auto r = std::make_shared<Reader<PST>>(
+          p, names[i], part, c,
+          [&counts, i](const typename PST::type&, const auto&) { ++counts[i].samples; });
+      matched.push_back([r] { return r->matched(); });
+      readers.push_back(r);
     };
-    Reader<wire::EpisodeSpecPubSubType> spec(p, topics::spec, lanes, TopicClass::control,
-                                             counter(0));
-    Reader<wire::ControlPubSubType> control(p, topics::control, lanes, TopicClass::control,
-                                            counter(1));
-    Reader<wire::AckPubSubType> ack(p, topics::ack, lanes, TopicClass::control, counter(2));
-    Reader<wire::PlantStatePubSubType> state(p, topics::state, lanes, TopicClass::step, counter(3));
-    Reader<wire::ControlCommandPubSubType> command(p, topics::command, lanes, TopicClass::step,
-                                                   counter(4));
-    Reader<wire::ReferenceSamplePubSubType> reference(p, topics::reference, lanes,
-                                                      TopicClass::stream, counter(5));
-    Reader<wire::EpisodeResultPubSubType> result(p, topics::result, lanes, TopicClass::control,
-                                                 counter(6));
-    Reader<wire::TraceChunkPubSubType> trace(p, topics::trace, lanes, TopicClass::stream,
-                                             counter(7));
-    Reader<wire::LaneStatusPubSubType> lane_status(p, topics::status, status, TopicClass::status,
-                                                   counter(8));
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string t = names[i];
+      if (t == topics::spec)
+        add(std::type_identity<wire::EpisodeSpecPubSubType>{}, i, lanes, TopicClass::control);
+      else if (t == topics::control)
+        add(std::type_identity<wire::ControlPubSubType>{}, i, lanes, TopicClass::control);
+      else if (t.rfind("fjr/ack/", 0) == 0)
+        add(std::type_identity<wire::AckPubSubType>{}, i, lanes, TopicClass::control);
+      else if (t == topics::state)
+        add(std::type_identity<wire::PlantStatePubSubType>{}, i, lanes, TopicClass::step);
+      else if (t == topics::command)
+        add(std::type_identity<wire::ControlCommandPubSubType>{}, i, lanes, TopicClass::step);
+      else if (t == topics::reference)
+        add(std::type_identity<wire::ReferenceSamplePubSubType>{}, i, lanes, TopicClass::stream);
+      else if (t.rfind("fjr/episode_result/", 0) == 0)
+        add(std::type_identity<wire::EpisodeResultPubSubType>{}, i, lanes, TopicClass::control);
+      else if (t == topics::trace)
+        add(std::type_identity<wire::TraceChunkPubSubType>{}, i, lanes, TopicClass::stream);
+      else if (t.rfind("fjr/lane_status/", 0) == 0)
+        add(std::type_identity<wire::LaneStatusPubSubType>{}, i, status, TopicClass::status);
+      else
+        throw DdsError(std::string("fjr-listen does not know the type of topic ") + names[i]);
+    }
     p.enable();
     std::cout << "fjr-listen: listening on domain " << opts.domain_id << " without security"
               << (opts.profile.empty() ? "" : " (profile " + opts.profile + ")") << " for at most "
               << seconds << " s" << std::endl;
     const auto until = start + std::chrono::duration<double>(seconds);
     while (!stop_requested() && std::chrono::steady_clock::now() < until) {
-      const int m[] = {spec.matched(),   control.matched(), ack.matched(),
-                       state.matched(),  command.matched(), reference.matched(),
-                       result.matched(), trace.matched(),   lane_status.matched()};
       for (std::size_t i = 0; i < counts.size(); ++i)
-        counts[i].max_matched = std::max(counts[i].max_matched, m[i]);
+        counts[i].max_matched = std::max(counts[i].max_matched, matched[i]());
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     listened = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -125,7 +137,7 @@ int main(int argc, char** argv) {
     << std::setprecision(1) << listened << " s" << (stop_requested() ? " (until stopped)" : "")
     << "\n";
   for (const Count& c : counts) {
-    r << "  " << std::left << std::setw(22) << c.topic << " writers matched " << c.max_matched
+    r << "  " << std::left << std::setw(30) << c.topic << " writers matched " << c.max_matched
       << ", samples received " << c.samples.load() << "\n";
     writers += c.max_matched;
     samples += c.samples.load();

@@ -6,13 +6,18 @@
 //   fjr-optimizer --scenario FILE --out DIR [--origin PATH] [--resume] [--domain D] [--lanes N]
 //                 [--discovery-timeout S] [--security DIR] [--no-plot] [--keep-lanes] [--split]
 //                 [--max-members N] [--scope ID] [--guid-prefix HEX]
+//                 [--lane-node LANE:ROLE:PID ...]
 //
 // `fjr optimize` passes the resolved scenario as DIR/optimizer-scenario.yaml and the user's file as
-// --origin.
+// --origin, and names every node it started (--lane-node 0:plant:1234, on this host): the lane's
+// status and claim answers count only from those processes. Only lanes 0 .. N-1 (--lanes)
+// count; anything else is ignored and counted (the last log line, summary.json's
+// optimizer.ignored).
 //
 // Exit codes: 0 ok, 2 bad input, 3 a failed run (no live lane, interrupted), 4 diverged.
 #include <unistd.h>
 
+#include <charconv>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -21,12 +26,39 @@
 #include "fjr/cosim/children.hpp"
 #include "fjr/cosim/dds.hpp"
 #include "fjr/cosim/distributed_evaluator.hpp"
+#include "fjr/cosim/node.hpp"
 #include "fjr/cosim/node_cli.hpp"
 #include "fjr/cosim/timeouts.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
 #include "fjr/runtime/scenario.hpp"
 
 using namespace fjr;
+
+namespace {
+
+// "LANE:ROLE:PID" (0:plant:1234) -> lane, wire role, pid; nullopt when it is not one.
+struct LaneNode {
+  std::uint32_t lane = 0;
+  std::uint8_t role = 0;
+  std::int32_t pid = 0;
+};
+std::optional<LaneNode> parse_lane_node(const std::string& t) {
+  const auto a = t.find(':'), b = t.rfind(':');
+  if (a == std::string::npos || a == b) return std::nullopt;
+  LaneNode n;
+  const std::string lane = t.substr(0, a), role = t.substr(a + 1, b - a - 1), pid = t.substr(b + 1);
+  auto num = [](const std::string& s, auto& v) {
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    return !s.empty() && ec == std::errc() && end == s.data() + s.size();
+  };
+  if (!num(lane, n.lane) || n.lane >= 64 || !num(pid, n.pid) || n.pid <= 0) return std::nullopt;
+  for (std::uint8_t r : topics::kNodeRoles)
+    if (role == role_name(r)) n.role = r;
+  if (n.role == 0) return std::nullopt;
+  return n;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   install_stop_handlers();
@@ -59,7 +91,15 @@ int main(int argc, char** argv) {
                  "at most N members per episode (0: no limit; 1: B = 1, for benchmarks)")
       ->check(CLI::Range(0, 64));
   std::string scope, guid_prefix;
+  std::vector<std::string> lane_nodes;
   add_scope_flag(app, scope);
+  app.add_option("--lane-node", lane_nodes,
+                 "LANE:ROLE:PID of a node started for the optimiser on this host (repeatable; set "
+                 "by fjr optimize): only that process counts for that lane and role")
+      ->check([](const std::string& t) {
+        return parse_lane_node(t) ? std::string()
+                                  : "expected LANE:ROLE:PID (0:plant:1234), got '" + t + "'";
+      });
   app.add_option("--guid-prefix", guid_prefix,
                  "this participant's GUID prefix (24 hex digits; set by fjr optimize, whose "
                  "lanes obey only it)")
@@ -86,6 +126,11 @@ int main(int argc, char** argv) {
     eo.scope = scope;
     eo.max_members_per_episode = max_members;
     for (int l = 0; l < s.dds.lanes; ++l) eo.prepare_lanes.push_back(static_cast<std::uint32_t>(l));
+    const std::string here = host_name();
+    for (const auto& t : lane_nodes) {
+      const LaneNode n = *parse_lane_node(t);
+      eo.expected_nodes[n.lane][n.role] = LaneNodeId{here, n.pid};
+    }
 
     OptimizeJob job;
     job.dir = out;
@@ -100,7 +145,8 @@ int main(int argc, char** argv) {
         ev.discover();
         code = run_optimize_job(s, ev, job, std::cerr);
         std::cerr << "fjr-optimizer: " << ev.episodes_run() << " episode run(s) on lanes, "
-                  << ev.reruns() << " re-run(s) after a lane failure; " << ev.timing_text() << "\n";
+                  << ev.reruns() << " re-run(s) after a lane failure; " << ev.timing_text() << "\n"
+                  << "fjr-optimizer: " << ev.ignored_text() << "\n";
       } catch (...) {
         keep_lanes ? ev.release_lanes() : ev.shutdown_lanes(0.5);
         throw;

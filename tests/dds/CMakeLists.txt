@@ -69,7 +69,8 @@ if(TARGET fjr)
                                               nlohmann_json::nlohmann_json)
   target_compile_definitions(test_optimize PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                                                    FJR_BINARY="$<TARGET_FILE:fjr>")
-  add_dependencies(test_optimize fjr fjr-optimizer fjr-plant fjr-reference fjr-controller)
+  add_dependencies(test_optimize fjr fjr-optimizer fjr-plant fjr-reference fjr-controller
+                   fjr-forger)
   fjr_dds_test(test_optimize dds "dds;integration;optimize" 300)
   include(${CMAKE_CURRENT_SOURCE_DIR}/security_tests.cmake)
   # fjr-listen (the rogue of docker/secure.yaml) sees an unsecured lane, and nothing of a

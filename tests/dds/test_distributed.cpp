@@ -460,7 +460,7 @@ TEST(Distributed, ALateTransientLocalRecorderGetsTheWholeEpisodeRecord) {
           for (const auto& r : c.rows()) rows.push_back(from_wire(r));
         });
     Reader<wire::EpisodeResultPubSubType> result_r(
-        q, topics::result, part, durable(TopicClass::control),
+        q, topics::result_controller, part, durable(TopicClass::control),
         [&](const wire::EpisodeResult& r, const fjr::dds::SampleInfo&) {
           std::lock_guard<std::mutex> g(mu);
           if (r.header().run_nonce() != nonce || r.header().source_role() != wire::ROLE_CONTROLLER)
@@ -468,12 +468,14 @@ TEST(Distributed, ALateTransientLocalRecorderGetsTheWholeEpisodeRecord) {
           rec_result.clear();
           for (const auto& m : r.members()) rec_result.push_back(from_wire(m));
         });
-    Reader<wire::LaneStatusPubSubType> status_r(
-        q, topics::status, status_partition(), durable(TopicClass::status),
-        [&](const wire::LaneStatus& st, const fjr::dds::SampleInfo&) {
-          std::lock_guard<std::mutex> g(mu);
-          rec_status_roles.insert(st.header().source_role());
-        });
+    std::vector<std::unique_ptr<Reader<wire::LaneStatusPubSubType>>> status_r;
+    for (std::uint8_t role : topics::kNodeRoles)
+      status_r.push_back(std::make_unique<Reader<wire::LaneStatusPubSubType>>(
+          q, topics::status_of(role), status_partition(), durable(TopicClass::status),
+          [&](const wire::LaneStatus& st, const fjr::dds::SampleInfo&) {
+            std::lock_guard<std::mutex> g(mu);
+            rec_status_roles.insert(st.header().source_role());
+          }));
     Reader<wire::EpisodeSpecPubSubType> spec_r(
         q, topics::spec, part, durable(TopicClass::control),
         [&](const wire::EpisodeSpec& w, const fjr::dds::SampleInfo&) {

@@ -91,13 +91,18 @@ class Garbage {
     const std::string part = lane_partition(0);
     spec_.emplace(p_, topics::spec, part, TopicClass::control);
     ctl_.emplace(p_, topics::control, part, TopicClass::control);
-    ack_.emplace(p_, topics::ack, part, TopicClass::control);
+    // The shared topics are split per writer role (topics.hpp): one writer on each.
+    for (std::size_t r = 0; r < 3; ++r)
+      ack_[r].emplace(p_, topics::ack_of(topics::kNodeRoles[r]), part, TopicClass::control);
     state_.emplace(p_, topics::state, part, TopicClass::step);
     cmd_.emplace(p_, topics::command, part, TopicClass::step);
     ref_.emplace(p_, topics::reference, part, TopicClass::stream);
-    result_.emplace(p_, topics::result, part, TopicClass::control);
+    result_[0].emplace(p_, topics::result_plant, part, TopicClass::control);
+    result_[1].emplace(p_, topics::result_controller, part, TopicClass::control);
     trace_.emplace(p_, topics::trace, part, TopicClass::stream);
-    status_.emplace(p_, topics::status, kStatusPartition, TopicClass::status);
+    for (std::size_t r = 0; r < 3; ++r)
+      status_[r].emplace(p_, topics::status_of(topics::kNodeRoles[r]), kStatusPartition,
+                         TopicClass::status);
     p_.enable();
     thread_ = std::thread([this] { loop(); });
   }
@@ -138,7 +143,7 @@ class Garbage {
           w.header(n.header(true));
           w.kind(static_cast<std::uint8_t>(n.below(8)));
           w.code(static_cast<std::int64_t>(n.u64()));
-          ack_->write(w);
+          ack_[(w.header().source_role() + 2) % 3]->write(w);  // plant 1 -> [0] ...
           break;
         }
         case 3: {
@@ -187,7 +192,7 @@ class Garbage {
           w.members().resize(n.below(65));
           for (auto& m : w.members()) m.J(n.number());
           w.trace_chunks(n.below(100000));
-          result_->write(w);
+          result_[w.header().source_role() == wire::ROLE_CONTROLLER ? 1 : 0]->write(w);
           break;
         }
         case 7: {
@@ -205,7 +210,7 @@ class Garbage {
           w.state(static_cast<std::uint8_t>(n.below(256)));
           w.pid(static_cast<std::int32_t>(n.u64()));
           w.host(std::string(n.below(64), 'h'));
-          status_->write(w);
+          status_[(w.header().source_role() + 2) % 3]->write(w);
           break;
         }
       }
@@ -216,13 +221,13 @@ class Garbage {
   Participant p_;
   std::optional<Writer<wire::EpisodeSpecPubSubType>> spec_;
   std::optional<Writer<wire::ControlPubSubType>> ctl_;
-  std::optional<Writer<wire::AckPubSubType>> ack_;
+  std::optional<Writer<wire::AckPubSubType>> ack_[3];
   std::optional<Writer<wire::PlantStatePubSubType>> state_;
   std::optional<Writer<wire::ControlCommandPubSubType>> cmd_;
   std::optional<Writer<wire::ReferenceSamplePubSubType>> ref_;
-  std::optional<Writer<wire::EpisodeResultPubSubType>> result_;
+  std::optional<Writer<wire::EpisodeResultPubSubType>> result_[2];
   std::optional<Writer<wire::TraceChunkPubSubType>> trace_;
-  std::optional<Writer<wire::LaneStatusPubSubType>> status_;
+  std::optional<Writer<wire::LaneStatusPubSubType>> status_[3];
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> sent_{0};
   std::thread thread_;

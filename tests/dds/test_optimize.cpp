@@ -36,6 +36,9 @@ using json = nlohmann::json;
 constexpr int kDomainBase = 180;
 constexpr double kR10Optimum = 5.222066886061166;  // tests/data/paper_values.json
 constexpr double kR01Optimum = 0.7569812640632146;
+// What the R = 10 optimisation ends at, in-process and over DDS (README, "Benchmarks"): the
+// continuous J of its best gains.
+constexpr double kR10Found = 5.222066875170208;
 
 std::string scenario(const std::string& name) {
   return std::string(FJR_SOURCE_ROOT) + "/scenarios/" + name;
@@ -77,6 +80,11 @@ Proc start(const std::vector<std::string>& args, const fs::path& dir, const std:
   return p;
 }
 
+// fjr-forger (tests/dds/fjr_forger.cpp, next to the fjr binary) as a child, its output in a
+// file; returns once it printed "fjr-forger: ready" (its participant is enabled), at most 20 s.
+Proc start_forger(const std::vector<std::string>& args, const fs::path& dir,
+                  const std::string& tag);
+
 bool poll(Proc& p) {
   if (p.done || p.pid <= 0) return p.done;
   int st = 0;
@@ -114,6 +122,36 @@ std::string slurp(const std::string& path) {
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+Proc start_forger(const std::vector<std::string>& args, const fs::path& dir,
+                  const std::string& tag) {
+  const std::string exe = (fs::path(FJR_BINARY).parent_path() / "fjr-forger").string();
+  Proc p;
+  p.out = (dir / (tag + ".out")).string();
+  p.err = (dir / (tag + ".err")).string();
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, p.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, p.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<std::string> all = {exe};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int rc = posix_spawn(&p.pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) {
+    ADD_FAILURE() << "posix_spawn " << exe << ": " << std::strerror(rc);
+    return p;
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (slurp(p.out).find("fjr-forger: ready") == std::string::npos &&
+         std::chrono::steady_clock::now() < until && !poll(p))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_NE(slurp(p.out).find("fjr-forger: ready"), std::string::npos) << slurp(p.err);
+  return p;
 }
 
 int history_rows(const fs::path& dir) {
@@ -371,6 +409,55 @@ TEST(Optimize, RunsDuringAnOptimisationOnItsDomainChangeNeitherResult) {
   EXPECT_FALSE(poll(p)) << "the optimisation ended while the runs went on: " << diagnostics(p);
   ASSERT_EQ(finish(p, 150), 0) << diagnostics(p);
   expect_same_gains(summary(out)["optimizer"], ip);
+  fs::remove_all(dir);
+}
+
+// A lane is whoever `fjr optimize` started, nothing else (issue 21): a foreign participant
+// announcing lane 7 as all three roles, and another announcing lane 0 with another pid, both
+// answering claims, specs and starts with J = 0.123456789, are ignored and counted; the
+// optimisation ends at the real optimum, bit for bit the in-process one.
+TEST(Optimize, FakeLanesAreIgnoredAndTheRealOptimumIsFound) {
+  const fs::path dir = work_dir("fake-lanes");
+  const json ip = in_process("paper_r10.yaml", dir);
+  const std::string domain = std::to_string(kDomainBase + 8);
+  Proc f7 =
+      start_forger({"--domain", domain, "--mode", "fake-lane", "--lane", "7", "--seconds", "120"},
+                   dir, "forger7");
+  Proc f0 = start_forger(
+      {"--domain", domain, "--mode", "fake-lane", "--lane", "0", "--pid", "1", "--seconds", "120"},
+      dir, "forger0");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // their status is out
+  Proc p = start(distributed_args("paper_r10.yaml", 8, 1, dir / "dds"), dir, "dds");
+  const int rc = finish(p, 150);
+  for (Proc* f : {&f7, &f0}) {
+    kill(f->pid, SIGTERM);
+    finish(*f, 20);
+  }
+  ASSERT_EQ(rc, 0) << diagnostics(p);
+  const json s = summary(dir / "dds");
+  const json& o = s["optimizer"];
+  EXPECT_EQ(s["status"], "ok");
+  expect_same_gains(o, ip);
+  EXPECT_TRUE(same_bits(o["best_J_continuous"].get<double>(), kR10Found)) << o["best_J_continuous"];
+  EXPECT_NE(o["best_J"].get<double>(), 0.123456789);
+  EXPECT_EQ(slurp((dir / "dds" / "history.csv").string()),
+            slurp((dir / "in-process" / "history.csv").string()));
+  EXPECT_EQ(slurp((dir / "dds" / "history.csv").string()).find("0.123456789"), std::string::npos);
+  // Counted: lane 7's status (a lane not asked for), lane 0's fake status (not the pid started)
+  // and its answers to the claim.
+  ASSERT_TRUE(o.contains("ignored")) << o.dump(1);
+  const json& ig = o["ignored"];
+  EXPECT_GT(ig["lane_status_other_lanes"].get<int>(), 0) << ig.dump();
+  EXPECT_GT(ig["lane_status_foreign"].get<int>(), 0) << ig.dump();
+  EXPECT_GT(ig["claim_answers"].get<int>(), 0) << ig.dump();
+  const std::string err = diagnostics(p);
+  EXPECT_NE(err.find("lane(s) 0\n"), std::string::npos) << err;
+  EXPECT_NE(err.find("ignoring the lane status of the plant of lane 7"), std::string::npos) << err;
+  EXPECT_NE(err.find("sample(s) ignored from participants that are not the lanes' nodes"),
+            std::string::npos)
+      << err;
+  std::cout << "fake lanes: best_J_continuous " << o["best_J_continuous"] << ", ignored "
+            << ig.dump() << "\n";
   fs::remove_all(dir);
 }
 

@@ -290,13 +290,15 @@ TEST(Hostile, ForeignAndMalformedSamplesAreRejectedAndCounted) {
         key = key_of(st.header());
         cur = std::max(cur, st.header().step());
       });
-  Reader<wire::LaneStatusPubSubType> status_r(
-      foreign, topics::status, kStatusPartition, TopicClass::status,
-      [&](const wire::LaneStatus& st, const eprosima::fastdds::dds::SampleInfo&) {
-        if (st.header().lane() != 0) return;
-        std::lock_guard<std::mutex> g(mu);
-        status[st.header().source_role()] = st.counters();
-      });
+  auto on_status = [&](const wire::LaneStatus& st, const eprosima::fastdds::dds::SampleInfo&) {
+    if (st.header().lane() != 0) return;
+    std::lock_guard<std::mutex> g(mu);
+    status[st.header().source_role()] = st.counters();
+  };
+  Reader<wire::LaneStatusPubSubType> plant_status_r(foreign, topics::status_plant, kStatusPartition,
+                                                    TopicClass::status, on_status);
+  Reader<wire::LaneStatusPubSubType> controller_status_r(
+      foreign, topics::status_controller, kStatusPartition, TopicClass::status, on_status);
   struct Close {  // the entities go before the listeners above
     Participant& p;
     ~Close() { p.close(); }

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -185,7 +186,7 @@ TEST(Security, PermissionsGrantEachRoleExactlyItsTopics) {
     return sec.find(std::string("<topic>") + topic + "</topic>") != std::string::npos;
   };
   EXPECT_TRUE(has(section("plant", "publish"), topics::state));
-  EXPECT_TRUE(has(section("plant", "publish"), topics::result));  // its real-time result
+  EXPECT_TRUE(has(section("plant", "publish"), topics::result_plant));  // its real-time result
   EXPECT_TRUE(has(section("plant", "subscribe"), topics::command));
   EXPECT_FALSE(has(section("plant", "publish"), topics::command));
   EXPECT_FALSE(has(section("plant", "subscribe"), topics::state));
@@ -202,6 +203,31 @@ TEST(Security, PermissionsGrantEachRoleExactlyItsTopics) {
     EXPECT_FALSE(has(section(r, "publish"), topics::command)) << r;
   }
   EXPECT_FALSE(has(section("reference", "publish"), topics::command));
+  // The shared topics are split per writer role: each node publishes its own and no other
+  // role's, so that one role's certificate cannot pose as another role.
+  const std::map<std::string, std::uint8_t> nodes = {{"plant", wire::ROLE_PLANT},
+                                                     {"reference", wire::ROLE_REFERENCE},
+                                                     {"controller", wire::ROLE_CONTROLLER}};
+  for (const auto& [name, role] : nodes)
+    for (std::uint8_t other :
+         {wire::ROLE_PLANT, wire::ROLE_REFERENCE, wire::ROLE_CONTROLLER, wire::ROLE_OBSERVER}) {
+      const bool own = other == role;
+      EXPECT_EQ(has(section(name, "publish"), topics::ack_of(other)), own) << name;
+      if (const char* st = topics::status_of(other)) {
+        EXPECT_EQ(has(section(name, "publish"), st), own) << name;
+      }
+      if (const char* res = topics::result_of(other)) {
+        EXPECT_EQ(has(section(name, "publish"), res), own) << name;
+      }
+    }
+  EXPECT_TRUE(has(section("controller", "publish"), topics::result_controller));
+  EXPECT_FALSE(has(section("plant", "publish"), topics::result_controller));
+  EXPECT_FALSE(has(section("reference", "publish"), topics::result_controller));
+  for (const char* r : {"launcher", "optimizer"})
+    for (const char* t : {topics::ack_plant, topics::ack_reference, topics::ack_controller,
+                          topics::result_plant, topics::result_controller, topics::status_plant,
+                          topics::status_reference, topics::status_controller})
+      EXPECT_TRUE(has(section(r, "subscribe"), t)) << r << " " << t;
   // Every grant is signed and names its certificate's subject (check_security_files).
   for (const auto& r : security_roles()) EXPECT_NO_THROW(check_security_files(dir.string(), r));
   fs::remove_all(w);
@@ -244,16 +270,16 @@ struct Outsider {
         });
     spec_r = std::make_unique<Reader<wire::EpisodeSpecPubSubType>>(p, topics::spec, part,
                                                                    TopicClass::control, count);
-    ack_r = std::make_unique<Reader<wire::AckPubSubType>>(p, topics::ack, part, TopicClass::control,
-                                                          count);
-    result_r = std::make_unique<Reader<wire::EpisodeResultPubSubType>>(p, topics::result, part,
-                                                                       TopicClass::control, count);
+    ack_r = std::make_unique<Reader<wire::AckPubSubType>>(p, topics::ack_controller, part,
+                                                          TopicClass::control, count);
+    result_r = std::make_unique<Reader<wire::EpisodeResultPubSubType>>(
+        p, topics::result_controller, part, TopicClass::control, count);
     ref_r = std::make_unique<Reader<wire::ReferenceSamplePubSubType>>(p, topics::reference, part,
                                                                       TopicClass::stream, count);
     trace_r = std::make_unique<Reader<wire::TraceChunkPubSubType>>(p, topics::trace, part,
                                                                    TopicClass::stream, count);
     status_r = std::make_unique<Reader<wire::LaneStatusPubSubType>>(
-        p, topics::status, status_partition() + "*", TopicClass::status, count);
+        p, topics::status_plant, status_partition() + "*", TopicClass::status, count);
     if (forger) {
       forge = true;
       cmd_w = std::make_unique<Writer<wire::ControlCommandPubSubType>>(p, topics::command, part,
@@ -425,6 +451,41 @@ TEST(Security, ReferenceCertificateCannotCreateAControlCommandWriter) {
   fs::remove_all(w);
 }
 
+// A participant with the plant's certificate can write the plant's own topics only: no ack,
+// status or result of the reference or the controller (so it cannot pose as a controller nor
+// announce a lane of its own), no control, no spec (issue 21).
+TEST(Security, PlantCertificateCannotPoseAsAControllerOrALane) {
+  const fs::path w = work_dir("plant-poses");
+  const fs::path dir = make_security(w / "sec");
+  DdsOptions o;
+  o.domain_id = kDomainBase + 9;
+  o.security = dir.string();
+  o.security_role = "plant";
+  Participant p(o, "fjr-test-rogue-plant");
+  const std::string part = lane_partition(0), status = status_partition();
+  EXPECT_NO_THROW((Writer<wire::AckPubSubType>(p, topics::ack_plant, part, TopicClass::control)));
+  EXPECT_NO_THROW(
+      (Writer<wire::LaneStatusPubSubType>(p, topics::status_plant, status, TopicClass::status)));
+  EXPECT_NO_THROW(
+      (Writer<wire::EpisodeResultPubSubType>(p, topics::result_plant, part, TopicClass::control)));
+  for (const char* t : {topics::ack_reference, topics::ack_controller, topics::ack_observer})
+    EXPECT_THROW((Writer<wire::AckPubSubType>(p, t, part, TopicClass::control)), DdsError) << t;
+  for (const char* t : {topics::status_reference, topics::status_controller})
+    EXPECT_THROW((Writer<wire::LaneStatusPubSubType>(p, t, status, TopicClass::status)), DdsError)
+        << t;
+  EXPECT_THROW((Writer<wire::EpisodeResultPubSubType>(p, topics::result_controller, part,
+                                                      TopicClass::control)),
+               DdsError);
+  EXPECT_THROW((Writer<wire::TraceChunkPubSubType>(p, topics::trace, part, TopicClass::stream)),
+               DdsError);
+  EXPECT_THROW((Writer<wire::ControlPubSubType>(p, topics::control, part, TopicClass::control)),
+               DdsError);
+  EXPECT_THROW((Writer<wire::EpisodeSpecPubSubType>(p, topics::spec, part, TopicClass::control)),
+               DdsError);
+  p.close();
+  fs::remove_all(w);
+}
+
 // ------------------------------------------------------------------ bad files: exit 2
 
 // fjr-plant with DIR and `fjr run` of a scenario secured by DIR both stop with exit 2 and one
@@ -507,7 +568,50 @@ nlohmann::json optimizer_of(const fs::path& out) {
   return nlohmann::json::parse(f)["optimizer"];
 }
 
-TEST(Security, OptimizationOverASecuredLaneReachesTheInProcessOptimum) {
+// fjr-forger (next to fjr) in the background, its output in a file; stopped by its pid.
+struct Background {
+  pid_t pid = -1;
+  fs::path log;
+  Background(const std::vector<std::string>& args, const fs::path& out) : log(out) {
+    const std::string exe = (fs::path(FJR_BINARY).parent_path() / "fjr-forger").string();
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::vector<std::string> all = {exe};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) ADD_FAILURE() << "posix_spawn " << exe << ": " << std::strerror(rc);
+    const auto t0 = Clock::now();
+    while (slurp(log).find("fjr-forger: ready") == std::string::npos && since(t0) < 30)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ~Background() {
+    if (pid <= 0) return;
+    kill(pid, SIGTERM);
+    const auto t0 = Clock::now();
+    int st = 0;
+    while (waitpid(pid, &st, WNOHANG) != pid) {
+      if (since(t0) > 10) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &st, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+};
+
+// A secured `fjr optimize` with two fake lanes on the plant's certificate (one announcing lane 7,
+// one lane 0 with another pid; each answers claims, specs and starts as every role its grant
+// allows, which is the plant only): the optimiser ignores them and ends at the in-process optimum
+// bit for bit.
+TEST(Security, SecuredOptimizationIgnoresFakeLanesOnThePlantCertificate) {
   const fs::path w = work_dir("optimize");
   const fs::path dir = make_security(w / "sec");
   const fs::path scn = w / "secured.yaml";
@@ -519,12 +623,34 @@ TEST(Security, OptimizationOverASecuredLaneReachesTheInProcessOptimum) {
       {"optimize", scn.string(), "--in-process", "--no-plot", "--out", (w / "in-process").string()},
       w / "in-process.log", 120);
   ASSERT_EQ(ip.code, 0) << ip.output;
+  const std::string domain = std::to_string(kDomainBase + 8);
+  Background f7({"--domain", domain, "--security", dir.string(), "--role", "plant", "--mode",
+                 "fake-lane", "--lane", "7", "--seconds", "500"},
+                w / "forger7.log");
+  Background f0({"--domain", domain, "--security", dir.string(), "--role", "plant", "--mode",
+                 "fake-lane", "--lane", "0", "--pid", "1", "--seconds", "500"},
+                w / "forger0.log");
+  for (const Background* f : {&f7, &f0}) {
+    const std::string out = slurp(f->log);
+    ASSERT_NE(out.find("fjr-forger: ready"), std::string::npos) << out;
+    // Its grant: the plant's own topics, nothing of another role.
+    EXPECT_NE(out.find("fjr-forger: writes fjr/ack/plant"), std::string::npos) << out;
+    EXPECT_NE(out.find("fjr-forger: writes fjr/lane_status/plant"), std::string::npos) << out;
+    for (const char* t : {"fjr/ack/controller", "fjr/ack/reference", "fjr/lane_status/controller",
+                          "fjr/lane_status/reference", "fjr/episode_result/controller"})
+      EXPECT_NE(out.find(std::string("fjr-forger: refused ") + t), std::string::npos) << out;
+  }
   Ran d = run_program(FJR_BINARY,
                       {"optimize", scn.string(), "--no-plot", "--out", (w / "dds").string()},
                       w / "dds.log", 420);
   ASSERT_EQ(d.code, 0) << d.output;
   const auto a = optimizer_of(w / "in-process");
   const auto b = optimizer_of(w / "dds");
+  // The fakes were heard (secured: they authenticated) and ignored.
+  ASSERT_TRUE(b.contains("ignored")) << b.dump(1);
+  EXPECT_GT(b["ignored"]["lane_status_other_lanes"].get<int>(), 0) << b["ignored"].dump();
+  EXPECT_GT(b["ignored"]["lane_status_foreign"].get<int>(), 0) << b["ignored"].dump();
+  EXPECT_NE(b["best_J"].get<double>(), 0.123456789);
   EXPECT_TRUE(same_bits(a["best_J"].get<double>(), b["best_J"].get<double>()))
       << a["best_J"] << " vs " << b["best_J"];
   for (std::size_t i = 0; i < 4; ++i)
@@ -532,7 +658,8 @@ TEST(Security, OptimizationOverASecuredLaneReachesTheInProcessOptimum) {
   EXPECT_EQ(a["evaluations"], b["evaluations"]);
   EXPECT_EQ(slurp(w / "in-process" / "history.csv"), slurp(w / "dds" / "history.csv"));
   std::cout << "in-process " << a["wall_s"] << " s, secured lane " << b["wall_s"] << " s, "
-            << b["episodes"] << " episodes, best_J " << b["best_J"] << "\n";
+            << b["episodes"] << " episodes, best_J " << b["best_J"] << ", ignored "
+            << b["ignored"].dump() << "\n";
   fs::remove_all(w);
 }
 

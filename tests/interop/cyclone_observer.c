@@ -131,9 +131,11 @@ int main(int argc, char** argv) {
   dds_entity_t t_cmd =
       dds_create_topic(pp, &fjr_wire_ControlCommand_desc, "fjr/control_command", NULL, NULL);
   dds_entity_t t_trace = dds_create_topic(pp, &fjr_wire_TraceChunk_desc, "fjr/trace", NULL, NULL);
-  dds_entity_t t_result =
-      dds_create_topic(pp, &fjr_wire_EpisodeResult_desc, "fjr/episode_result", NULL, NULL);
-  dds_entity_t t_ack = dds_create_topic(pp, &fjr_wire_Ack_desc, "fjr/ack", NULL, NULL);
+  /* The shared topics are split per writer role (docs/wire.md): the controller's result, and
+   * the observers' own ack topic. */
+  dds_entity_t t_result = dds_create_topic(pp, &fjr_wire_EpisodeResult_desc,
+                                           "fjr/episode_result/controller", NULL, NULL);
+  dds_entity_t t_ack = dds_create_topic(pp, &fjr_wire_Ack_desc, "fjr/ack/observer", NULL, NULL);
   dds_entity_t r_spec = reader(sub, t_spec, 1);
   dds_entity_t r_state = reader(sub, t_state, 0);
   dds_entity_t r_cmd = reader(sub, t_cmd, 0);

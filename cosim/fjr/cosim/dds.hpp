@@ -26,6 +26,7 @@
 #include "fjr/core/network_options.hpp"
 #include "fjr/core/stop.hpp"  // the stop flag every node loop polls
 #include "fjr/cosim/lane_identity.hpp"
+#include "fjr/cosim/topics.hpp"
 
 namespace fjr {
 
@@ -124,18 +125,7 @@ class Participant {
   std::vector<std::pair<std::string, dds::Subscriber*>> subs_;
 };
 
-// Topic names and partitions.
-namespace topics {
-inline constexpr const char* spec = "fjr/episode_spec";
-inline constexpr const char* control = "fjr/control";
-inline constexpr const char* ack = "fjr/ack";
-inline constexpr const char* state = "fjr/plant_state";
-inline constexpr const char* command = "fjr/control_command";
-inline constexpr const char* reference = "fjr/reference_sample";
-inline constexpr const char* result = "fjr/episode_result";
-inline constexpr const char* trace = "fjr/trace";
-inline constexpr const char* status = "fjr/lane_status";
-}  // namespace topics
+// Topic names (topics.hpp) and partitions.
 // "fjr.lane.<lane>", or with a run scope "fjr.lane.<lane>.<scope>": the nodes a launcher starts
 // get its random scope, so that two runs on one domain never see each other.
 std::string lane_partition(std::uint32_t lane, const std::string& scope = "");

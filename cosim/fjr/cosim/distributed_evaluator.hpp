@@ -1,11 +1,16 @@
 #pragma once
 // EpisodeEvaluator over DDS: runs the optimiser's episodes on the live lanes of a domain.
 //
-// * Lanes are discovered from their LaneStatus announcements (topic fjr/lane_status): a lane is
-//   live when its plant, reference and controller all announce themselves (not stopping) and
-//   were heard within timeouts.status_loss_s. discover() waits up to discovery_timeout_s for the
-//   expected number of lanes, then goes on with what is live (at least one). Lanes that appear
-//   later are picked up at the next batch.
+// * Lanes are discovered from their LaneStatus announcements (topics fjr/lane_status/<role>): a
+//   lane is live when its plant, reference and controller all announce themselves (not
+//   stopping) and were heard within timeouts.status_loss_s. discover() waits up to
+//   discovery_timeout_s for the expected number of lanes, then goes on with what is live (at
+//   least one). Lanes that appear later are picked up at the next batch.
+// * A lane is whoever the optimiser started or claimed, nothing else: only lane ids
+//   0 .. expected_lanes-1 count; for a lane whose nodes were started by `fjr optimize`
+//   (expected_nodes), only the status and claim answers of those processes (host and pid);
+//   once a lane is claimed, only its pinned participants. Any other status, claim answer, ack
+//   or result is ignored and counted (ignored(): the log and summary.json's optimizer.ignored).
 // * One LaneClient per lane, all on one participant that the evaluator owns. The independent
 //   episodes of a batch run in parallel, one thread per idle lane (entities are created only on
 //   the caller's thread, never inside a listener callback), handed out round robin. With more
@@ -54,6 +59,10 @@ struct DistributedEvaluatorOptions {
   std::vector<std::uint32_t> prepare_lanes;
   // Run scope of the lanes (their partitions, lane_partition); "" for lanes started without.
   std::string scope;
+  // The processes `fjr optimize` started, per lane and role (wire::ROLE_*): the only ones that
+  // count for that lane and role. Roles not given (external nodes) take whoever answers the
+  // claim alone.
+  std::map<std::uint32_t, std::map<std::uint8_t, LaneNodeId>> expected_nodes;
   std::ostream* log = nullptr;  // lane discovery, failures and re-runs
 };
 
@@ -80,6 +89,9 @@ class DistributedEvaluator final : public EpisodeEvaluator {
   std::uint64_t episodes_run() const;  // runs on lanes, re-runs included
   std::uint64_t reruns() const;
   std::string timing_text() const;  // mean wall, ready barrier and stepping time per lane run
+  // Samples ignored because their writer is not a lane's (see above), by kind; and as one line.
+  std::vector<std::pair<std::string, std::uint64_t>> ignored() const override;
+  std::string ignored_text() const;
 
   // Asks every known lane's nodes to exit (Control(shutdown)), then waits up to wait_s for
   // their STOPPING announcements.

@@ -40,6 +40,32 @@ struct LanePeer {
   std::string guid_prefix;  // 24 hex digits
 };
 
+// A node as the process that runs it: its host name and pid (LaneStatus.host and .pid, the
+// "host=H;pid=P" of its Ack(claimed)).
+struct LaneNodeId {
+  std::string host;
+  std::int32_t pid = 0;
+};
+
+// Samples the client ignored, never applied, because their writer is not the lane's: an answer
+// to its claim from a participant that is not the expected node (another host or pid), an ack,
+// result, trace chunk or status of its lane from a writer that is not the pinned node, and a
+// header naming another role than the topic's (docs/wire.md, "Who a lane obeys").
+struct ClientIgnored {
+  std::uint64_t claim_answers = 0, acks = 0, results = 0, trace = 0, status = 0, wrong_role = 0;
+  std::string first_writer;  // GUID of the first writer ignored, "" if none
+  std::uint64_t total() const {
+    return claim_answers + acks + results + trace + status + wrong_role;
+  }
+};
+
+// What the client sent of the messages it repeats until they are answered (ResendPacer: the
+// first at once, then at most one every Timeouts::spec_resend_s).
+struct ClientSent {
+  std::uint64_t claims = 0;  // Control(claim)
+  std::uint64_t specs = 0;   // EpisodeSpec, the first of each episode and every re-send
+};
+
 struct ClaimResult {
   // ok; rejected: a node is owned by another client (error names the owner: nonce, host, pid)
   // or two nodes of one role answered (both named); timeout: a role did not answer.
@@ -57,8 +83,8 @@ struct NodeReport {
   std::uint64_t forged = 0;  // forged samples the node refused
 };
 struct NodeReports {
-  std::vector<NodeReport> nodes;  // plant, reference, controller
-  std::uint64_t client_forged = 0;
+  std::vector<NodeReport> nodes;    // plant, reference, controller
+  std::uint64_t client_forged = 0;  // samples of the episode from other writers, ignored
 };
 
 struct ClientRunStats {
@@ -78,9 +104,11 @@ struct ClientRunStats {
 //
 // Ownership: before its first episode the client claims the lane's nodes (claim(), also done
 // by run()): every role must answer, none may be owned by another client, and no role may
-// answer from two participants. The claimed participants are pinned for every episode:
-// Control(start) names them, and samples of the episode from any other writer are forged
-// (the episode ends `rejected` naming that writer).
+// answer from two participants. A role whose process is known (expect(): the nodes a launcher
+// started) counts only the answer of that host and pid; any other answer is ignored and
+// counted. The claimed participants are pinned for every episode: Control(start) names them,
+// and the client takes acks, results, trace chunks and status of its lane only from them;
+// samples from any other writer are ignored and counted (ignored()), never applied.
 class LaneClient {
  public:
   LaneClient(Participant& p, std::uint32_t lane, const std::string& scope = "");
@@ -88,6 +116,12 @@ class LaneClient {
   // Claims the nodes (waits up to t.ready_s; `check` as in ClientRunOptions). Idempotent once
   // claimed. A failed claim releases whatever it got.
   ClaimResult claim(const Timeouts& t = {}, const std::function<std::string(Status&)>& check = {});
+  // Only the process `id` may be the lane's `role` node (wire::ROLE_PLANT, ...): the launchers
+  // name the nodes they started. Set before the claim.
+  void expect(std::uint8_t role, const LaneNodeId& id);
+  // Called with the pinned peers when a claim succeeds (under the client's lock: it must not
+  // call the client).
+  void on_claimed(std::function<void(const std::vector<LanePeer>&)> f);
   // Frees the claimed nodes for other clients (they keep running).
   void release();
   bool claimed() const;
@@ -98,6 +132,9 @@ class LaneClient {
   // Asks the lane's nodes to exit.
   void shutdown_lane();
   std::uint64_t nonce() const;
+  // Since the client was made.
+  ClientIgnored ignored() const;
+  ClientSent sent() const;
 
  private:
   struct Impl;

@@ -66,6 +66,13 @@ class Node {
   // topic and step name the sample in the message ("ControlCommand", 12).
   bool from_peer(std::uint8_t role, const dds::SampleInfo& info, const char* topic,
                  std::int64_t step);
+  // After Control(start): true when `info`'s writer is the participant pinned for `role`.
+  // Otherwise the sample is counted as forged (LaneStatus.header.flags) and ignored, the first
+  // of the episode named in the log, and the episode goes on: for an input no result depends
+  // on (the reference's Ack(progress) only paces its stream), so that a forgery cannot stop a
+  // run through it.
+  bool pinned_peer(std::uint8_t role, const dds::SampleInfo& info, const char* topic,
+                   std::int64_t step);
 
   void log(const std::string& m) const;
   // Common checks of a per-episode sample; counts and returns false when it is not ours.
@@ -116,6 +123,7 @@ class Node {
   };
   std::vector<Unverified> unverified_;  // per-step writers seen before the pins
   std::uint64_t forged_ = 0;
+  bool forged_logged_ = false;  // pinned_peer: one log line per episode
 
   std::unique_ptr<Reader<wire::EpisodeSpecPubSubType>> spec_r_;
   std::unique_ptr<Reader<wire::ControlPubSubType>> ctl_r_;

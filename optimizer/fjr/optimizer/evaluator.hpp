@@ -3,8 +3,10 @@
 // optimiser only sees this interface, so both modes run the same optimisation code.
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "fjr/core/spec.hpp"
@@ -22,6 +24,9 @@ class EpisodeEvaluator {
   virtual std::vector<EpisodeOutcome> run(const std::vector<EpisodeSpec>& episodes) = 0;
   virtual std::string mode() const = 0;  // "in-process" | "distributed"
   virtual int lanes() const { return 1; }
+  // Samples the evaluator ignored because they did not come from its lanes, by kind (the
+  // distributed evaluator: docs/wire.md, "Who a lane obeys"); empty in-process.
+  virtual std::vector<std::pair<std::string, std::uint64_t>> ignored() const { return {}; }
 };
 
 // In this process, on `lanes` threads (in-process lanes): the episodes of a batch are handed out
