@@ -41,16 +41,28 @@ using WriterQos = eprosima::fastdds::dds::DataWriterQos;
 
 namespace {
 
+// One line on stdout in one write(2): Fast DDS's log thread also writes to stdout, and must never
+// split a line a test looks for.
+void say(const std::string& line) {
+  const std::string l = line + "\n";
+  std::size_t off = 0;
+  while (off < l.size()) {
+    const ssize_t n = ::write(1, l.data() + off, l.size() - off);
+    if (n <= 0) return;
+    off += static_cast<std::size_t>(n);
+  }
+}
+
 // A writer that may be refused (DDS-Security): null then, and the refusal is printed.
 template <class PST>
 std::unique_ptr<Writer<PST>> try_writer(Participant& p, const char* topic, const std::string& part,
                                         const WriterQos& qos) {
   try {
     auto w = std::make_unique<Writer<PST>>(p, topic, part, qos);
-    std::cout << "fjr-forger: writes " << topic << "\n";
+    say(std::string("fjr-forger: writes ") + topic);
     return w;
   } catch (const DdsError& e) {
-    std::cout << "fjr-forger: refused " << topic << " (" << e.what() << ")\n";
+    say(std::string("fjr-forger: refused ") + topic + " (" + e.what() + ")");
     return nullptr;
   }
 }
@@ -61,7 +73,7 @@ std::unique_ptr<Reader<PST>> try_reader(Participant& p, const char* topic, const
   try {
     return std::make_unique<Reader<PST>>(p, topic, part, c, cb);
   } catch (const DdsError& e) {
-    std::cout << "fjr-forger: refused to read " << topic << " (" << e.what() << ")\n";
+    say(std::string("fjr-forger: refused to read ") + topic + " (" + e.what() + ")");
     return nullptr;
   }
 }
@@ -99,7 +111,7 @@ int main(int argc, char** argv) {
     // (a disabled participant checks its endpoints only when it is enabled, and then only logs).
     Participant p(opts, "fjr-forger", opts.security.empty());
     const std::string self = p.prefix_hex();
-    std::cout << "fjr-forger: GUID prefix " << self << "\n" << std::flush;
+    say("fjr-forger: GUID prefix " + self);
     std::mutex mu;
     std::uint64_t sent = 0;
     const bool lane_modes = mode == "fake-lane" || mode == "claim-answer" || mode == "busy" ||
@@ -263,7 +275,7 @@ int main(int argc, char** argv) {
                                           ack_all(h, wire::ACK_PROGRESS, "");
                                         });
     p.enable();
-    std::cout << "fjr-forger: ready\n" << std::flush;
+    say("fjr-forger: ready");
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     const bool evil = mode == "status";
     while (std::chrono::steady_clock::now() < until && !stop_requested()) {
@@ -285,7 +297,7 @@ int main(int argc, char** argv) {
     }
     {
       std::lock_guard<std::mutex> g(mu);
-      std::cout << "fjr-forger: sent " << sent << " forged samples\n" << std::flush;
+      say("fjr-forger: sent " + std::to_string(sent) + " forged samples");
     }
     p.close();
   } catch (const std::exception& e) {

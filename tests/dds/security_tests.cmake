@@ -8,6 +8,6 @@ target_link_libraries(test_security PRIVATE fjr_cosim GTest::gtest GTest::gtest_
 target_compile_definitions(test_security PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                            FJR_BINARY="$<TARGET_FILE:fjr>" FJR_PLANT="$<TARGET_FILE:fjr-plant>")
 add_dependencies(test_security fjr fjr-optimizer fjr-plant fjr-reference fjr-controller fjr-forger)
-# Every case its own ctest test by gtest discovery (the longest, the secured optimisation, needs
-# about 600 s).
+# Every case its own ctest test by gtest discovery (the longest, the secured optimisation with
+# two fake lanes, took 33-37 s on a 2-core machine; the 600 s timeout leaves room).
 fjr_dds_test(test_security dds "dds;integration;security" 600)

@@ -568,7 +568,8 @@ nlohmann::json optimizer_of(const fs::path& out) {
   return nlohmann::json::parse(f)["optimizer"];
 }
 
-// fjr-forger (next to fjr) in the background, its output in a file; stopped by its pid.
+// fjr-forger (next to fjr) in the background, its output in a file (stderr in FILE.err);
+// stopped by its pid.
 struct Background {
   pid_t pid = -1;
   fs::path log;
@@ -578,7 +579,10 @@ struct Background {
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    // Fast DDS logs on stderr from threads of its own: a file of its own, so that it never
+    // splits the forger's lines.
+    const std::string err = log.string() + ".err";
+    posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     std::vector<std::string> all = {exe};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
