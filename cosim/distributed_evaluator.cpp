@@ -136,7 +136,7 @@ struct DistributedEvaluator::Impl {
     } else if (auto el = opt.expected_nodes.find(lane); el != opt.expected_nodes.end()) {
       if (auto er = el->second.find(role);
           er != el->second.end() &&
-          (s.pid() != er->second.pid || s.host().to_string() != er->second.host)) {
+          (s.pid() != er->second.pid || s.host().to_string() != status_host(er->second.host))) {
         ++status_foreign;
         log_ignored(lane, role, info,
                     "not the process started for it (pid " + std::to_string(er->second.pid) +

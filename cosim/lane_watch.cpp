@@ -45,8 +45,8 @@ struct LaneWatch::Impl {
       return;
     }
     const auto e = expected.find(role);
-    const bool matches =
-        e != expected.end() && s.pid() == e->second.pid && s.host().to_string() == e->second.host;
+    const bool matches = e != expected.end() && s.pid() == e->second.pid &&
+                         s.host().to_string() == status_host(e->second.host);
     if (e != expected.end() && !matches) {
       ++ignored_n;  // not the process the launcher started
       return;

@@ -401,7 +401,7 @@ void Node::publish_status(std::uint8_t forced) {
   s.member_capacity(wire::MAX_MEMBERS);
   s.node_capacity(wire::MAX_NODES);
   s.pid(static_cast<std::int32_t>(getpid()));
-  s.host(host_name().substr(0, 63));
+  s.host(status_host(host_name()));
   s.version(std::string(kVersion).substr(0, 31));
   status_w_.write(s);
 }

@@ -36,6 +36,10 @@ const char* role_name(std::uint8_t wire_role);  // "plant", ..., "client", "unkn
 // True for the three node roles (plant, reference, controller).
 bool is_node_role(std::uint8_t wire_role);
 std::string host_name();
+// A host name as LaneStatus.host carries it (string<64>: at most 63 characters are sent).
+inline std::string status_host(const std::string& host) {
+  return host.substr(0, 63);
+}
 std::string secs(double s);  // 3 significant digits
 
 class Node {
