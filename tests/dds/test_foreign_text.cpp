@@ -51,8 +51,8 @@ class Forger {
       : text_(text),
         answer_claims_(answer_claims),
         p_(options(), "fjr-foreign-text", true),
-        status_w_(p_, topics::status, "fjr.status*", TopicClass::status),
-        ack_w_(p_, topics::ack, "fjr.lane.*", TopicClass::control),
+        status_w_(p_, topics::status_plant, "fjr.status*", TopicClass::status),
+        ack_w_(p_, topics::ack_plant, "fjr.lane.*", TopicClass::control),
         ctl_r_(p_, topics::control, "fjr.lane.*", TopicClass::control,
                [this](const wire::Control& c, const eprosima::fastdds::dds::SampleInfo&) {
                  if (!answer_claims_ || c.kind() != wire::CONTROL_CLAIM) return;

@@ -184,10 +184,16 @@ TEST(HostileBytes, RawSamplesOnEveryTopicLeaveTheRunItsSoloBitsAndAreCounted) {
   const std::string report = flood.stop();
   expect_identical(solo, d);
   EXPECT_GT(Flood::sent(report), 1000u) << report;
-  // Every topic of the lane had a reader that the flood reached.
-  for (const char* t : {topics::spec, topics::control, topics::ack, topics::state, topics::command,
-                        topics::reference, topics::result, topics::trace, topics::status})
-    EXPECT_EQ(Flood::matched_topics(report).count(t), 1u) << t << " never matched:\n" << report;
+  // Every topic of the lane (each of the nine types; acks, status and results per writer role)
+  // had a reader that the flood reached.
+  const auto matched = Flood::matched_topics(report);
+  for (const std::string t :
+       {"fjr/episode_spec", "fjr/control", "fjr/ack/", "fjr/plant_state", "fjr/control_command",
+        "fjr/reference_sample", "fjr/episode_result/", "fjr/trace", "fjr/lane_status/"}) {
+    bool reached = false;
+    for (const auto& m : matched) reached = reached || m.rfind(t, 0) == 0;
+    EXPECT_TRUE(reached) << t << " never matched:\n" << report;
+  }
   for (const char* role : {"plant", "reference", "controller"})
     EXPECT_GT(node_malformed(d.stats, role), 0u) << role << ": " << d.stats.transport.dump();
 }
@@ -237,6 +243,7 @@ TEST(HostileBytes, RawSamplesWithThePlantCertificateLeaveASecuredRunItsSoloBits)
   const auto matched = Flood::matched_topics(report);
   EXPECT_FALSE(matched.empty()) << "the plant's certificate reached no reader:\n" << report;
   EXPECT_EQ(matched.count(topics::command), 0u) << "a plant certificate wrote commands";
+  EXPECT_EQ(matched.count(topics::ack_controller), 0u) << "a plant certificate wrote as controller";
   EXPECT_GT(node_malformed(d.stats, "controller"), 0u) << d.stats.transport.dump();
 }
 
