@@ -557,7 +557,8 @@ std::vector<std::pair<std::string, std::uint64_t>> DistributedEvaluator::ignored
           {"results", c.results},
           {"trace", c.trace},
           {"client_status", c.status},
-          {"client_wrong_role", c.wrong_role}};
+          {"client_wrong_role", c.wrong_role},
+          {"malformed", impl_->p.malformed()->count()}};  // dropped undecoded (docs/wire.md)
 }
 
 std::string DistributedEvaluator::ignored_text() const {

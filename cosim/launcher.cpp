@@ -394,7 +394,8 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                                                    "controller's progress acks"}}
                                  : nlohmann::json(nullptr)},
             {"nodes", std::move(nodes)},
-            {"ignored", ignored_json(client.ignored(), watch.ignored())}};
+            {"ignored", ignored_json(client.ignored(), watch.ignored())},
+            {"malformed", p.malformed()->count()}};
       }
       // Own children exit on the shutdown; give them a moment while our participant still lives
       // (so the shutdown sample is delivered), then the participant goes.
