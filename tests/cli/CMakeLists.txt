@@ -55,3 +55,13 @@ foreach(inputs_case
            COMMAND ${FJR_PYTHON3} ${FJR_INPUTS} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${inputs_case})
   set_tests_properties(CliInputs.${inputs_case} PROPERTIES TIMEOUT 240 LABELS cli)
 endforeach()
+# Every relative link and every file a comment names exists (scripts/check-refs), and the checker
+# itself reports the mistakes planted in a tree of its own (so it cannot pass vacuously).
+foreach(refs_case "DocsReferencesExist:repository" "DocsReferencesCheckerSelfTest:fixture")
+  string(REPLACE ":" ";" refs_pair "${refs_case}")
+  list(GET refs_pair 0 refs_name)
+  list(GET refs_pair 1 refs_arg)
+  add_test(NAME ${refs_name} COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_refs.py
+                                     ${FJR_SOURCE_ROOT} ${refs_arg})
+  set_tests_properties(${refs_name} PROPERTIES TIMEOUT 60 LABELS unit)
+endforeach()
