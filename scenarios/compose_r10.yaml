@@ -1,5 +1,6 @@
-# The paper's R = 10 case for docker/compose.yaml: the nodes talk UDP over the compose network
-# through an explicit profile (the default is loopback-only). Not for use on a bare host.
+# The paper's R = 10 case for the Docker demos (docker/paper.yaml, docker/optimize.yaml,
+# docker/secure.yaml): the nodes talk UDP over the compose network through an explicit profile
+# (the default is loopback-only). Not for use on a bare host.
 name: compose_r10
 T: 7.0
 h: 0.001
