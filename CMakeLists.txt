@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # One set of floating-point flags for every target: bit-identical results across processes
-# depend on it (ARCHITECTURE.md, "Determinism"). No -ffast-math, no -march=native.
+# depend on it (docs/architecture.md, "Determinism"). No -ffast-math, no -march=native.
 set(FJR_FP_FLAGS -ffp-contract=off -fno-fast-math)
 set(FJR_WARN_FLAGS -Wall -Wextra -Wpedantic)
 # GCC 12 at -O3 reports -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Bad input through the real `fjr` binary (issue 5, "Bad input"; ARCHITECTURE.md, "Failure and
-# bad input"): every malformed or out-of-range scenario file or flag must exit with code 2 and
+# Bad input through the real `fjr` binary (issue 5, "Bad input"; docs/architecture.md, "Failure
+# and bad input"): every malformed or out-of-range scenario file or flag must exit with code 2 and
 # print exactly one line on stderr that names the file (or "command line") and the key.
 # Also one good run (--continuous, paper_r10) and its outputs: summary.json, the resolved
 # scenario (which `fjr validate` must accept back) and trace.csv with 7001 data rows.

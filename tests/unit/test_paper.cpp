@@ -104,7 +104,7 @@ TEST(Sampled, ZeroOrderHoldConvergesAsStepShrinks) {
   EXPECT_LT(std::abs(d01), std::abs(d1));
   EXPECT_LT(std::abs(d005), std::abs(d01));
   EXPECT_NEAR(d01 / d005, 2.0, 0.5);   // first order in h
-  EXPECT_LT(std::abs(d1) / Jc, 5e-4);  // about 3e-4 relative at 1 ms (ARCHITECTURE.md)
+  EXPECT_LT(std::abs(d1) / Jc, 5e-4);  // about 3e-4 relative at 1 ms (docs/architecture.md)
   // at 5 ms the zero-order hold loses stability at the paper's gains
   EXPECT_TRUE(std::isnan(sampled_J(s, 5'000'000, Hold::zoh, 2)));
 }

@@ -11,7 +11,8 @@
 
 namespace fjr {
 
-inline constexpr int kMaxMembers = 64;  // B <= 64 (ARCHITECTURE.md, "Ensembles")
+// B <= 64: docs/architecture.md, "One step of the lock-step loop" (Ensembles).
+inline constexpr int kMaxMembers = 64;  // members per episode
 inline constexpr int kMaxNodes = 8;     // Gauss-Legendre nodes per communication step
 inline constexpr int kRefDerivs = 6;    // x_d, x_d', ..., x_d^(5)
 
@@ -111,7 +112,7 @@ struct EpisodeSpec {
   bool operator==(const EpisodeSpec&) const = default;
 };
 
-// Status words of the result contract (ARCHITECTURE.md).
+// Status words of the result contract (docs/outputs.md, "Statuses and exit codes").
 enum class Status : std::uint8_t {
   ok = 0,
   diverged,

@@ -45,7 +45,7 @@ const char* to_string(Transport t);
 
 // How the per-step topics (PlantState, ControlCommand) are delivered.
 //  best_effort: the loop resends a step's message itself after a timeout (the default:
-//               about half the round trip of reliable, FAST_DDS_NOTES.md);
+//               about half the round trip of reliable, docs/fast_dds.md);
 //  reliable:    Fast DDS repairs loss, with heartbeats every few ms and no NACK delay.
 enum class LoopReliability { best_effort, reliable };
 
@@ -57,7 +57,7 @@ struct DdsOptions {
   // loopback-only participant (SHM + UDPv4 whitelisted to 127.0.0.1, builtin transports off).
   // Given: the file must exist and load, else DdsError (Fast DDS itself only logs a bad path).
   std::string profile;
-  // Interfaces, peers, Discovery Server (cosim/network.hpp); default loopback only.
+  // Interfaces, peers, Discovery Server (cosim/fjr/cosim/network.hpp); default loopback only.
   NetworkOptions network;
   LoopReliability loop = LoopReliability::best_effort;
   // Fault injection (tests, measurements): > 0 replaces the transports by Fast DDS's

@@ -1,5 +1,5 @@
 #pragma once
-// The lock-step lane protocol (ARCHITECTURE.md, "One step of the distributed loop"):
+// The lock-step lane protocol (docs/architecture.md, "One step of the lock-step loop"):
 //
 //   client --EpisodeSpec--> every node, re-sent until each of plant, reference and controller
 //          has answered Ack(ready) (the ready barrier, with a timeout)

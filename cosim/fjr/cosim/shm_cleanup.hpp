@@ -1,5 +1,5 @@
 #pragma once
-// Leftovers of killed processes in /dev/shm (FAST_DDS_NOTES.md, "Faults"): a process killed by
+// Leftovers of killed processes in /dev/shm (docs/fast_dds.md, "Faults"): a process killed by
 // SIGKILL cannot delete its Fast DDS segments, port files, locks and semaphores
 // (fastrtps_*, fast_datasharing_*, sem.fastrtps_*); `fastdds shm clean` removes only some.
 //

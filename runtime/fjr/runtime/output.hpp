@@ -1,5 +1,5 @@
 #pragma once
-// Writers of the result contract (ARCHITECTURE.md, "Result contract"): DIR/summary.json, the
+// Writers of the result contract (docs/outputs.md): DIR/summary.json, the
 // trace CSV, the exit codes and a human-readable table of members.
 #include <cstdio>
 #include <nlohmann/json.hpp>
