@@ -128,7 +128,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
   for (const auto& n : names) exes.push_back(find_node("fjr-" + n, opt.node_dir));
 
   // The run's own partitions (scope) and the nodes' owner: this launcher's participant, whose
-  // GUID Fast DDS fixes before it is enabled (lane.hpp, "Ownership and pinned peers"). With an
+  // GUID Fast DDS fixes before it is enabled (docs/wire.md, "Who a lane obeys"). With an
   // external node the lane uses the unscoped partitions, where a node started by hand lives;
   // the claim then keeps other clients off it.
   // So does a run with foreign recorders (dds.observers): they subscribe to fjr.lane.<lane>.

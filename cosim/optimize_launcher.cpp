@@ -86,7 +86,7 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
   const ScenarioFile scenario_file(s, job.dir);
   const std::vector<std::string> flags = node_flags(dds, false);
   // The run's own partitions, and the lanes' owner: fjr-optimizer, with a GUID prefix chosen
-  // here so that the lanes, started first, can be told it (lane.hpp, "Ownership").
+  // here so that the lanes, started first, can be told it (docs/wire.md, "Who a lane obeys").
   // External nodes (started by hand, without a scope) live in the unscoped partitions.
   const std::string scope = external.empty() ? random_scope() : std::string();
   // (Not with DDS-Security, whose plugins adjust the prefix: the lanes are then claimed.)

@@ -36,8 +36,8 @@ using json = nlohmann::json;
 constexpr int kDomainBase = 180;
 constexpr double kR10Optimum = 5.222066886061166;  // tests/data/paper_values.json
 constexpr double kR01Optimum = 0.7569812640632146;
-// What the R = 10 optimisation ends at, in-process and over DDS (README, "Benchmarks"): the
-// continuous J of its best gains.
+// What the R = 10 optimisation ends at, in-process and over DDS (docs/benchmarks.md, "The
+// optimisation"): the continuous J of its best gains.
 constexpr double kR10Found = 5.222066875170208;
 
 std::string scenario(const std::string& name) {

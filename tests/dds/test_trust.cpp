@@ -1,10 +1,10 @@
-// The lane's trust boundary through the real node binaries (lane.hpp, "Ownership and pinned
-// peers"): a foreign participant that copies headers off the wire cannot stop a run nor change
-// its result; two nodes of one role on a free lane are refused, both named; two runs on one
-// domain and lane do not see each other; a lane is the processes the launcher started (issue
-// 21): foreign claim answers, status and acks are ignored and counted, and the claim and the
-// spec are re-sent about 10 times a second however often answers come. Each test on its own
-// DDS domain.
+// The lane's trust boundary through the real node binaries (docs/wire.md, "Who a lane obeys"):
+// a foreign participant that copies headers off the wire cannot stop a run nor change its
+// result; two nodes of one role on a free lane are refused, both named; two runs on one domain
+// and lane do not see each other; a lane is the processes the launcher started (issue 21):
+// foreign claim answers, status and acks are ignored and counted, and the claim and the spec
+// are re-sent about 10 times a second however often answers come. Each test on its own DDS
+// domain.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>

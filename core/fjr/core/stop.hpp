@@ -11,8 +11,8 @@ int stop_signal();  // the signal that asked to stop, 0 if none
 
 // The exit code of a program that a stop signal asked to stop and that then ended cleanly:
 // 128 + sig, the code a shell gives a process the signal killed (SIGHUP 129, SIGINT 130,
-// SIGTERM 143), so that it is never mistaken for success (the lane nodes, README "Failure
-// behaviour").
+// SIGTERM 143), so that it is never mistaken for success (the lane nodes, docs/distributed.md,
+// "Failure behaviour").
 inline int stopped_exit_code(int sig) {
   return 128 + sig;
 }

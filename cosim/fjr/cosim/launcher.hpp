@@ -44,7 +44,7 @@ struct LaunchStats {
   std::uint64_t trace_rows = 0;
   std::uint64_t controller_resends = 0, controller_stale = 0, controller_duplicates = 0;
   // The lane's `transport` entry of summary.json: hosts, transports, ready time, step time
-  // median / p99, every node's counters (README, "Output files").
+  // median / p99, every node's counters (docs/outputs.md, "summary.json").
   nlohmann::json transport;
 };
 

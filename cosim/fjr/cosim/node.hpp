@@ -6,7 +6,7 @@
 // tick while an episode steps. The role adapters (plant_node.cpp, reference_node.cpp,
 // controller_node.cpp) add their per-step endpoints and the role's logic.
 //
-// Trust (lane.hpp, "Ownership and pinned peers"): EpisodeSpec and every Control, SHUTDOWN
+// Trust (docs/wire.md, "Who a lane obeys"): EpisodeSpec and every Control, SHUTDOWN
 // included, are obeyed only when their writer's participant is the owner (--owner, or the
 // client whose claim made it the owner); per-step samples only when their writer is the
 // participant pinned for its role by Control(start). A sample with a matching header from any

@@ -3,7 +3,7 @@
 // write is split per writer role (fjr/ack/plant, fjr/ack/reference, ...): a reader knows the
 // writer's role from the topic, and under DDS-Security each role's permissions grant exactly
 // the topics it writes, so a participant holding one role's certificate cannot write as another
-// role (docs/wire.md, "Who writes what").
+// role (docs/wire.md, "Topics, partitions and QoS", its paragraph "Who writes what").
 #include <cstdint>
 #include <vector>
 
