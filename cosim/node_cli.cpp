@@ -31,7 +31,7 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
   app.add_option("--drop-data-percent", dds.drop_data_percent,
                  "fault injection: lossy UDP test transport dropping P % of DATA")
       ->check(CLI::Range(0.0, 100.0));
-  // Network settings (cosim/network.hpp); the default is loopback only.
+  // Network settings (cosim/fjr/cosim/network.hpp); the default is loopback only.
   NetworkOptions& n = dds.network;
   app.add_option("--interface", n.interfaces,
                  "IPv4 address of a local interface DDS may use besides loopback (repeatable)")

@@ -439,12 +439,14 @@ const std::vector<std::string>& security_roles() {
   return r;
 }
 
-// What each participant creates (cosim/lane.cpp, cosim/distributed_evaluator.cpp):
-//  every lane node: writes Ack and LaneStatus, reads EpisodeSpec and Control;
-//  plant: writes PlantState and (in real time) EpisodeResult, reads ControlCommand;
-//  reference: writes ReferenceSample, reads Ack; controller: writes ControlCommand,
-//  EpisodeResult, TraceChunk, reads PlantState and ReferenceSample; launcher and optimizer (lane
-//  clients): write EpisodeSpec and Control, read Ack, EpisodeResult, TraceChunk and LaneStatus.
+// What each participant creates (cosim/node.cpp, the role nodes, cosim/lane_client.cpp,
+// cosim/lane_watch.cpp, cosim/distributed_evaluator.cpp; topic names in topics.hpp):
+//  every lane node: writes Ack and LaneStatus on its own role's topics, reads EpisodeSpec and
+//  Control; plant: writes PlantState and (in real time) EpisodeResult, reads ControlCommand;
+//  reference: writes ReferenceSample, reads the controller's Ack; controller: writes
+//  ControlCommand, EpisodeResult, TraceChunk, reads PlantState and ReferenceSample; launcher and
+//  optimizer (lane clients): write EpisodeSpec and Control, read every role's Ack (observers'
+//  included), EpisodeResult and LaneStatus, and TraceChunk.
 RoleGrant role_grant(const std::string& role) {
   RoleGrant g;
   // A node publishes its acks and status on its own role's topics (topics.hpp), so that its

@@ -1,4 +1,4 @@
-// Real-time pacing (core/pacing.hpp): the absolute step clock does not drift, the deadline
+// Real-time pacing (core/fjr/core/pacing.hpp): the absolute step clock does not drift, the deadline
 // monitor's statistics, the paced loop's hold / fail / watchdog decisions with scripted command
 // arrivals, and the in-process runner paced and with the hold hook.
 #include <gtest/gtest.h>

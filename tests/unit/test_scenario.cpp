@@ -761,7 +761,7 @@ TEST(ScenarioUse, RunDoesNotCheckTheOptimizerSection) {
   EXPECT_THROW(apply_overrides(r, o, Use::optimize), InputError);
 }
 
-// ---- One re-grid function (core/time_grid.hpp) for --h, the optimiser and the tests ----
+// ---- One re-grid function (core/fjr/core/time_grid.hpp) for --h, the optimiser and the tests ----
 
 TEST(Regrid, KeepsTheHorizonAndTheDisturbanceTimes) {
   const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");

@@ -2,7 +2,7 @@
 // The controller role: the law (7) on the measured state at each step, as the command the
 // plant holds over the step (zoh: u_k; affine: u_k + K_k (x - x_k) + g_k (t - t_k)). What the
 // episode is judged by (J, tube times, u(0), the trace) is the EpisodeObserver's
-// (runtime/episode_observer.hpp), fed with these commands.
+// (runtime/fjr/runtime/episode_observer.hpp), fed with these commands.
 #include <vector>
 
 #include "fjr/controller/backstepping.hpp"

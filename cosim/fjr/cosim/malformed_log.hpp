@@ -5,7 +5,7 @@
 // rules (a string that is not UTF-8 or exceeds its bound). Every Reader of a Participant
 // reports here (dds.hpp); the sample is dropped, the count grows, and the log names the writer
 // at most once a second per writer, so a flood cannot flood the log. DDS-free: unit-tested
-// with its own clock and sink (tests/unit/test_malformed_log.cpp).
+// with its own clock and sink (tests/dds/test_malformed_log.cpp).
 #include <cstdint>
 #include <functional>
 #include <mutex>
