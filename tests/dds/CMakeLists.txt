@@ -124,8 +124,9 @@ target_link_libraries(test_hostile_bytes PRIVATE fjr_cosim GTest::gtest GTest::g
                       nlohmann_json::nlohmann_json)
 target_include_directories(test_hostile_bytes PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
 target_compile_definitions(test_hostile_bytes PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
-add_dependencies(test_hostile_bytes fjr fjr-plant fjr-reference fjr-controller fjr-optimizer
-                 fjr-listen fjr-raw-flood)
+# Only what the sanitize-labelled cases need (CI's ASan stage builds this target alone); the
+# optimisation and listener cases use fjr, fjr-optimizer and fjr-listen of the full build.
+add_dependencies(test_hostile_bytes fjr-plant fjr-reference fjr-controller fjr-raw-flood)
 fjr_dds_test(test_hostile_bytes dds "dds;integration" 600
              SANITIZE "HostileBytes.Every*:HostileBytes.RawSamplesOnEvery*:HostileBytes.RawSamplesWithThePlant*")
 
