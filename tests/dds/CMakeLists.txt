@@ -127,8 +127,11 @@ target_compile_definitions(test_hostile_bytes PRIVATE FJR_SOURCE_ROOT="${FJR_SOU
 # Only what the sanitize-labelled cases need (CI's ASan stage builds this target alone); the
 # optimisation and listener cases use fjr, fjr-optimizer and fjr-listen of the full build.
 add_dependencies(test_hostile_bytes fjr-plant fjr-reference fjr-controller fjr-raw-flood)
+# The secured case is not in the sanitizer stage: under ASan it takes about 60 s of both cores
+# (DDS-Security and the flood), and beside it the 500-episode garbage test lost its nodes'
+# liveliness (1 s lease) once; it runs in the normal build.
 fjr_dds_test(test_hostile_bytes dds "dds;integration" 600
-             SANITIZE "HostileBytes.Every*:HostileBytes.RawSamplesOnEvery*:HostileBytes.RawSamplesWithThePlant*")
+             SANITIZE "HostileBytes.Every*:HostileBytes.RawSamplesOnEvery*")
 
 # Foreign text (a forged LaneStatus host, an Ack(BUSY) detail) never breaks summary.json:
 # `fjr run` on domain 221 against a foreign participant.
