@@ -6,11 +6,11 @@ namespace fjr::wire {
 
 namespace {
 
-// A bounded IDL string (Fast DDS's fixed_string: the decoder already cut it at the bound and at
-// the first NUL): at most `bound` bytes of UTF-8. A cut inside a character is not UTF-8.
+// A bounded IDL string is a Fast DDS fixed_string: the decoder already cut it at its bound and at
+// the first NUL, so only its bytes are left to check. A cut inside a character is not UTF-8.
 template <std::size_t N>
-bool text_ok(const eprosima::fastrtps::fixed_string<N>& s, std::size_t bound) {
-  return s.size() <= bound && valid_utf8(s.to_string());
+bool text_ok(const eprosima::fastrtps::fixed_string<N>& s) {
+  return valid_utf8(s.to_string());
 }
 
 template <class V>
@@ -28,11 +28,11 @@ const char* sample_defect(const EpisodeSpec& s) {
 }
 
 const char* sample_defect(const Control& s) {
-  return text_ok(s.reason(), 256) ? nullptr : "reason: not UTF-8 or over 256 bytes";
+  return text_ok(s.reason()) ? nullptr : "reason: not UTF-8";
 }
 
 const char* sample_defect(const Ack& s) {
-  return text_ok(s.detail(), 256) ? nullptr : "detail: not UTF-8 or over 256 bytes";
+  return text_ok(s.detail()) ? nullptr : "detail: not UTF-8";
 }
 
 const char* sample_defect(const PlantState& s) {
@@ -54,10 +54,10 @@ const char* sample_defect(const ReferenceSample& s) {
 }
 
 const char* sample_defect(const EpisodeResult& s) {
-  if (!text_ok(s.reason(), 256)) return "reason: not UTF-8 or over 256 bytes";
+  if (!text_ok(s.reason())) return "reason: not UTF-8";
   if (!within(s.members(), MAX_MEMBERS)) return "more members than MAX_MEMBERS";
   for (const auto& m : s.members())
-    if (!text_ok(m.reason(), 256)) return "member reason: not UTF-8 or over 256 bytes";
+    if (!text_ok(m.reason())) return "member reason: not UTF-8";
   const TimingReport& t = s.timing();
   if (!within(t.miss_steps(), TIMING_MAX_MISSES) ||
       !within(t.miss_lateness_ns(), TIMING_MAX_MISSES))
@@ -71,8 +71,8 @@ const char* sample_defect(const TraceChunk& s) {
 }
 
 const char* sample_defect(const LaneStatus& s) {
-  if (!text_ok(s.host(), 64)) return "host: not UTF-8 or over 64 bytes";
-  if (!text_ok(s.version(), 32)) return "version: not UTF-8 or over 32 bytes";
+  if (!text_ok(s.host())) return "host: not UTF-8";
+  if (!text_ok(s.version())) return "version: not UTF-8";
   return nullptr;
 }
 

@@ -42,7 +42,7 @@ inline std::string bool_byte_two(const std::string& a, const std::string& b) {
 }
 
 // Cut a string field's UTF-8 apart: the same sample with the text `ff fe`.
-inline const char* kNotUtf8 = "\xff\xfe";
+inline constexpr const char* kNotUtf8 = "\xff\xfe";
 
 template <class PST>
 WireSample wire_sample(typename PST::type valid, std::vector<std::string> typed = {}) {
