@@ -200,10 +200,20 @@ TEST(Trust, ForeignClaimAnswersDoNotFailTheRun) {
   Scenario s = paper(kDomainBase + 6);
   Forger f(s.dds.domain_id, "claim-answer", 60, {"--lane", "0"});
   ASSERT_EQ(f.prefix.size(), 24u);
-  const RunResult d = distributed(s);
-  ASSERT_FALSE(d.out.members.empty());
-  EXPECT_EQ(d.out.members[0].status, Status::ok) << d.out.members[0].reason;
-  expect_identical(in_process(s), d);
+  // The forger answers only the claims it sees: it must discover the launcher's new
+  // participant within the claim's settle window, which under load it sometimes does not
+  // (CI, session 6: 0 answers counted). Up to three runs, until one of them met the answers;
+  // every run must give the solo bits.
+  RunResult d;
+  const RunResult ref = in_process(s);
+  for (int run = 1; run <= 3; ++run) {
+    d = distributed(s);
+    ASSERT_FALSE(d.out.members.empty());
+    EXPECT_EQ(d.out.members[0].status, Status::ok) << d.out.members[0].reason;
+    expect_identical(ref, d);
+    if (d.stats.transport.at("ignored").at("claim_answers").get<int>() > 0) break;
+    std::cout << "run " << run << ": no forged answer reached the claim\n";
+  }
   const nlohmann::json& ig = d.stats.transport.at("ignored");
   EXPECT_GT(ig.at("claim_answers").get<int>(), 0) << ig.dump();
   EXPECT_NE(ig.at("first_writer").get<std::string>().find(f.prefix), std::string::npos)
