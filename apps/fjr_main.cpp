@@ -24,12 +24,12 @@
 #include "fjr/runtime/scenario.hpp"
 #include "paper_command.hpp"
 #ifdef FJR_WITH_DDS
-#include "fjr/cosim/children.hpp"
-#include "fjr/cosim/launcher.hpp"
-#include "fjr/cosim/network.hpp"
-#include "fjr/cosim/optimize_launcher.hpp"
-#include "fjr/cosim/profile_check.hpp"
-#include "fjr/cosim/security.hpp"
+#include "fjr/dds/network.hpp"
+#include "fjr/dds/profile_check.hpp"
+#include "fjr/dds/security.hpp"
+#include "fjr/launch/children.hpp"
+#include "fjr/launch/launcher.hpp"
+#include "fjr/launch/optimize_launcher.hpp"
 #endif
 
 namespace fs = std::filesystem;

@@ -1,8 +1,8 @@
 # bench_dds_loop: raw ping-pong vs the lock-step step time (B = 1, 9, 64), in one run.
 add_executable(bench_dds_loop bench_dds_loop.cpp pingpong.cpp)
 target_include_directories(bench_dds_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bench_dds_loop PRIVATE fjr_cosim)
-if(EXISTS ${FJR_SOURCE_ROOT}/cosim/launcher.cpp)
+target_link_libraries(bench_dds_loop PRIVATE fjr_launch)
+if(EXISTS ${FJR_SOURCE_ROOT}/launch/launcher.cpp)
   target_compile_definitions(bench_dds_loop PRIVATE FJR_BENCH_HAS_LAUNCHER=1)
   add_dependencies(bench_dds_loop fjr-plant fjr-reference fjr-controller)
 else()

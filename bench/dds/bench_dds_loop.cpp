@@ -31,7 +31,7 @@
 #include "pingpong.hpp"
 
 #if FJR_BENCH_HAS_LAUNCHER
-#include "fjr/cosim/launcher.hpp"
+#include "fjr/launch/launcher.hpp"
 #include "fjr/runtime/runners.hpp"
 #endif
 

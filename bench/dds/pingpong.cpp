@@ -7,7 +7,7 @@
 #include <numeric>
 #include <thread>
 
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace fjr::bench {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "fjr/cosim/dds.hpp"
+#include "fjr/dds/dds.hpp"
 
 namespace fjr::bench {
 

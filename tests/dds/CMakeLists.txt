@@ -35,12 +35,12 @@ function(fjr_dds_test exe prefix labels timeout)
 endfunction()
 
 add_executable(test_idl_roundtrip test_idl_roundtrip.cpp)
-target_link_libraries(test_idl_roundtrip PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_link_libraries(test_idl_roundtrip PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
 fjr_dds_test(test_idl_roundtrip dds.idl "dds" 60)
 
 # Lock-step runs against the in-process bits, holds, transports, lanes, network safety.
 add_executable(test_distributed test_distributed.cpp)
-target_link_libraries(test_distributed PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_link_libraries(test_distributed PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_distributed PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 add_dependencies(test_distributed fjr-plant fjr-reference fjr-controller)
 fjr_dds_test(test_distributed dds "dds;integration" 240 SANITIZE "*Killing*")
@@ -48,7 +48,7 @@ fjr_dds_test(test_distributed dds "dds;integration" 240 SANITIZE "*Killing*")
 # Reliability under faults: packet loss, hostile messages, diverging members, /dev/shm
 # leftovers, killed nodes, soak.
 add_executable(test_reliability test_reliability.cpp)
-target_link_libraries(test_reliability PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_link_libraries(test_reliability PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_reliability PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 add_dependencies(test_reliability fjr-plant fjr-reference fjr-controller)
 fjr_dds_test(test_reliability reliability "dds;integration;reliability" 300
@@ -56,7 +56,7 @@ fjr_dds_test(test_reliability reliability "dds;integration;reliability" 300
 
 # Memory safety: 500 episodes under garbage traffic on every topic.
 add_executable(test_garbage test_garbage.cpp)
-target_link_libraries(test_garbage PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_link_libraries(test_garbage PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_garbage PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 add_dependencies(test_garbage fjr-plant fjr-reference fjr-controller)
 fjr_dds_test(test_garbage garbage "dds;integration;reliability" 600 SANITIZE "*")
@@ -86,23 +86,23 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/realtime_tests.cmake)
 
 # The DDS-free pieces of the lane protocol (labelled unit: no participant is created).
 add_executable(test_lane_logic test_lane_logic.cpp test_malformed_log.cpp)
-target_link_libraries(test_lane_logic PRIVATE fjr_lane_logic fjr_runtime GTest::gtest GTest::gtest_main)
+target_link_libraries(test_lane_logic PRIVATE fjr_lane_logic fjr_wire fjr_dds fjr_runtime GTest::gtest GTest::gtest_main)
 fjr_target_warnings(test_lane_logic)
 gtest_discover_tests(test_lane_logic DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS unit)
 
 # The trust boundary (lane ownership, pinned peers) against a hostile participant.
 add_executable(fjr-forger fjr_forger.cpp)
-target_link_libraries(fjr-forger PRIVATE fjr_cosim)
+target_link_libraries(fjr-forger PRIVATE fjr_launch)
 set_target_properties(fjr-forger PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
 fjr_target_warnings(fjr-forger)
 # The stranger of the hostile-bytes tests: raw malformed samples under every fjr type name.
 add_executable(fjr-raw-flood fjr_raw_flood.cpp)
-target_link_libraries(fjr-raw-flood PRIVATE fjr_cosim)
+target_link_libraries(fjr-raw-flood PRIVATE fjr_launch)
 target_include_directories(fjr-raw-flood PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
 set_target_properties(fjr-raw-flood PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
 fjr_target_warnings(fjr-raw-flood)
 add_executable(test_trust test_trust.cpp)
-target_link_libraries(test_trust PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+target_link_libraries(test_trust PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
 target_include_directories(test_trust PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
 target_compile_definitions(test_trust PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
 add_dependencies(test_trust fjr-plant fjr-reference fjr-controller fjr-forger)
@@ -111,7 +111,7 @@ fjr_dds_test(test_trust dds "dds;integration" 120 SANITIZE "Trust.Forged*")
 # over a veth with multicast, unicast peers, a Discovery Server, loss, kills, two-host optimize.
 if(TARGET fjr)
   add_executable(test_network test_network.cpp)
-  target_link_libraries(test_network PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_network PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_network PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                              FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}")
   add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer)
@@ -120,7 +120,7 @@ endif()
 # Hostile bytes (issue 21): raw malformed samples under every fjr type name on every topic, during
 # `fjr run`, `fjr optimize`, a secured run (plant certificate) and fjr-listen; domains 216..219.
 add_executable(test_hostile_bytes test_hostile_bytes.cpp)
-target_link_libraries(test_hostile_bytes PRIVATE fjr_cosim GTest::gtest GTest::gtest_main
+target_link_libraries(test_hostile_bytes PRIVATE fjr_launch GTest::gtest GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_include_directories(test_hostile_bytes PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
 target_compile_definitions(test_hostile_bytes PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
@@ -137,7 +137,7 @@ fjr_dds_test(test_hostile_bytes dds "dds;integration" 600
 # `fjr run` on domain 221 against a foreign participant.
 if(TARGET fjr)
   add_executable(test_foreign_text test_foreign_text.cpp)
-  target_link_libraries(test_foreign_text PRIVATE fjr_cosim GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_foreign_text PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_foreign_text PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                                                        FJR_BINARY="$<TARGET_FILE:fjr>")
   add_dependencies(test_foreign_text fjr fjr-plant fjr-reference fjr-controller)

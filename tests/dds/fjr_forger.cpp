@@ -28,12 +28,12 @@
 #include <string>
 #include <thread>
 
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/lane_identity.hpp"
-#include "fjr/cosim/node.hpp"
-#include "fjr/cosim/node_cli.hpp"
-#include "fjr/cosim/wire_check.hpp"
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/dds/dds.hpp"
+#include "fjr/lane/node.hpp"
+#include "fjr/lane/node_cli.hpp"
+#include "fjr/wire/lane_identity.hpp"
+#include "fjr/wire/wire_check.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 using namespace fjr;

@@ -26,9 +26,9 @@
 #include <string>
 #include <thread>
 
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/node_cli.hpp"
-#include "fjr/cosim/wire_check.hpp"
+#include "fjr/dds/dds.hpp"
+#include "fjr/lane/node_cli.hpp"
+#include "fjr/wire/wire_check.hpp"
 #include "wire_samples.hpp"
 
 using namespace fjr;

@@ -30,14 +30,14 @@
 
 #include "../support/dds_runs.hpp"
 #include "fjr/controller/backstepping.hpp"
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/lane.hpp"
-#include "fjr/cosim/lane_client.hpp"
-#include "fjr/cosim/launcher.hpp"
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/dds/dds.hpp"
+#include "fjr/lane/lane.hpp"
+#include "fjr/lane/lane_client.hpp"
+#include "fjr/launch/launcher.hpp"
 #include "fjr/plant/plant.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace {

@@ -28,11 +28,11 @@
 #include <thread>
 #include <vector>
 
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/dds/dds.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
 #include "fjr/runtime/text.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 extern char** environ;

@@ -23,11 +23,11 @@
 #include <thread>
 
 #include "../support/dds_runs.hpp"
-#include "fjr/cosim/children.hpp"
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/lane.hpp"
-#include "fjr/cosim/launcher.hpp"
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/dds/dds.hpp"
+#include "fjr/lane/lane.hpp"
+#include "fjr/launch/children.hpp"
+#include "fjr/launch/launcher.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace {

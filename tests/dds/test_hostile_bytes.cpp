@@ -23,10 +23,10 @@
 #include <thread>
 
 #include "dds_runs.hpp"
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/launcher.hpp"
-#include "fjr/cosim/security.hpp"
-#include "fjr/cosim/wire_check.hpp"
+#include "fjr/dds/dds.hpp"
+#include "fjr/dds/security.hpp"
+#include "fjr/launch/launcher.hpp"
+#include "fjr/wire/wire_check.hpp"
 #include "wire_samples.hpp"
 
 using namespace fjr;

@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "fjr.h"
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace {

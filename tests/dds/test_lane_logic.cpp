@@ -4,10 +4,10 @@
 
 #include <vector>
 
-#include "fjr/cosim/reference_window.hpp"
-#include "fjr/cosim/resend_backoff.hpp"
-#include "fjr/cosim/resend_pacer.hpp"
-#include "fjr/cosim/trace_chunker.hpp"
+#include "fjr/lane/reference_window.hpp"
+#include "fjr/lane/resend_backoff.hpp"
+#include "fjr/lane/resend_pacer.hpp"
+#include "fjr/lane/trace_chunker.hpp"
 
 using namespace fjr;
 

@@ -1,11 +1,11 @@
-// MalformedLog (cosim/fjr/cosim/malformed_log.hpp): every dropped sample is counted, the log
+// MalformedLog (dds/fjr/dds/malformed_log.hpp): every dropped sample is counted, the log
 // names a writer at most once a second, and no byte of a stranger's text reaches a log line.
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-#include "fjr/cosim/malformed_log.hpp"
+#include "fjr/dds/malformed_log.hpp"
 #include "fjr/runtime/text.hpp"
 
 namespace {

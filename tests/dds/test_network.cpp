@@ -23,7 +23,7 @@
 
 #include "../support/dds_runs.hpp"
 #include "../support/netns.hpp"
-#include "fjr/cosim/network.hpp"
+#include "fjr/dds/network.hpp"
 
 namespace fs = std::filesystem;
 using namespace fjr;

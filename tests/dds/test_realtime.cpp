@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "../support/dds_runs.hpp"
-#include "fjr/cosim/launcher.hpp"
+#include "fjr/launch/launcher.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
 

@@ -24,9 +24,9 @@
 
 #include "../support/dds_runs.hpp"
 #include "fjr.h"
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/security.hpp"
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/dds/dds.hpp"
+#include "fjr/dds/security.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 extern char** environ;

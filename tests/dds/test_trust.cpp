@@ -19,10 +19,10 @@
 #include <thread>
 
 #include "dds_runs.hpp"
-#include "fjr/cosim/children.hpp"
-#include "fjr/cosim/lane.hpp"
-#include "fjr/cosim/launcher.hpp"
-#include "fjr/cosim/node.hpp"
+#include "fjr/lane/lane.hpp"
+#include "fjr/lane/node.hpp"
+#include "fjr/launch/children.hpp"
+#include "fjr/launch/launcher.hpp"
 #include "fjrPubSubTypes.h"
 
 using namespace fjr;

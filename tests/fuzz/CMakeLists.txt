@@ -47,7 +47,7 @@ endif()
 # Labelled `sanitize` too: CI runs it in the ASan + UBSan build.
 if(FJR_WITH_DDS)
   add_executable(fuzz_wire_driver fuzz_driver.cpp fuzz_wire.cpp)
-  target_link_libraries(fuzz_wire_driver PRIVATE fjr_cosim)
+  target_link_libraries(fuzz_wire_driver PRIVATE fjr_launch)
   target_include_directories(fuzz_wire_driver PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
   fjr_target_warnings(fuzz_wire_driver)
   add_test(NAME FuzzWireDecode

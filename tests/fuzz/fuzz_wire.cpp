@@ -1,6 +1,6 @@
 // Fuzzing the wire decode path (issue 21): the bytes a reader could be handed under any of
 // fjr's type names. The first byte picks the type, the rest is the serialized payload (with its
-// 4-byte encapsulation), decoded exactly as the Reader of cosim/fjr/cosim/dds.hpp decodes it:
+// 4-byte encapsulation), decoded exactly as the Reader of dds/fjr/dds/dds.hpp decodes it:
 // GuardedType<PST>::deserialize, then sample_defect, then the from_wire conversions the roles
 // apply (which may refuse with WireError, as they do on the wire). Anything else thrown, or any
 // crash, is a finding: the driver (fuzz_driver.cpp) or libFuzzer reports it.
@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "fjr/cosim/dds.hpp"
-#include "fjr/cosim/wire_check.hpp"
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/dds/dds.hpp"
+#include "fjr/wire/wire_check.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 #include "wire_samples.hpp"
 

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "fjr/cosim/children.hpp"
-#include "fjr/cosim/launcher.hpp"
+#include "fjr/launch/children.hpp"
+#include "fjr/launch/launcher.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
 

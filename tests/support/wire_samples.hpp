@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "fjr/cosim/wire_convert.hpp"
+#include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 
 namespace fjr::testing {

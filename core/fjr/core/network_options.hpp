@@ -2,7 +2,7 @@
 // Where a lane's participants may talk, as plain data (scenario key `dds.network`, the flags
 // --interface, --peer, --discovery-server, --no-multicast of `fjr` and every node program).
 // The default is loopback only: nothing reaches another interface unless it is named here.
-// cosim/network.cpp turns it into Fast DDS participant QoS (and `fjr profile` into XML).
+// dds/network.cpp turns it into Fast DDS participant QoS (and `fjr profile` into XML).
 #include <arpa/inet.h>
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 // Real-time pacing of the sampled loop (scenario key `pacing`, `fjr run --realtime`). No DDS in
-// here: the plant node (cosim/plant_node.cpp) and the in-process runner (runtime/runners.cpp)
+// here: the plant node (lane/plant_node.cpp) and the in-process runner (runtime/runners.cpp)
 // drive the same RealTimeLoop, so deadlines, holds, the watchdog and the statistics are
 // computed by one piece of code.
 //

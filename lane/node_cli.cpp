@@ -1,0 +1,138 @@
+#include "fjr/lane/node_cli.hpp"
+
+#include <unistd.h>
+
+#include <iostream>
+
+#include "fjr/dds/network.hpp"
+#include "fjr/dds/profile_check.hpp"
+#include "fjr/lane/lane.hpp"
+#include "fjr/runtime/scenario.hpp"
+#include "fjr/runtime/text.hpp"
+
+namespace fjr {
+
+void add_dds_flags(CLI::App& app, DdsOptions& dds) {
+  app.add_option("--domain", dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--profile", dds.profile,
+                 "Fast DDS XML profile FILE[#NAME] instead of the built-in loopback profile");
+  app.add_option_function<std::string>(
+         "--transport", [&dds](const std::string& v) { dds.transport = parse_transport(v); },
+         "shm+udp | udp | shm (built-in profile)")
+      ->check(CLI::IsMember({"shm+udp", "udp", "shm"}));
+  app.add_flag("--data-sharing,!--no-data-sharing", dds.data_sharing,
+               "Fast DDS data-sharing on the local endpoints");
+  app.add_flag_callback(
+      "--reliable-loop", [&dds] { dds.loop = LoopReliability::reliable; },
+      "per-step topics reliable instead of best effort with resends");
+  app.add_option("--security", dds.security,
+                 "DDS-Security DIR of `fjr security init`: authenticated, access-controlled, "
+                 "encrypted (this node uses DIR/<role>/)");
+  app.add_option("--drop-data-percent", dds.drop_data_percent,
+                 "fault injection: lossy UDP test transport dropping P % of DATA")
+      ->check(CLI::Range(0.0, 100.0));
+  // Network settings (dds/fjr/dds/network.hpp); the default is loopback only.
+  NetworkOptions& n = dds.network;
+  app.add_option("--interface", n.interfaces,
+                 "IPv4 address of a local interface DDS may use besides loopback (repeatable)")
+      ->delimiter(',');
+  app.add_option("--peer", n.peers, "IPv4 address of another host to discover (repeatable)")
+      ->delimiter(',');
+  app.add_option("--discovery-server", n.discovery_server,
+                 "IP:PORT of a Discovery Server to discover through");
+  app.add_flag_callback(
+      "--no-multicast", [&n] { n.multicast = false; },
+      "no multicast discovery: unicast to the peers and loopback only");
+  app.add_option("--max-participants-per-host", n.max_participants_per_host,
+                 "participants per host that initial peers must reach (default 16)")
+      ->check(CLI::Range(1, 120));
+}
+
+std::string dds_flags_problem(const CLI::App& app, const DdsOptions& dds) {
+  if (app.count("--transport") > 0 && !dds.profile.empty())
+    return "--transport cannot be combined with --profile (the profile sets the transports)";
+  if (!dds.profile.empty())
+    if (const std::string p = profile_problem(dds.profile); !p.empty())
+      return "--profile " + safe_text(dds.profile) + ": " + p;
+  return network_options_problem(dds);
+}
+
+CLI::Validator guid_prefix_validator() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        return parse_prefix_hex(v) ? std::string() : "expected 24 hex digits, got '" + v + "'";
+      },
+      "GUIDPREFIX");
+}
+
+void add_scope_flag(CLI::App& app, std::string& scope) {
+  app.add_option("--scope", scope,
+                 "run scope: partitions fjr.lane.<lane>.<scope> (set by launchers)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return valid_scope(v) ? std::string()
+                                  : "expected 1-32 characters of [0-9a-zA-Z_-], got '" + v + "'";
+          },
+          "ID"));
+}
+
+int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << prog << ": command line: " << e.what() << "\n";
+    return 2;
+  }
+  return -1;
+}
+
+int node_main(NodeRole role, int argc, char** argv) {
+  const std::string prog = std::string("fjr-") + to_string(role);
+  NodeOptions o;
+  CLI::App app{prog + ": the " + to_string(role) + " of one lane as a DDS node", prog};
+  app.add_option("--lane", o.lane, "lane id")->check(CLI::Range(0, 1'000'000));
+  add_dds_flags(app, o.dds);
+  app.add_flag("--verbose", o.verbose, "log episodes and matching on stderr");
+  if (role == NodeRole::controller) {
+    app.add_option("--test-delay-steps", o.test_delay_steps,
+                   "test hook: steps K1,K2,... whose ControlCommand is sent late")
+        ->delimiter(',')
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--test-delay-us", o.test_delay_us, "test hook: how late, in microseconds")
+        ->check(CLI::Range(0, 10'000'000));
+    app.add_option("--trace-history", o.trace_history_chunks,
+                   "trace chunks (256 rows) kept for a recorder that joins late (default 64)")
+        ->check(CLI::Range(1, 1'000'000));
+  }
+  add_scope_flag(app, o.scope);
+  app.add_option(
+         "--owner", o.owner,
+         "obey only the participant with this GUID prefix (24 hex digits; set by launchers)")
+      ->check(guid_prefix_validator());
+  if (const int code = parse_command_line(app, argc, argv, prog); code >= 0) return code;
+  if (const std::string p = dds_flags_problem(app, o.dds); !p.empty()) {
+    std::cerr << prog << ": command line: " << p << "\n";
+    return 2;
+  }
+  if (o.verbose || o.dds.network.any()) {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) != 0) host[0] = '?';
+    std::cerr << prog << "[lane " << o.lane << "]: pid " << getpid() << " on host " << host << ": "
+              << describe_network(o.dds) << "\n";
+  }
+  try {
+    return run_node(role, o);
+  } catch (const DdsError& e) {
+    std::cerr << prog << ": " << e.what() << "\n";
+    return 2;
+  } catch (const InputError& e) {  // a bad security file among them
+    std::cerr << prog << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << prog << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace fjr

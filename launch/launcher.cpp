@@ -1,0 +1,416 @@
+#include "fjr/launch/launcher.hpp"
+
+#include <sys/prctl.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "fjr/dds/dds.hpp"
+#include "fjr/dds/network.hpp"
+#include "fjr/dds/security.hpp"
+#include "fjr/dds/shm_cleanup.hpp"
+#include "fjr/lane/lane.hpp"
+#include "fjr/lane/lane_watch.hpp"
+#include "fjr/lane/node.hpp"
+#include "fjr/launch/children.hpp"
+#include "fjr/wire/wire_convert.hpp"
+
+#ifndef FJR_NODE_BUILD_DIR
+#define FJR_NODE_BUILD_DIR ""
+#endif
+
+namespace fjr {
+
+namespace fs = std::filesystem;
+
+std::string find_node(const std::string& name, const std::string& hint_dir) {
+  std::vector<fs::path> dirs;
+  if (!hint_dir.empty()) dirs.emplace_back(hint_dir);
+  if (const char* e = std::getenv("FJR_NODE_DIR"); e && *e) dirs.emplace_back(e);
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(self.parent_path());
+  if (std::strlen(FJR_NODE_BUILD_DIR) > 0) dirs.emplace_back(FJR_NODE_BUILD_DIR);
+  std::string tried;
+  for (const auto& d : dirs) {
+    const fs::path p = d / name;
+    if (access(p.c_str(), X_OK) == 0) return p.string();
+    tried += (tried.empty() ? "" : ", ") + d.string();
+  }
+  throw std::runtime_error("cannot find the node program " + name + " (looked in " + tried +
+                           "; set FJR_NODE_DIR)");
+}
+
+namespace {
+
+constexpr const char* kRoles[] = {"plant", "reference", "controller"};
+constexpr std::uint64_t kResendWarnPerSecond = 20;  // re-sent step messages per second
+
+nlohmann::json counters_json(const wire::CounterSet& c) {
+  return {{"received", c.received()},   {"accepted", c.accepted()},
+          {"resends", c.resends()},     {"duplicate", c.duplicate()},
+          {"stale", c.stale()},         {"foreign", c.foreign()},
+          {"nonfinite", c.nonfinite()}, {"bad_version", c.bad_version()},
+          {"malformed", c.malformed()}};
+}
+
+std::uint8_t wire_role_of(const std::string& role) {
+  for (std::uint8_t r : topics::kNodeRoles)
+    if (role == role_name(r)) return r;
+  return wire::ROLE_NONE;
+}
+
+// What the lane's client and status watcher ignored (ClientIgnored, LaneWatch::ignored).
+nlohmann::json ignored_json(const ClientIgnored& c, std::uint64_t watched) {
+  return {{"claim_answers", c.claim_answers},
+          {"acks", c.acks},
+          {"results", c.results},
+          {"trace", c.trace},
+          {"status", c.status},
+          {"watcher", watched},
+          {"wrong_role", c.wrong_role},
+          {"first_writer", c.first_writer}};
+}
+std::string ignored_text(const ClientIgnored& c, std::uint64_t watched) {
+  std::string t = "claim answers " + std::to_string(c.claim_answers) + ", acks " +
+                  std::to_string(c.acks) + ", results " + std::to_string(c.results) +
+                  ", trace chunks " + std::to_string(c.trace) + ", status " +
+                  std::to_string(c.status) + ", wrong role " + std::to_string(c.wrong_role) +
+                  "; status watcher (status, progress acks) " + std::to_string(watched);
+  if (!c.first_writer.empty()) t += "; first from writer " + c.first_writer;
+  return t;
+}
+
+nlohmann::json transports_json(const DdsOptions& d) {
+  nlohmann::json t = nlohmann::json::array();
+  if (!d.profile.empty()) {
+    t.push_back("profile " + d.profile);
+  } else if (d.drop_data_percent > 0) {
+    t.push_back("udpv4 (lossy test transport)");
+  } else {
+    if (d.transport != Transport::udp) t.push_back("shm");
+    if (d.transport != Transport::shm) t.push_back("udpv4");
+  }
+  return t;
+}
+
+}  // namespace
+
+EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
+                               const std::vector<std::uint32_t>& trace_members, int trace_every,
+                               std::ostream& progress, const LaunchOptions& opt,
+                               LaunchStats* stats) {
+  // Bad input first, before any process starts (exit code 2 for the caller).
+  const DdsOptions dds = dds_options_of(s);
+  // Bad security files stop the run before any node starts (each node checks its own too).
+  if (!dds.security.empty())
+    for (const char* role : {"plant", "reference", "controller", "launcher"})
+      check_security_files(dds.security, role);
+  clean_stale_shm();  // leftovers of killed processes never break this run
+
+  auto is_external = [&](const std::string& r) {
+    return std::find(s.dds.external.begin(), s.dds.external.end(), r) != s.dds.external.end();
+  };
+  std::vector<std::string> names, external;
+  for (const char* r : kRoles) (is_external(r) ? external : names).push_back(r);
+  std::vector<std::string> exes;
+  for (const auto& n : names) exes.push_back(find_node("fjr-" + n, opt.node_dir));
+
+  // The run's own partitions (scope) and the nodes' owner: this launcher's participant, whose
+  // GUID Fast DDS fixes before it is enabled (docs/wire.md, "Who a lane obeys"). With an
+  // external node the lane uses the unscoped partitions, where a node started by hand lives;
+  // the claim then keeps other clients off it.
+  // So does a run with foreign recorders (dds.observers): they subscribe to fjr.lane.<lane>.
+  const std::string scope =
+      external.empty() && s.dds.observers == 0 ? random_scope() : std::string();
+  Participant p(dds, "fjr-launcher-lane" + std::to_string(opt.lane), true);
+  // With DDS-Security the plugins adjust the GUID prefix when the participant is enabled, so
+  // the nodes are not told an owner: they are free-standing in the run's scope and the client
+  // claims them (authentication already keeps other participants out).
+  std::vector<std::string> args = {"--lane", std::to_string(opt.lane)};
+  if (!scope.empty()) {
+    args.push_back("--scope");
+    args.push_back(scope);
+  }
+  if (dds.security.empty()) {
+    args.push_back("--owner");
+    args.push_back(p.prefix_hex());
+  }
+  for (auto& f : node_flags(dds, opt.verbose_nodes)) args.push_back(f);
+
+  SignalScope signals;
+  std::vector<Child> children;
+  pid_t pgid = 0;
+  EpisodeOutcome out;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string lane_s = "lane " + std::to_string(opt.lane);
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  try {
+    std::string started;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      Child c;
+      c.node = names[i];
+      std::vector<std::string> a = args;
+      if (names[i] == "controller") {
+        a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
+        // The trace writer keeps this episode's whole trace for a late recorder (bounded, as
+        // the trace itself, by trace_max_bytes).
+        if (trace_every > 0 && !trace_members.empty()) {
+          const std::int64_t chunks =
+              trace_chunks_of(s.episode.steps, trace_every, trace_members.size());
+          if (chunks > kMinTraceHistoryChunks) {
+            a.push_back("--trace-history");
+            a.push_back(std::to_string(chunks));
+          }
+        }
+      }
+      c.pid = spawn_child(exes[i], a, pgid);
+      if (pgid == 0) pgid = c.pid;
+      children.push_back(c);
+      if (opt.on_spawn) opt.on_spawn(c.node, c.pid);
+      started += (i ? ", " : "") + c.node + " " + std::to_string(c.pid);
+    }
+    progress << "fjr: " << lane_s << " on domain " << dds.domain_id << " ("
+             << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
+             << "): started " << (started.empty() ? "nothing" : started);
+    for (const auto& e : external) progress << "; external " << e;
+    progress << "; partitions " << lane_partition(opt.lane, scope) << ", "
+             << status_partition(scope) << "\n";
+    if (dds.network.any() || !external.empty())
+      progress << "fjr: DDS: " << describe_network(dds) << "\n";
+    {
+      LaneClient client(p, opt.lane, scope);
+      LaneWatch watch(p, opt.lane, scope);
+      watch.track_nonce(client.nonce());
+      // The lane is the processes started here (and the external nodes that answer the claim):
+      // a claim answer or a status from any other process is ignored and counted.
+      const std::string here = host_name();
+      for (const auto& c : children) {
+        const std::uint8_t role = wire_role_of(c.node);
+        client.expect(role, LaneNodeId{here, c.pid});
+        watch.expect(role, here, c.pid);
+      }
+      client.on_claimed([&watch](const std::vector<LanePeer>& peers) { watch.pin(peers); });
+      p.enable();
+      ClientRunOptions co;
+      co.timeouts = timeouts_of(s.dds);
+      co.observers = s.dds.observers;
+      co.trace_members = trace_members;
+      co.trace_every = trace_every;
+      co.progress = &progress;
+      // The launcher notices a silent external node a little before the lane client does
+      // (status_loss_s), so that the reason names its host.
+      const double external_loss_s = co.timeouts.status_loss_s - 0.1;
+      std::map<std::string, SeenNode> attached;
+      auto own_check = [&](Status& st) -> std::string {
+        if (stop_requested()) {
+          st = Status::timeout;
+          const int sig = stop_signal();
+          const char* n = sig ? sigabbrev_np(sig) : nullptr;
+          return "interrupted by signal " + std::to_string(sig) +
+                 (n ? std::string(" (SIG") + n + ")" : "");
+        }
+        poll_children(children);
+        for (const auto& c : children)
+          if (c.exited) {
+            st = Status::peer_lost;
+            return describe_exit_during_episode(c, opt.lane);
+          }
+        return "";
+      };
+      // Ready: every external role announces itself (not stopping) within dds.ready_timeout.
+      // The client then claims them with the launcher's own nodes (LaneClient::run): a node
+      // that serves another client is refused with that client named.
+      std::string missing;
+      const auto wait_until = t0 + std::chrono::duration<double>(s.dds.ready_timeout_s);
+      for (;;) {
+        missing.clear();
+        for (const auto& e : external) {
+          const auto n = watch.node(e);
+          if (n && n->state != wire::LANE_STOPPING &&
+              static_cast<double>(monotonic_ns() - n->last_ns) * 1e-9 < co.timeouts.status_loss_s)
+            attached[e] = *n;
+          else
+            missing += (missing.empty() ? "" : ", ") + e;
+        }
+        Status st = Status::peer_lost;
+        if (std::string r = own_check(st); !r.empty()) {
+          out = failed_outcome(s.episode.members.size(), st, r);
+          break;
+        }
+        if (missing.empty() || std::chrono::steady_clock::now() > wait_until) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!missing.empty() && out.members.empty()) {
+        out = failed_outcome(s.episode.members.size(), Status::timeout,
+                             "no external " + missing + " announced itself on " + lane_s +
+                                 " within dds.ready_timeout = " + secs(s.dds.ready_timeout_s) +
+                                 " s (is it running with --lane " + std::to_string(opt.lane) +
+                                 " --domain " + std::to_string(dds.domain_id) + " and reachable? " +
+                                 describe_network(dds) + ")");
+      }
+      for (const auto& [role, n] : attached)
+        progress << "fjr: " << lane_s << ": using external " << describe_node(n, opt.lane)
+                 << ", fjr " << n.version << "\n";
+      // Resends climbing (loss, a slow peer): a warning once a second while they do.
+      std::int64_t next_resend_check = monotonic_ns() + 1'000'000'000;
+      std::uint64_t resends_before = 0;
+      bool resends_known = false;
+      co.check = [&](Status& st) -> std::string {
+        if (std::string r = own_check(st); !r.empty()) return r;
+        const std::int64_t now = monotonic_ns();
+        if (now >= next_resend_check) {
+          next_resend_check = now + 1'000'000'000;
+          std::uint64_t total = 0;
+          std::string who;
+          for (const char* r : kRoles)
+            if (auto n = watch.node(r)) {
+              total += n->counters.resends();
+              if (n->counters.resends() > 0)
+                who += (who.empty() ? "" : ", ") + std::string(r) + " " +
+                       std::to_string(n->counters.resends());
+            }
+          if (resends_known && total >= resends_before + kResendWarnPerSecond)
+            progress << "fjr: " << lane_s << ": warning: " << total - resends_before
+                     << " step messages re-sent in the last second (since start: " << who
+                     << "): packet loss or a slow peer\n"
+                     << std::flush;
+          resends_before = total;
+          resends_known = true;
+        }
+        for (const auto& e : external) {
+          const auto n = watch.node(e);
+          if (!n) continue;
+          st = Status::peer_lost;
+          if (n->state == wire::LANE_STOPPING)
+            return "external " + describe_node(*n, opt.lane) +
+                   " announced that it is stopping during the episode";
+          if (static_cast<double>(now - n->last_ns) * 1e-9 > external_loss_s)
+            return "external " + describe_node(*n, opt.lane) + " lost: no lane status for " +
+                   secs(external_loss_s) + " s";
+        }
+        return "";
+      };
+      ClientRunStats cs;
+      const double attach_s = elapsed();
+      if (out.members.empty()) {
+        out = client.run(s.episode, sink, co, &cs);
+        for (const auto& m : out.members)
+          if (m.status != Status::ok && !m.reason.empty()) {
+            progress << "fjr: " << lane_s << ": " << to_string(m.status) << ": " << m.reason
+                     << " (after " << elapsed() << " s)\n"
+                     << std::flush;
+            break;
+          }
+        if (const ClientIgnored ig = client.ignored(); ig.total() + watch.ignored() > 0)
+          progress << "fjr: " << lane_s
+                   << ": ignored samples from participants that are not the lane's nodes ("
+                   << ignored_text(ig, watch.ignored()) << ")\n"
+                   << std::flush;
+        // Observers (dds.observers) get a second to complete their reliable record (trace
+        // chunks still being repaired) before the nodes and their writers go away.
+        if (s.dds.observers > 0 && !stop_requested())
+          std::this_thread::sleep_for(std::chrono::seconds(1));
+      }
+      // Every node's counters after the episode: wait (up to 0.6 s) for one more status
+      // announcement of each live node (they come every 0.25 s); a node silent for a second
+      // already (stopped, hung) is not waited for.
+      std::map<std::string, std::uint64_t> heard_before;
+      for (const char* r : kRoles)
+        if (auto n = watch.node(r)) heard_before[r] = n->heard;
+      const auto cdead = std::chrono::steady_clock::now() + std::chrono::milliseconds(600);
+      for (;;) {
+        bool all = true;
+        for (const char* r : kRoles) {
+          auto n = watch.node(r);
+          if (n && n->state != wire::LANE_STOPPING && n->heard <= heard_before[r] &&
+              monotonic_ns() - n->last_ns < 1'000'000'000)
+            all = false;
+        }
+        if (all || std::chrono::steady_clock::now() > cdead) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      // External nodes are never stopped: they are released for the next client, and the
+      // launcher's own nodes are stopped by their pids below.
+      if (external.empty())
+        client.shutdown_lane();
+      else
+        client.release();
+      if (stats) {
+        stats->ready_s = cs.ready_s;
+        stats->loop_wall_s = cs.loop_wall_s;
+        stats->steps_done = cs.steps_done;
+        stats->step_median_ns = cs.step_median_ns;
+        stats->step_p99_ns = cs.step_p99_ns;
+        stats->trace_rows = cs.trace_rows;
+        stats->controller_resends = cs.controller_counters.resends();
+        stats->controller_stale = cs.controller_counters.stale();
+        stats->controller_duplicates = cs.controller_counters.duplicate();
+        const StepTimes st = watch.step_times();
+        nlohmann::json nodes = nlohmann::json::array();
+        std::set<std::string> hosts;
+        for (const char* r : kRoles) {
+          nlohmann::json j = {{"role", r}, {"external", is_external(r)}};
+          if (auto n = watch.node(r); n && n->trusted) {
+            j["host"] = n->host;
+            j["pid"] = n->pid;
+            j["version"] = n->version;
+            j["counters_since_start"] = counters_json(n->counters);
+            hosts.insert(n->host);
+          } else {
+            j["host"] = nullptr;
+          }
+          if (std::string(r) == "controller" && cs.steps_done > 0)
+            j["counters_episode"] = counters_json(cs.controller_counters);
+          nodes.push_back(std::move(j));
+        }
+        stats->transport = {
+            {"lane", opt.lane},
+            {"hosts", nlohmann::json(std::vector<std::string>(hosts.begin(), hosts.end()))},
+            {"transports", transports_json(dds)},
+            {"network", describe_network(dds)},
+            {"attach_s", attach_s},
+            {"ready_s", cs.ready_s},
+            {"steps", cs.steps_done},
+            {"step_time_us", st.blocks
+                                 ? nlohmann::json{{"median", st.median_us},
+                                                  {"p99", st.p99_us},
+                                                  {"blocks", st.blocks},
+                                                  {"what",
+                                                   "per step, over blocks of 32 steps between the "
+                                                   "controller's progress acks"}}
+                                 : nlohmann::json(nullptr)},
+            {"nodes", std::move(nodes)},
+            {"ignored", ignored_json(client.ignored(), watch.ignored())},
+            {"malformed", p.malformed()->count()}};
+      }
+      // Own children exit on the shutdown; give them a moment while our participant still lives
+      // (so the shutdown sample is delivered), then the participant goes.
+      if (external.empty()) wait_all(children, 2.0);
+    }
+    p.close();
+    stop_children(children, pgid, 0.0);
+  } catch (...) {
+    stop_children(children, pgid, 0.0);
+    throw;
+  }
+  out.wall_s = elapsed();
+  progress << "fjr: " << lane_s << " done in " << out.wall_s << " s"
+           << (external.empty() ? "" : " (external nodes left running)") << "\n";
+  return out;
+}
+
+}  // namespace fjr
