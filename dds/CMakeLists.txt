@@ -11,5 +11,5 @@ add_library(fjr_dds STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/security.cpp)
 target_include_directories(fjr_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(OpenSSL REQUIRED)
-target_link_libraries(fjr_dds PUBLIC fjr_wire fjr_runtime fastrtps fastcdr OpenSSL::Crypto)
+target_link_libraries(fjr_dds PUBLIC fjr_wire fjr_core fastrtps fastcdr OpenSSL::Crypto)
 fjr_target_warnings(fjr_dds)

@@ -11,9 +11,9 @@
 #include <ostream>
 #include <thread>
 
+#include "fjr/core/text.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/shm_cleanup.hpp"
-#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 

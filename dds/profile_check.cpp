@@ -16,7 +16,7 @@
 #include <sstream>
 #include <vector>
 
-#include "fjr/runtime/text.hpp"
+#include "fjr/core/text.hpp"
 
 namespace fjr {
 

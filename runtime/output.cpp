@@ -13,8 +13,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fjr/core/text.hpp"
 #include "fjr/runtime/process.hpp"
-#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 

@@ -70,9 +70,9 @@
 #include <system_error>
 #include <utility>
 
+#include "fjr/core/text.hpp"
 #include "fjr/core/time_grid.hpp"
 #include "fjr/runtime/output.hpp"  // hold_word
-#include "fjr/runtime/text.hpp"
 
 namespace fjr {
 
@@ -536,48 +536,6 @@ std::string plant_text(const PlantParams& p) {
 }  // namespace
 
 // -------------------------------------------------------------------------------------------------
-
-namespace {
-// Messages are one line: a key or value from the file may hold newlines or terminal escapes
-// ("a\nb": 1, k: "3\n1", block scalars), which are shown escaped, and so is a byte that is not
-// UTF-8 (\xff).
-std::string one_line(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char ch = s[i];
-    const auto u = static_cast<unsigned char>(ch);
-    if (u >= 0x80) {
-      if (const std::size_t n = utf8_length(std::string_view(s).substr(i)); n > 0) {
-        out.append(s, i, n);
-        i += n - 1;
-      } else {
-        char buf[8];
-        std::snprintf(buf, sizeof buf, "\\x%02x", u);
-        out += buf;
-      }
-    } else if (ch == '\n') {
-      out += "\\n";
-    } else if (ch == '\r') {
-      out += "\\r";
-    } else if (ch == '\t') {
-      out += "\\t";
-    } else if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", u);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
-}  // namespace
-
-InputError::InputError(const std::string& where, const std::string& key,
-                       const std::string& expected, const std::string& got)
-    : std::runtime_error(one_line(where + ": key '" + key + "': expected " + expected +
-                                  (got.empty() ? std::string() : ", got " + got))) {}
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& where, Use use) {
   const Ctx c{where};

@@ -1,6 +1,6 @@
 #include "fjr/wire/wire_check.hpp"
 
-#include "fjr/runtime/text.hpp"
+#include "fjr/core/text.hpp"
 
 namespace fjr::wire {
 

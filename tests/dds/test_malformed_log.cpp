@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/text.hpp"
 #include "fjr/dds/malformed_log.hpp"
-#include "fjr/runtime/text.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Safe text (runtime/fjr/runtime/text.hpp): what a peer or a user put into a string reaches
+// Safe text (core/fjr/core/text.hpp): what a peer or a user put into a string reaches
 // summary.json, the logs and the plot titles as valid UTF-8 without control characters, bounded;
 // and summary.json is written whatever its strings hold.
 #include <gtest/gtest.h>
@@ -12,8 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "fjr/core/text.hpp"
 #include "fjr/runtime/output.hpp"
-#include "fjr/runtime/text.hpp"
 
 namespace fs = std::filesystem;
 using namespace fjr;

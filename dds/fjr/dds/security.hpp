@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "fjr/runtime/scenario.hpp"
+#include "fjr/core/input_error.hpp"
 
 namespace fjr {
 

@@ -7,20 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/input_error.hpp"
 #include "fjr/core/network_options.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/uncertainty.hpp"
 #include "fjr/plant/cvode_solver.hpp"
 
 namespace fjr {
-
-class InputError : public std::runtime_error {
- public:
-  // "<where>: key '<key>': expected <expected>[, got <got>]"
-  InputError(const std::string& where, const std::string& key, const std::string& expected,
-             const std::string& got = "");
-  explicit InputError(const std::string& message) : std::runtime_error(message) {}
-};
 
 // The longest wait a scenario may ask for (dds.ready_timeout, dds.step_timeout,
 // pacing.watchdog): one day. The processes turn waits into int64 nanoseconds (a deadline on

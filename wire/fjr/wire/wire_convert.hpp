@@ -12,8 +12,8 @@
 #include "fjr.h"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
+#include "fjr/core/text.hpp"
 #include "fjr/core/trace_row.hpp"
-#include "fjr/runtime/text.hpp"
 #include "fjr/wire/wire_check.hpp"  // the Reader checks every sample with sample_defect
 
 namespace fjr {
@@ -34,7 +34,7 @@ inline std::int64_t trace_chunks_of(std::int64_t steps, int every, std::size_t m
 }
 inline constexpr int kMaxSineTerms = static_cast<int>(wire::MAX_SINE_TERMS);
 
-// A string field of a received sample as safe text (fjr/runtime/text.hpp): whatever a peer put
+// A string field of a received sample as safe text (fjr/core/text.hpp): whatever a peer put
 // there, what reaches a summary, a log or a reply is valid UTF-8 without control characters.
 // A string for a field of a sample to send goes through safe_text(s, N) (N the field's bound),
 // never through substr, which can cut a UTF-8 character in two.

@@ -1,5 +1,5 @@
 // Safe text: valid UTF-8 without control characters, bounded (text.hpp).
-#include "fjr/runtime/text.hpp"
+#include "fjr/core/text.hpp"
 
 #include <cstdint>
 #include <cstdio>
@@ -112,6 +112,41 @@ bool valid_utf8(std::string_view s) {
     s.remove_prefix(n);
   }
   return true;
+}
+
+// Messages are one line: a key or value from the file may hold newlines or terminal escapes
+// ("a\nb": 1, k: "3\n1", block scalars), which are shown escaped, and so is a byte that is not
+// UTF-8 (\xff).
+std::string one_line(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char ch = s[i];
+    const auto u = static_cast<unsigned char>(ch);
+    if (u >= 0x80) {
+      if (const std::size_t n = utf8_length(std::string_view(s).substr(i)); n > 0) {
+        out.append(s, i, n);
+        i += n - 1;
+      } else {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\x%02x", u);
+        out += buf;
+      }
+    } else if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\r') {
+      out += "\\r";
+    } else if (ch == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
 }
 
 }  // namespace fjr

@@ -34,4 +34,8 @@ std::size_t utf8_length(std::string_view s);
 // 0"); nothing when there is none.
 std::optional<std::string> text_problem(std::string_view in);
 
+// One line of text for a message: newlines, tabs, control bytes and bytes that are not UTF-8
+// are shown escaped (\n, \t, \x1b, \xff); valid UTF-8 stays as it is.
+std::string one_line(const std::string& s);
+
 }  // namespace fjr
