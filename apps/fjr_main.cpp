@@ -14,6 +14,11 @@
 #include <memory>
 #include <sstream>
 
+#include "fjr/config/objective.hpp"
+#include "fjr/config/overrides.hpp"
+#include "fjr/config/parse.hpp"
+#include "fjr/config/resolved.hpp"
+#include "fjr/config/validate.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
@@ -21,7 +26,6 @@
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/robust.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 #include "paper_command.hpp"
 #ifdef FJR_WITH_DDS
 #include "fjr/dds/network.hpp"

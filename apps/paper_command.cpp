@@ -11,7 +11,7 @@
 #include <iostream>
 #include <vector>
 
-#include "fjr/runtime/scenario.hpp"
+#include "fjr/config/scenario.hpp"
 
 extern char** environ;
 

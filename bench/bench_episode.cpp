@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "fjr/config/parse.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 using namespace fjr;
 

@@ -4,11 +4,11 @@
 
 #include <iostream>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/lane/lane.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <thread>
 
+#include "fjr/config/resolved.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/security.hpp"
 #include "fjr/lane/timeouts.hpp"

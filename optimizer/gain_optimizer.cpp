@@ -10,6 +10,7 @@
 #include <nlopt.hpp>
 #include <sstream>
 
+#include "fjr/config/objective.hpp"
 #include "fjr/controller/backstepping.hpp"
 #include "fjr/core/time_grid.hpp"
 #include "fjr/runtime/output.hpp"

@@ -7,6 +7,9 @@
 #include <iterator>
 #include <sstream>
 
+#include "fjr/config/diff.hpp"
+#include "fjr/config/objective.hpp"
+#include "fjr/config/resolved.hpp"
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/robust.hpp"
 

@@ -23,6 +23,8 @@
 #include <optional>
 #include <string>
 
+#include "fjr/config/overrides.hpp"
+#include "fjr/config/parse.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/node.hpp"
 #include "fjr/lane/node_cli.hpp"
@@ -30,7 +32,6 @@
 #include "fjr/launch/children.hpp"
 #include "fjr/launch/distributed_evaluator.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 using namespace fjr;
 

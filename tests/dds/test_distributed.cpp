@@ -29,6 +29,8 @@
 #include <thread>
 
 #include "../support/dds_runs.hpp"
+#include "fjr/config/objective.hpp"
+#include "fjr/config/parse.hpp"
 #include "fjr/controller/backstepping.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/lane.hpp"
@@ -36,7 +38,6 @@
 #include "fjr/launch/launcher.hpp"
 #include "fjr/plant/plant.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 #include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 

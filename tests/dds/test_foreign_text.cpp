@@ -28,10 +28,10 @@
 #include <thread>
 #include <vector>
 
+#include "fjr/config/parse.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 #include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 

@@ -13,9 +13,9 @@
 #include <thread>
 
 #include "../support/dds_runs.hpp"
+#include "fjr/config/parse.hpp"
 #include "fjr/launch/launcher.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace {
 

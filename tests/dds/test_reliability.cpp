@@ -29,6 +29,7 @@
 #include <thread>
 
 #include "../support/dds_runs.hpp"
+#include "fjr/config/scenario.hpp"
 #include "fjr/controller/backstepping.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/dds/dds.hpp"
@@ -39,7 +40,6 @@
 #include "fjr/plant/plant.hpp"
 #include "fjr/plant/plant_role.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 #include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
 

@@ -4,7 +4,7 @@
 # a generated, deterministic corpus (scenarios/*.yaml, hand-written inputs and their mutations),
 # bounded by 20000 inputs or 60 s. Needs no libFuzzer.
 add_executable(fuzz_scenario_driver fuzz_driver.cpp fuzz_scenario.cpp)
-target_link_libraries(fuzz_scenario_driver PRIVATE fjr_runtime)
+target_link_libraries(fuzz_scenario_driver PRIVATE fjr_config)
 fjr_target_warnings(fuzz_scenario_driver)
 add_test(NAME FuzzScenarioParser
          COMMAND fuzz_scenario_driver --seeds ${FJR_SOURCE_ROOT}/scenarios --iterations 20000
@@ -16,8 +16,8 @@ set_tests_properties(FuzzScenarioParser PROPERTIES TIMEOUT 180 LABELS fuzz)
 #         -DFJR_BUILD_BENCH=OFF -DFJR_FUZZ_LIBFUZZER=ON
 #   cmake --build build-fuzz --target fuzz_scenario
 #   build-fuzz/tests/fuzz/fuzz_scenario -max_total_time=300 CORPUS_DIR scenarios
-# runtime/scenario.cpp is compiled into the target again with the fuzzer's coverage
-# instrumentation (the copy in libfjr_runtime.a is then not linked), with ASan and UBSan.
+# The sources of config/ are compiled into the target again with the fuzzer's coverage
+# instrumentation (the copies in libfjr_config.a are then not linked), with ASan and UBSan.
 option(FJR_FUZZ_LIBFUZZER "Build the libFuzzer target fuzz_scenario (needs clang)" OFF)
 if(FJR_FUZZ_LIBFUZZER)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -25,10 +25,13 @@ if(FJR_FUZZ_LIBFUZZER)
                         "not ${CMAKE_CXX_COMPILER_ID}")
   endif()
   set(FJR_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g)
-  add_executable(fuzz_scenario fuzz_scenario.cpp ${FJR_SOURCE_ROOT}/runtime/scenario.cpp)
+  set(FJR_CONFIG_SOURCES detail.cpp diff.cpp objective.cpp overrides.cpp parse.cpp resolved.cpp
+                         validate.cpp)
+  list(TRANSFORM FJR_CONFIG_SOURCES PREPEND ${FJR_SOURCE_ROOT}/config/)
+  add_executable(fuzz_scenario fuzz_scenario.cpp ${FJR_CONFIG_SOURCES})
   target_compile_options(fuzz_scenario PRIVATE ${FJR_FUZZ_FLAGS})
   target_link_options(fuzz_scenario PRIVATE ${FJR_FUZZ_FLAGS})
-  target_link_libraries(fuzz_scenario PRIVATE fjr_runtime)
+  target_link_libraries(fuzz_scenario PRIVATE fjr_config yaml-cpp)
   fjr_target_warnings(fuzz_scenario)
   # A short bounded run in ctest; the corpus grows in the build directory.
   set(FJR_FUZZ_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/corpus)

@@ -15,7 +15,8 @@
 #include <exception>
 #include <string>
 
-#include "fjr/runtime/scenario.hpp"
+#include "fjr/config/parse.hpp"
+#include "fjr/config/resolved.hpp"
 
 namespace {
 

@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "fjr/config/parse.hpp"
 #include "fjr/launch/children.hpp"
 #include "fjr/launch/launcher.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr::testing {
 

@@ -5,6 +5,9 @@
 #include <cstring>
 
 #include "../support/paper_values.hpp"
+#include "fjr/config/objective.hpp"
+#include "fjr/config/parse.hpp"
+#include "fjr/config/validate.hpp"
 #include "fjr/controller/backstepping.hpp"
 #include "fjr/optimizer/gain_optimizer.hpp"
 

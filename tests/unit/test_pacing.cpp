@@ -9,12 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "fjr/config/overrides.hpp"
+#include "fjr/config/parse.hpp"
+#include "fjr/config/resolved.hpp"
 #include "fjr/core/command_hold.hpp"
 #include "fjr/core/pacing.hpp"
 #include "fjr/core/realtime_start.hpp"
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <cstdio>
 
 #include "../support/paper_values.hpp"
+#include "fjr/config/parse.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 using namespace fjr;
 

@@ -9,8 +9,11 @@
 #include <functional>
 #include <string>
 
+#include "fjr/config/overrides.hpp"
+#include "fjr/config/parse.hpp"
+#include "fjr/config/resolved.hpp"
+#include "fjr/config/validate.hpp"
 #include "fjr/core/time_grid.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fs = std::filesystem;
 using namespace fjr;

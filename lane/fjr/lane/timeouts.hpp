@@ -4,7 +4,7 @@
 // keep the defaults for the rest.
 #include <algorithm>
 
-#include "fjr/runtime/scenario.hpp"
+#include "fjr/config/scenario.hpp"
 
 namespace fjr {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/dds/dds.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/core/trace_row.hpp"
 #include "fjr/runtime/runners.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

@@ -6,8 +6,8 @@
 // announcements and runs the same optimize job as `fjr optimize --in-process`.
 #include <ostream>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

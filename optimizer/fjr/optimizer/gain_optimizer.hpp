@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "fjr/config/objective.hpp"
 #include "fjr/optimizer/evaluator.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

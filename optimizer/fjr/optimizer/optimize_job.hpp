@@ -6,9 +6,9 @@
 #include <ostream>
 #include <string>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/optimizer/evaluator.hpp"
 #include "fjr/optimizer/gain_optimizer.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

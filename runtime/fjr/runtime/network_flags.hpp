@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/core/network_options.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 

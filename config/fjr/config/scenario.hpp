@@ -1,9 +1,10 @@
 #pragma once
-// Scenario files (YAML, scenarios/*.yaml): an episode plus how to run it. Every error a user
-// can make is an InputError whose message names the file, the key and what was expected; the
-// command line turns it into one line on stderr and exit code 2.
+// The scenario aggregate (scenarios/*.yaml): an episode plus how to run it, plain structs with
+// their defaults. Reading one is fjr/config/parse.hpp, checking it fjr/config/validate.hpp;
+// every error a user can make is an InputError whose message names the file, the key and what
+// was expected; the command line turns it into one line on stderr and exit code 2.
+#include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -111,66 +112,5 @@ inline constexpr std::int64_t kTraceRowBytes = 280;
 // Which command a scenario is loaded for. Validation checks only the keys that command reads:
 // `run` does not check the optimizer section; `all` (what `fjr validate` checks) checks both.
 enum class Use { run, optimize, all };
-// optimizer.objective parsed: kind nominal | mean | worst | cvar, alpha for cvar.
-struct ObjectiveKind {
-  enum Kind { nominal, mean, worst, cvar } kind = nominal;
-  double alpha = 1.0;
-};
-std::optional<ObjectiveKind> objective_of(const std::string& text);
-// The aggregate of the sampled J: mean, max, or the mean of the ceil(alpha N) largest (a sum in
-// ascending order of the sorted values, so the bits do not depend on the input order for cvar
-// and worst; mean sums in sample order).
-double aggregate_J(const ObjectiveKind& k, const std::vector<double>& J);
-// The scenario's episode with one member per sampled plant (seed `seed`, n plants): the gains
-// and seed of member 0, the sampled plant as the member's truth, the nominal model.
-EpisodeSpec sampled_episode(const Scenario& s, std::uint64_t seed, int n);
-
-// Reads and validates a scenario file; throws InputError.
-Scenario load_scenario(const std::string& path, Use use = Use::all);
-// Parses YAML text (`where` names the source in messages); throws InputError.
-Scenario parse_scenario(const std::string& yaml_text, const std::string& where, Use use = Use::all);
-
-// Command-line overrides of scenario entries.
-struct Overrides {
-  std::optional<Gains> gains;          // --gains a,b,c,d (all members)
-  std::optional<double> R;             // --R
-  std::optional<double> h;             // --h [s]
-  std::optional<Hold> hold;            // --hold zoh|affine
-  std::optional<std::uint64_t> seed;   // --seed (member m gets seed + m)
-  std::optional<int> nodes;            // --nodes
-  std::optional<int> domain_id;        // --domain
-  std::optional<int> lanes;            // --lanes
-  std::optional<double> realtime_rtf;  // --realtime [RTF]: pacing.mode realtime at this rtf
-  std::optional<int> trace_every;      // --trace-every
-};
-// Applies and re-validates; a bad value throws InputError naming the flag as the key.
-void apply_overrides(Scenario& s, const Overrides& o, Use use = Use::all);
-// Parses "a,b,c,d" for --gains; throws InputError("--gains", ...).
-Gains parse_gains(const std::string& text);
-Hold parse_hold(const std::string& text, const std::string& where, const std::string& key);
-// Checks physical sanity: positive inertias and stiffness, h > 0, T a whole number of steps,
-// finite gains, 1..64 members, nodes 1..8, noise holds a whole number of steps, the trace
-// within trace_max_bytes, ...; the optimizer section only when `use` is optimize or all.
-void validate(const Scenario& s, Use use = Use::all);
-// rows * kTraceRowBytes for `traced_members` trace files, rows = steps / trace_every + 1.
-std::int64_t estimated_trace_bytes(const Scenario& s, std::size_t traced_members);
-// Throws InputError(where, key, ...) with the estimate and how to lower it (trace_every) when
-// estimated_trace_bytes(s, traced_members) > s.trace_max_bytes.
-void check_trace_size(const Scenario& s, std::size_t traced_members, const std::string& where,
-                      const std::string& key);
-
-// The scenario with every default and override filled in; load_scenario of it gives back the
-// same Scenario (doubles printed with 17 significant digits).
-std::string resolved_yaml(const Scenario& s);
-
-// The first value that differs between two YAML documents (maps compared key by key, sequences
-// element by element): its dotted key ("cost.R", "members[0].gains[1]") and both values, numbers
-// in their shortest form; nothing when the documents are equal. Throws InputError(where_a, ...)
-// when `a` is not YAML.
-struct YamlDifference {
-  std::string key, a, b;
-};
-std::optional<YamlDifference> first_yaml_difference(const std::string& a, const std::string& b,
-                                                    const std::string& where_a);
 
 }  // namespace fjr

@@ -1,0 +1,653 @@
+// Scenario files: parsing (YAML text -> Scenario).
+//
+// Format (YAML; every key is optional and takes the default of the structs in
+// core/fjr/core/spec.hpp, plant/fjr/plant/cvode_solver.hpp and config/fjr/config/scenario.hpp; an
+// unknown key is an error that names the key and lists the allowed ones):
+//
+//   name: paper_r10          # default: the file name without its extension
+//   T: 7.0                   # s, horizon; a whole number of steps h
+//   h: 0.001                 # s, communication step (a whole number of nanoseconds)
+//   hold: zoh                # zoh | affine
+//   nodes: 2                 # Gauss-Legendre nodes per step, 1..8
+//   max_substep: 2.5e-4      # s, the fixed integrator substep inside a step is at most this
+//   x0: [0, 0, 0, 0]         # initial state x1..x4
+//   plant: {k: 31.0, Mgl: 0.8, Jm: 0.004, I: 0.031, gravity_sign: 1}   # the truth
+//   model: {...}             # the controller's copy; keys default to the values of `plant`
+//   reference: {type: paper}
+//              # or {type: sines, offset: 1, terms: [{amplitude: 0.5, omega: 1, phase: 0}]}
+//              # or {type: rest_to_rest, from: 0, to: 1, start: 0.5, duration: 2}  (times in s)
+//   cost: {Q: [1, 0.01, 0.01, 0.01], R: 10}      # Q is the diagonal
+//   metrics: {tube_radius: 0.01, settle_time: 3.0}  # max |e_i| is reported for t >= settle_time
+//   gains: [3.28, -703.66, 1416.4, 25.2]   # one member with these gains, or the default gains
+//                                          # of the members that give none
+//   members:                 # 1..64 members; every key optional
+//     - {gains: [...], seed: 1, plant: {...}, model: {...}}
+//                            # a member's plant keys default to `plant`, its model keys to `model`
+//   seed: 1                  # member m's seed defaults to seed + m
+//   disturbances:
+//     motor_noise: {sigma: 0.1, hold: 0.001}   # N m; hold in s, a whole number of steps
+//     link_noise: {sigma: 0.0, hold: 0.001}
+//     sensor_noise: [0, 0, 0, 0]               # sigma per measured state component
+//     step_torque: {channel: motor, value: 0.5, time: 2.0}   # motor | link; time in s, a whole
+//                                              # number of steps; `enabled` defaults to true
+//                                              # when the key is present
+//   continuous: {rtol: 1.0e-10, atol: 1.0e-12, max_steps: 1000000}
+//   dds: {domain: 42, profile: "", transport: shm+udp, data_sharing: false, ready_timeout: 10,
+//         step_timeout: 3, lanes: 1, observers: 0}
+//        # profile: a Fast DDS XML file; a relative path is taken relative to the scenario file
+//        # security: DIR of `fjr security init` (DDS-Security on), relative like profile
+//        # (stored absolute)
+//   dds.network: {interfaces: [10.77.0.2], peers: [10.77.0.1], discovery_server: "10.77.0.1:11811",
+//                 multicast: true, max_participants_per_host: 0}   # default: loopback only
+//   dds.external: [plant]    # roles that run elsewhere: the launchers attach to them
+//   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
+//               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
+//               finish: polish}   # polish | none
+//        # checked only when the scenario is loaded for `fjr optimize` (or `fjr validate`)
+//   trace_every: 1           # write every n-th step to trace.csv
+//   trace_max_bytes: 1000000000   # refuse a run whose trace would be larger (estimated)
+//   pacing: {mode: lockstep, rtf: 1.0, deadline: 0.0005, on_miss: hold, watchdog: 0.01,
+//            safe_torque: 0}   # realtime: the plant paces steps at h / rtf (pacing.hpp);
+//                              # watchdog defaults to 10 h
+//
+// Times are converted to integer nanoseconds with llround; a time that is not a whole number of
+#include "fjr/config/parse.hpp"
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include "detail.hpp"
+#include "fjr/config/validate.hpp"
+#include "fjr/core/text.hpp"
+#include "fjr/core/time_grid.hpp"
+
+namespace fjr {
+
+using namespace config_detail;
+
+namespace {
+
+constexpr const char* kHoldWords = "one of zoh, affine";
+const std::vector<std::string> kSpreads{"uniform", "normal"};
+
+// A quoted scalar ("31", '31') or one tagged !!str is a string, never a number.
+// Ignores every event: used only to count the documents of a text.
+class NoEvents : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// True if the text holds more than one YAML document. Stops after the second: yaml-cpp 0.7's
+// LoadAll never ends on a stray top-level ',' (each call yields another empty document) and
+// grows memory without bound.
+bool more_than_one_document(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  NoEvents ignore;
+  int docs = 0;
+  while (docs < 2 && parser.HandleNextDocument(ignore)) ++docs;
+  return docs > 1;
+}
+
+bool is_quoted(const YAML::Node& n) {
+  return n.IsScalar() && (n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str");
+}
+
+// What a node is, for the "got" part of a message.
+std::string describe(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "nothing (null)";
+  if (n.IsScalar()) return is_quoted(n) ? "the string \"" + n.Scalar() + "\"" : n.Scalar();
+  if (n.IsSequence()) return "a list of " + std::to_string(n.size()) + " items";
+  return "a mapping";
+}
+
+// A YAML mapping whose keys are checked against a list of allowed keys.
+class MapReader {
+ public:
+  MapReader(const Ctx& ctx, const YAML::Node& node, std::string prefix,
+            std::vector<std::string> allowed)
+      : ctx_(ctx), prefix_(std::move(prefix)) {
+    if (!node.IsDefined() || node.IsNull()) return;  // an empty mapping
+    if (!node.IsMap())
+      ctx_.fail(prefix_.empty() ? "(top level)" : prefix_,
+                "a mapping of keys (" + join(allowed) + ")", describe(node));
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar())
+        ctx_.fail(prefix_.empty() ? "(top level)" : prefix_, "scalar key names",
+                  describe(it->first));
+      const std::string k = it->first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+        ctx_.fail(key(k), "one of the keys " + join(allowed), "an unknown key");
+      for (const auto& e : entries_)
+        if (e.first == k) ctx_.fail(key(k), "each key at most once", "it twice");
+      entries_.emplace_back(k, it->second);
+    }
+  }
+  bool has(const std::string& k) const { return find(k) != nullptr; }
+  const YAML::Node& get(const std::string& k) const { return *find(k); }
+  std::string key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
+  const Ctx& ctx() const { return ctx_; }
+
+ private:
+  const YAML::Node* find(const std::string& k) const {
+    for (const auto& e : entries_)
+      if (e.first == k) return &e.second;
+    return nullptr;
+  }
+  const Ctx& ctx_;
+  std::string prefix_;
+  std::vector<std::pair<std::string, YAML::Node>> entries_;
+};
+
+// A path in the scenario file `where` (dds.profile, dds.security): a relative one is relative
+// to that file's folder; the result is absolute, so that scenario.resolved.yaml reruns from
+// any directory. "" stays "".
+std::string path_of_scenario(const std::string& where, const std::string& p) {
+  namespace fs = std::filesystem;
+  if (p.empty()) return p;
+  std::error_code ec;
+  fs::path r(p);
+  if (r.is_relative() && fs::is_regular_file(fs::path(where), ec))
+    r = fs::path(where).parent_path() / r;
+  return fs::absolute(r, ec).lexically_normal().string();
+}
+
+double read_number(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar() || is_quoted(n)) c.fail(key, "a number", describe(n));
+  auto v = scalar_to_double(n.Scalar());
+  if (!v) c.fail(key, "a number", describe(n));
+  if (!std::isfinite(*v)) c.fail(key, "a finite number", describe(n));
+  return *v;
+}
+
+long long read_integer(const Ctx& c, const YAML::Node& n, const std::string& key,
+                       long long lo = std::numeric_limits<int>::min(),
+                       long long hi = std::numeric_limits<int>::max()) {
+  if (!n.IsScalar() || is_quoted(n)) c.fail(key, "an integer", describe(n));
+  std::string t = n.Scalar();
+  if (!t.empty() && t[0] == '+') t.erase(0, 1);
+  long long v = 0;
+  auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
+    c.fail(key, "an integer", describe(n));
+  if (v < lo || v > hi) c.fail(key, Ctx::range_text(lo, hi), describe(n));
+  return v;
+}
+
+std::uint64_t read_seed(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar() || is_quoted(n)) c.fail(key, "a non-negative integer", describe(n));
+  std::string t = n.Scalar();
+  if (!t.empty() && t[0] == '+') t.erase(0, 1);
+  std::uint64_t v = 0;
+  auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
+    c.fail(key, "a non-negative integer", describe(n));
+  return v;
+}
+
+bool read_bool(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  bool v = false;
+  if (!n.IsScalar() || is_quoted(n) || !YAML::convert<bool>::decode(n, v))
+    c.fail(key, "true or false", describe(n));
+  return v;
+}
+
+std::string read_string(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (n.IsNull()) return "";
+  if (!n.IsScalar()) c.fail(key, "a string", describe(n));
+  return n.Scalar();
+}
+
+// A list of strings ([] or null: empty).
+std::vector<std::string> read_string_list(const Ctx& c, const YAML::Node& n,
+                                          const std::string& key) {
+  std::vector<std::string> v;
+  if (n.IsNull()) return v;
+  if (!n.IsSequence()) c.fail(key, "a list of strings", describe(n));
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) c.fail(key, "a list of strings", describe(n[i]));
+    v.push_back(n[i].Scalar());
+  }
+  return v;
+}
+
+std::size_t read_choice(const Ctx& c, const YAML::Node& n, const std::string& key,
+                        const std::vector<std::string>& words) {
+  if (!n.IsScalar()) c.fail(key, one_of(words), describe(n));
+  auto it = std::find(words.begin(), words.end(), n.Scalar());
+  if (it == words.end()) c.fail(key, one_of(words), describe(n));
+  return static_cast<std::size_t>(it - words.begin());
+}
+
+Vec4 read_vec4(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsSequence() || n.size() != 4) c.fail(key, "a list of 4 numbers", describe(n));
+  Vec4 v{};
+  for (std::size_t i = 0; i < 4; ++i)
+    v[i] = read_number(c, n[i], key + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+// A time in seconds, returned in integer nanoseconds.
+std::int64_t read_time_ns(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  const double s = read_number(c, n, key);
+  auto ns = to_ns(s);
+  if (!ns && !(std::fabs(s) < 9.0e9))  // what to_ns can hold in int64 nanoseconds
+    c.fail(key, "a time in seconds of at most 9e9 s (285 years)", describe(n));
+  if (!ns) c.fail(key, "a time in seconds that is a whole number of nanoseconds", describe(n));
+  return *ns;
+}
+
+PlantParams read_plant(const Ctx& c, const YAML::Node& n, const std::string& prefix,
+                       PlantParams p) {
+  MapReader m(c, n, prefix, {"k", "Mgl", "Jm", "I", "gravity_sign"});
+  if (m.has("k")) p.k = read_number(c, m.get("k"), m.key("k"));
+  if (m.has("Mgl")) p.Mgl = read_number(c, m.get("Mgl"), m.key("Mgl"));
+  if (m.has("Jm")) p.Jm = read_number(c, m.get("Jm"), m.key("Jm"));
+  if (m.has("I")) p.I = read_number(c, m.get("I"), m.key("I"));
+  if (m.has("gravity_sign"))
+    p.gravity_sign = read_number(c, m.get("gravity_sign"), m.key("gravity_sign"));
+  return p;
+}
+
+NoiseSpec read_noise(const Ctx& c, const YAML::Node& n, const std::string& prefix) {
+  NoiseSpec s;
+  MapReader m(c, n, prefix, {"sigma", "hold"});
+  if (m.has("sigma")) s.sigma = read_number(c, m.get("sigma"), m.key("sigma"));
+  if (m.has("hold")) s.hold_ns = read_time_ns(c, m.get("hold"), m.key("hold"));
+  return s;
+}
+
+ReferenceSpec read_reference(const Ctx& c, const YAML::Node& n) {
+  ReferenceSpec r;
+  const std::vector<std::string> types{"paper", "sines", "rest_to_rest"};
+  std::size_t type = 0;
+  if (n.IsMap() && n["type"]) type = read_choice(c, n["type"], "reference.type", types);
+  r.kind = static_cast<ReferenceKind>(type);
+  std::vector<std::string> allowed{"type"};
+  if (r.kind == ReferenceKind::sines) allowed.insert(allowed.end(), {"offset", "terms"});
+  if (r.kind == ReferenceKind::rest_to_rest)
+    allowed.insert(allowed.end(), {"from", "to", "start", "duration"});
+  MapReader m(c, n, "reference", allowed);
+  if (r.kind == ReferenceKind::sines) {
+    if (m.has("offset")) r.offset = read_number(c, m.get("offset"), m.key("offset"));
+    if (m.has("terms")) {
+      const YAML::Node& t = m.get("terms");
+      if (!t.IsSequence()) c.fail("reference.terms", "a list of sine terms", describe(t));
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        const std::string p = "reference.terms[" + std::to_string(i) + "]";
+        MapReader tm(c, t[i], p, {"amplitude", "omega", "phase"});
+        SineTerm s;
+        if (tm.has("amplitude"))
+          s.amplitude = read_number(c, tm.get("amplitude"), tm.key("amplitude"));
+        if (tm.has("omega")) s.omega = read_number(c, tm.get("omega"), tm.key("omega"));
+        if (tm.has("phase")) s.phase = read_number(c, tm.get("phase"), tm.key("phase"));
+        r.terms.push_back(s);
+      }
+    }
+  } else if (r.kind == ReferenceKind::rest_to_rest) {
+    if (m.has("from")) r.from = read_number(c, m.get("from"), m.key("from"));
+    if (m.has("to")) r.to = read_number(c, m.get("to"), m.key("to"));
+    if (m.has("start")) r.start_ns = read_time_ns(c, m.get("start"), m.key("start"));
+    if (m.has("duration")) r.duration_ns = read_time_ns(c, m.get("duration"), m.key("duration"));
+  }
+  return r;
+}
+
+MemberSpec read_member(const Ctx& c, const YAML::Node& n, std::size_t i, const Gains& gains,
+                       std::uint64_t seed, const PlantParams& plant, const PlantParams& model) {
+  const std::string p = "members[" + std::to_string(i) + "]";
+  MapReader m(c, n, p, {"gains", "seed", "plant", "model"});
+  MemberSpec s;
+  s.gains = m.has("gains") ? read_vec4(c, m.get("gains"), m.key("gains")) : gains;
+  s.seed = m.has("seed") ? read_seed(c, m.get("seed"), m.key("seed")) : seed + i;
+  if (m.has("plant")) s.plant = read_plant(c, m.get("plant"), m.key("plant"), plant);
+  if (m.has("model")) s.model = read_plant(c, m.get("model"), m.key("model"), model);
+  return s;
+}
+
+// The largest step h' <= target that the episode can be re-gridded to (regrid_problem): the
+// target itself, else the largest multiple m h of the episode's own h below it (m = 1 fits
+// whenever the episode is valid); the episode's h when it is above the target.
+std::int64_t fitting_step(const EpisodeSpec& ep, std::int64_t target_ns) {
+  if (ep.h_ns <= 0 || regrid_problem(ep, target_ns).empty()) return target_ns;
+  for (std::int64_t m = target_ns / ep.h_ns; m > 1; --m)
+    if (regrid_problem(ep, m * ep.h_ns).empty()) return m * ep.h_ns;
+  return ep.h_ns;
+}
+
+}  // namespace
+
+// -------------------------------------------------------------------------------------------------
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& where, Use use) {
+  const Ctx c{where};
+  YAML::Node root;
+  try {
+    // One document: YAML::Load would silently drop everything after a second `---` (and
+    // reads a lone "," as an empty document).
+    if (more_than_one_document(yaml_text))
+      throw InputError(where, "(top level)", "one YAML document",
+                       "a second document (after ---, or a stray ',' ']' or '}')");
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(one_line(where + ":" + std::to_string(e.mark.line + 1) + ":" +
+                              std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg));
+  } catch (const YAML::Exception& e) {
+    throw InputError(one_line(where + ": cannot parse YAML: " + e.msg));
+  }
+
+  Scenario s;
+  s.path = where;
+  EpisodeSpec& ep = s.episode;
+  try {
+    MapReader m(c, root, "", {"name",       "T",
+                              "h",          "hold",
+                              "nodes",      "max_substep",
+                              "x0",         "plant",
+                              "model",      "reference",
+                              "cost",       "metrics",
+                              "gains",      "members",
+                              "seed",       "disturbances",
+                              "continuous", "dds",
+                              "optimizer",  "trace_every",
+                              "pacing",     "trace_max_bytes",
+                              "uncertainty"});
+
+    // Without `name:`, the file's name, made safe text (validate() checks a given name).
+    s.name = m.has("name") ? read_string(c, m.get("name"), "name")
+                           : safe_text(std::filesystem::path(where).stem().string(), kMaxNameBytes);
+
+    // Time grid: T and h in seconds -> integer ns; T = steps * h exactly.
+    if (m.has("h")) ep.h_ns = read_time_ns(c, m.get("h"), "h");
+    if (ep.h_ns <= 0)
+      c.fail("h", "a positive step in seconds", m.has("h") ? describe(m.get("h")) : "");
+    std::int64_t T_ns = 7'000'000'000;
+    if (m.has("T")) T_ns = read_time_ns(c, m.get("T"), "T");
+    if (T_ns <= 0)
+      c.fail("T", "a positive horizon in seconds", m.has("T") ? describe(m.get("T")) : "");
+    if (T_ns % ep.h_ns != 0)
+      c.fail("T", "a whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
+             m.has("T") ? describe(m.get("T")) : "the default T = " + ns_to_s(T_ns) + " s");
+    ep.steps = T_ns / ep.h_ns;
+
+    if (m.has("hold")) ep.hold = parse_hold(read_string(c, m.get("hold"), "hold"), where, "hold");
+    if (m.has("nodes")) ep.nodes = static_cast<int>(read_integer(c, m.get("nodes"), "nodes"));
+    if (m.has("max_substep"))
+      ep.max_substep_s = read_number(c, m.get("max_substep"), "max_substep");
+    if (m.has("x0")) ep.x0 = read_vec4(c, m.get("x0"), "x0");
+
+    if (m.has("plant")) ep.plant = read_plant(c, m.get("plant"), "plant", ep.plant);
+    ep.model = m.has("model") ? read_plant(c, m.get("model"), "model", ep.plant) : ep.plant;
+
+    if (m.has("reference")) ep.reference = read_reference(c, m.get("reference"));
+
+    if (m.has("cost")) {
+      MapReader cm(c, m.get("cost"), "cost", {"Q", "R"});
+      if (cm.has("Q")) ep.Q = read_vec4(c, cm.get("Q"), "cost.Q");
+      if (cm.has("R")) ep.R = read_number(c, cm.get("R"), "cost.R");
+    }
+    if (m.has("metrics")) {
+      MapReader mm(c, m.get("metrics"), "metrics", {"tube_radius", "settle_time"});
+      if (mm.has("tube_radius"))
+        ep.tube_radius = read_number(c, mm.get("tube_radius"), "metrics.tube_radius");
+      if (mm.has("settle_time"))
+        ep.settle_ns = read_time_ns(c, mm.get("settle_time"), "metrics.settle_time");
+    }
+
+    // Members: `gains` is one member, or the default gains of listed members.
+    Gains gains = MemberSpec{}.gains;
+    if (m.has("gains")) gains = read_vec4(c, m.get("gains"), "gains");
+    std::uint64_t seed = 1;
+    if (m.has("seed")) seed = read_seed(c, m.get("seed"), "seed");
+    ep.members.clear();
+    if (m.has("members")) {
+      const YAML::Node& mn = m.get("members");
+      if (!mn.IsSequence()) c.fail("members", "a list of members", describe(mn));
+      for (std::size_t i = 0; i < mn.size(); ++i)
+        ep.members.push_back(read_member(c, mn[i], i, gains, seed, ep.plant, ep.model));
+    } else {
+      MemberSpec one;
+      one.gains = gains;
+      one.seed = seed;
+      ep.members.push_back(one);
+    }
+
+    if (m.has("disturbances")) {
+      MapReader dm(c, m.get("disturbances"), "disturbances",
+                   {"motor_noise", "link_noise", "sensor_noise", "step_torque"});
+      Disturbances& d = ep.disturbances;
+      if (dm.has("motor_noise"))
+        d.motor = read_noise(c, dm.get("motor_noise"), "disturbances.motor_noise");
+      if (dm.has("link_noise"))
+        d.link = read_noise(c, dm.get("link_noise"), "disturbances.link_noise");
+      if (dm.has("sensor_noise"))
+        d.sensor_sigma = read_vec4(c, dm.get("sensor_noise"), "disturbances.sensor_noise");
+      if (dm.has("step_torque")) {
+        MapReader st(c, dm.get("step_torque"), "disturbances.step_torque",
+                     {"enabled", "channel", "value", "time"});
+        d.step.enabled =
+            st.has("enabled") ? read_bool(c, st.get("enabled"), st.key("enabled")) : true;
+        if (st.has("channel"))
+          d.step.channel = static_cast<TorqueChannel>(
+              read_choice(c, st.get("channel"), st.key("channel"), {"motor", "link"}));
+        if (st.has("value")) d.step.value = read_number(c, st.get("value"), st.key("value"));
+        if (st.has("time")) d.step.start_ns = read_time_ns(c, st.get("time"), st.key("time"));
+      }
+    }
+
+    if (m.has("continuous")) {
+      MapReader cm(c, m.get("continuous"), "continuous", {"rtol", "atol", "max_steps"});
+      if (cm.has("rtol")) s.continuous.rtol = read_number(c, cm.get("rtol"), cm.key("rtol"));
+      if (cm.has("atol")) s.continuous.atol = read_number(c, cm.get("atol"), cm.key("atol"));
+      if (cm.has("max_steps"))
+        s.continuous.max_steps = static_cast<long>(read_integer(
+            c, cm.get("max_steps"), cm.key("max_steps"), 1, std::numeric_limits<long>::max()));
+    }
+
+    if (m.has("dds")) {
+      MapReader dm(c, m.get("dds"), "dds",
+                   {"domain", "profile", "transport", "data_sharing", "ready_timeout",
+                    "step_timeout", "lanes", "security", "network", "external", "observers"});
+      DdsConfig& d = s.dds;
+      if (dm.has("domain"))
+        d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
+      if (dm.has("profile"))
+        d.profile = path_of_scenario(where, read_string(c, dm.get("profile"), "dds.profile"));
+      if (dm.has("security"))
+        d.security = path_of_scenario(where, read_string(c, dm.get("security"), "dds.security"));
+      if (dm.has("network")) {
+        MapReader nm(
+            c, dm.get("network"), "dds.network",
+            {"interfaces", "peers", "discovery_server", "multicast", "max_participants_per_host"});
+        NetworkOptions& n = d.network;
+        if (nm.has("interfaces"))
+          n.interfaces = read_string_list(c, nm.get("interfaces"), nm.key("interfaces"));
+        if (nm.has("peers")) n.peers = read_string_list(c, nm.get("peers"), nm.key("peers"));
+        if (nm.has("discovery_server"))
+          n.discovery_server =
+              read_string(c, nm.get("discovery_server"), nm.key("discovery_server"));
+        if (nm.has("multicast"))
+          n.multicast = read_bool(c, nm.get("multicast"), nm.key("multicast"));
+        if (nm.has("max_participants_per_host"))
+          n.max_participants_per_host = static_cast<int>(read_integer(
+              c, nm.get("max_participants_per_host"), nm.key("max_participants_per_host"), 0, 120));
+      }
+      if (dm.has("external")) d.external = read_string_list(c, dm.get("external"), "dds.external");
+      if (dm.has("transport")) d.transport = read_string(c, dm.get("transport"), "dds.transport");
+      if (dm.has("data_sharing"))
+        d.data_sharing = read_bool(c, dm.get("data_sharing"), "dds.data_sharing");
+      if (dm.has("ready_timeout"))
+        d.ready_timeout_s = read_number(c, dm.get("ready_timeout"), "dds.ready_timeout");
+      if (dm.has("step_timeout"))
+        d.step_timeout_s = read_number(c, dm.get("step_timeout"), "dds.step_timeout");
+      if (dm.has("lanes"))
+        d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
+      if (dm.has("observers"))
+        d.observers =
+            static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, 16));
+    }
+
+    if (m.has("pacing")) {
+      MapReader pm(c, m.get("pacing"), "pacing",
+                   {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque"});
+      PacingSpec& p = ep.pacing;
+      if (pm.has("mode")) {
+        const std::string v = read_string(c, pm.get("mode"), "pacing.mode");
+        check_choice(c, v, std::vector<std::string>{"lockstep", "realtime"}, "pacing.mode");
+        p.mode = v == "realtime" ? PacingMode::realtime : PacingMode::lockstep;
+      }
+      if (pm.has("rtf")) p.rtf = read_number(c, pm.get("rtf"), "pacing.rtf");
+      if (pm.has("deadline"))
+        p.deadline_ns = read_time_ns(c, pm.get("deadline"), "pacing.deadline");
+      if (pm.has("on_miss")) {
+        const std::string v = read_string(c, pm.get("on_miss"), "pacing.on_miss");
+        check_choice(c, v, std::vector<std::string>{"hold", "fail"}, "pacing.on_miss");
+        p.on_miss = v == "fail" ? OnMiss::fail : OnMiss::hold;
+      }
+      if (pm.has("watchdog")) {
+        p.watchdog_ns = read_time_ns(c, pm.get("watchdog"), "pacing.watchdog");
+        if (p.watchdog_ns <= 0)
+          c.fail("pacing.watchdog", "a positive time in seconds", describe(pm.get("watchdog")));
+      }
+      if (pm.has("safe_torque"))
+        p.safe_torque = read_number(c, pm.get("safe_torque"), "pacing.safe_torque");
+    }
+
+    bool optimizer_h_given = false, finish_h_given = false;
+    if (m.has("optimizer")) {
+      MapReader om(c, m.get("optimizer"), "optimizer",
+                   {"algorithm", "gradient", "fd_step", "max_evals", "ftol_rel", "xtol_rel",
+                    "restarts", "lower", "upper", "precondition", "finish", "finish_h",
+                    "finish_nodes", "hold", "h", "nodes", "max_substep", "objective"});
+      OptimizerConfig& o = s.optimizer;
+      auto k = [&](const char* name) { return om.key(name); };
+      if (om.has("algorithm")) o.algorithm = read_string(c, om.get("algorithm"), k("algorithm"));
+      if (om.has("gradient")) o.gradient = read_string(c, om.get("gradient"), k("gradient"));
+      if (om.has("fd_step")) o.fd_step = read_number(c, om.get("fd_step"), k("fd_step"));
+      if (om.has("max_evals"))
+        o.max_evals = static_cast<int>(read_integer(c, om.get("max_evals"), k("max_evals")));
+      if (om.has("ftol_rel")) o.ftol_rel = read_number(c, om.get("ftol_rel"), k("ftol_rel"));
+      if (om.has("xtol_rel")) o.xtol_rel = read_number(c, om.get("xtol_rel"), k("xtol_rel"));
+      if (om.has("restarts"))
+        o.restarts = static_cast<int>(read_integer(c, om.get("restarts"), k("restarts")));
+      if (om.has("lower")) o.lower = read_vec4(c, om.get("lower"), k("lower"));
+      if (om.has("upper")) o.upper = read_vec4(c, om.get("upper"), k("upper"));
+      if (om.has("finish")) o.finish = read_string(c, om.get("finish"), k("finish"));
+      if (om.has("precondition"))
+        o.precondition = read_string(c, om.get("precondition"), k("precondition"));
+      if (om.has("hold"))
+        o.hold = parse_hold(read_string(c, om.get("hold"), k("hold")), where, k("hold"));
+      if (om.has("h")) {
+        const double h = read_number(c, om.get("h"), k("h"));
+        if (!(std::isfinite(h) && h > 0 && h < 1e3))
+          c.fail(k("h"), "a positive number of seconds", num(h));
+        o.h_ns = std::llround(h * 1e9);
+      }
+      if (om.has("nodes")) o.nodes = static_cast<int>(read_integer(c, om.get("nodes"), k("nodes")));
+      if (om.has("max_substep"))
+        o.max_substep_s = read_number(c, om.get("max_substep"), k("max_substep"));
+      if (om.has("finish_h")) {
+        const double h = read_number(c, om.get("finish_h"), k("finish_h"));
+        if (!(std::isfinite(h) && h > 0 && h < 1e3))
+          c.fail(k("finish_h"), "a positive number of seconds", num(h));
+        o.finish_h_ns = std::llround(h * 1e9);
+      }
+      if (om.has("finish_nodes"))
+        o.finish_nodes =
+            static_cast<int>(read_integer(c, om.get("finish_nodes"), k("finish_nodes")));
+      if (om.has("objective")) o.objective = read_string(c, om.get("objective"), k("objective"));
+      optimizer_h_given = om.has("h");
+      finish_h_given = om.has("finish_h");
+    }
+    // The documented defaults of optimizer.h and optimizer.finish_h: the target step when the
+    // episode can be re-gridded to it, else the largest multiple of h below it that can.
+    if (!optimizer_h_given) s.optimizer.h_ns = fitting_step(s.episode, s.optimizer.h_ns);
+    if (!finish_h_given) s.optimizer.finish_h_ns = fitting_step(s.episode, s.optimizer.finish_h_ns);
+
+    if (m.has("uncertainty")) {
+      UncertaintySpec& u = s.uncertainty;
+      u.enabled = true;
+      MapReader um(c, m.get("uncertainty"), "uncertainty",
+                   {"k", "Mgl", "Jm", "I", "samples", "seed", "holdout_seed", "holdout_samples",
+                    "noise_seeds"});
+      const auto spread = [&](const char* name, ParamSpread& p) {
+        if (!um.has(name)) return;
+        MapReader pm(c, um.get(name), um.key(name), {"rel", "dist"});
+        if (pm.has("rel")) p.rel = read_number(c, pm.get("rel"), pm.key("rel"));
+        if (pm.has("dist"))
+          p.dist =
+              static_cast<SpreadKind>(read_choice(c, pm.get("dist"), pm.key("dist"), kSpreads));
+      };
+      spread("k", u.k);
+      spread("Mgl", u.Mgl);
+      spread("Jm", u.Jm);
+      spread("I", u.I);
+      if (um.has("samples"))
+        u.samples = static_cast<int>(read_integer(c, um.get("samples"), um.key("samples")));
+      if (um.has("seed")) u.seed = read_seed(c, um.get("seed"), um.key("seed"));
+      u.holdout_seed = um.has("holdout_seed")
+                           ? read_seed(c, um.get("holdout_seed"), um.key("holdout_seed"))
+                           : u.seed + 1;
+      if (um.has("holdout_samples"))
+        u.holdout_samples =
+            static_cast<int>(read_integer(c, um.get("holdout_samples"), um.key("holdout_samples")));
+      if (um.has("noise_seeds"))
+        u.noise_seeds = read_bool(c, um.get("noise_seeds"), um.key("noise_seeds"));
+    }
+
+    if (m.has("trace_every"))
+      s.trace_every = static_cast<int>(read_integer(c, m.get("trace_every"), "trace_every"));
+    if (m.has("trace_max_bytes"))
+      s.trace_max_bytes = read_integer(c, m.get("trace_max_bytes"), "trace_max_bytes");
+  } catch (const YAML::Exception& e) {
+    // Should not happen (every node is type-checked first); keep the one-line contract.
+    throw InputError(one_line(where + ": cannot read the scenario: " + e.msg));
+  }
+
+  validate(s, use);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, Use use) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    throw InputError(one_line(path + ": cannot read the scenario file: no such file"));
+  if (fs::is_directory(path, ec))
+    throw InputError(one_line(path + ": cannot read the scenario file: it is a directory"));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(one_line(path + ": cannot read the scenario file: cannot open it"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(one_line(path + ": cannot read the scenario file: read error"));
+  return parse_scenario(text.str(), path, use);
+}
+
+Hold parse_hold(const std::string& text, const std::string& where, const std::string& key) {
+  if (text == "zoh") return Hold::zoh;
+  if (text == "affine") return Hold::affine;
+  throw InputError(where, key, kHoldWords, "\"" + text + "\"");
+}
+
+}  // namespace fjr
