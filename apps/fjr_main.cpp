@@ -19,6 +19,7 @@
 #include "fjr/config/parse.hpp"
 #include "fjr/config/resolved.hpp"
 #include "fjr/config/validate.hpp"
+#include "fjr/core/names.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
@@ -51,7 +52,8 @@ struct DdsFlags {
 void add_dds_flags(CLI::App* app, DdsFlags& f, bool with_external) {
   app->add_option("--profile", f.profile,
                   "Fast DDS XML profile FILE[#NAME] instead of the built-in settings");
-  app->add_option("--transport", f.transport, "shm+udp | udp | shm (built-in settings only)");
+  app->add_option("--transport", f.transport,
+                  names::join(names::kTransports, " | ") + " (built-in settings only)");
   add_network_flags(app, f.network);
   if (with_external)
     app->add_option("--external", f.external,
@@ -88,15 +90,17 @@ void apply_dds_flags(Scenario& s, const DdsFlags& f, Use use) {
         "command line", "--interface/--peer/--discovery-server/--no-multicast",
         "no network flags with a profile (the profile " + s.dds.profile + " sets them)");
   if (f.transport) {
-    if (*f.transport != "shm+udp" && *f.transport != "udp" && *f.transport != "shm")
-      throw InputError("command line", "--transport", "shm+udp, udp or shm", *f.transport);
+    if (!names::contains(names::kTransports, *f.transport))
+      throw InputError("command line", "--transport", names::join(names::kTransports, ", ", " or "),
+                       *f.transport);
     s.dds.transport = *f.transport;
   }
   apply_network_flags(f.network, s.dds.network);
   if (!f.external.empty()) s.dds.external = f.external;
   for (const auto& r : s.dds.external)
-    if (r != "plant" && r != "reference" && r != "controller")
-      throw InputError("command line", "--external", "roles among plant, reference, controller", r);
+    if (!names::contains(names::kLaneRoles, r))
+      throw InputError("command line", "--external",
+                       "roles among " + names::join(names::kLaneRoles), r);
   validate(s, use);
 }
 
@@ -317,9 +321,7 @@ int cmd_optimize(const OptArgs& a) {
       validate(s, Use::optimize);
     } catch (const InputError&) {
       throw InputError("command line", "--algorithm",
-                       "one of LD_LBFGS, LD_SLSQP, LD_MMA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, "
-                       "LN_COBYLA",
-                       a.algorithm);
+                       "one of " + names::join(names::kAlgorithmNames), a.algorithm);
     }
   }
   if (a.max_evals) {

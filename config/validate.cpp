@@ -10,6 +10,7 @@
 
 #include "detail.hpp"
 #include "fjr/config/objective.hpp"
+#include "fjr/core/names.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/core/time_grid.hpp"
 
@@ -19,9 +20,8 @@ using namespace config_detail;
 
 namespace {
 
-const std::vector<std::string> kTransports{"shm+udp", "udp", "shm"};
-const std::vector<std::string> kAlgorithms{"LD_LBFGS", "LD_SLSQP",      "LD_MMA",   "LN_BOBYQA",
-                                           "LN_SBPLX", "LN_NELDERMEAD", "LN_COBYLA"};
+const std::vector<std::string> kTransports = names::strings(names::kTransports);
+const std::vector<std::string> kAlgorithms = names::strings(names::kAlgorithmNames);
 const std::vector<std::string> kGradients{"forward", "central"};
 const std::vector<std::string> kFinish{"polish", "none"};
 const std::vector<std::string> kPreconditions{"hessian", "none"};
@@ -202,15 +202,16 @@ void validate(const Scenario& s, Use use) {
            "\"" + dds.security + "\", which is not a directory");
   if (const auto p = network_problem(dds.network))
     c.fail("dds.network." + p->key, p->expected, p->got);
-  if (!dds.profile.empty() && dds.transport != "shm+udp")
+  if (!dds.profile.empty() && dds.transport != names::kDefaultTransport)
     c.fail("dds.transport", "no transport with dds.profile (the profile sets the transports)",
            "\"" + dds.transport + "\"");
   if (!dds.profile.empty() && dds.network.any())
     c.fail("dds.network", "no network settings with dds.profile (the profile sets them)", "both");
   for (std::size_t i = 0; i < dds.external.size(); ++i) {
     const std::string& r = dds.external[i];
-    if (r != "plant" && r != "reference" && r != "controller")
-      c.fail("dds.external", "a list of roles (plant, reference, controller)", "\"" + r + "\"");
+    if (!names::contains(names::kLaneRoles, r))
+      c.fail("dds.external", "a list of roles (" + names::join(names::kLaneRoles) + ")",
+             "\"" + r + "\"");
     for (std::size_t j = 0; j < i; ++j)
       if (dds.external[j] == r)
         c.fail("dds.external", "each role at most once", "\"" + r + "\" twice");

@@ -17,6 +17,7 @@
 #include <memory>
 #include <random>
 
+#include "fjr/core/names.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/security.hpp"
 
@@ -26,20 +27,21 @@ using eprosima::fastrtps::Duration_t;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 Transport parse_transport(const std::string& text) {
-  if (text == "shm+udp" || text == "udp+shm") return Transport::shm_udp;
-  if (text == "udp") return Transport::udp;
-  if (text == "shm") return Transport::shm;
-  throw DdsError("transport: expected shm+udp, udp or shm, got '" + text + "'");
+  if (text == names::kShmUdp || text == names::kTransportAlias) return Transport::shm_udp;
+  if (text == names::kUdp) return Transport::udp;
+  if (text == names::kShm) return Transport::shm;
+  throw DdsError("transport: expected " + names::join(names::kTransports, ", ", " or ") +
+                 ", got '" + text + "'");
 }
 
 const char* to_string(Transport t) {
   switch (t) {
     case Transport::shm_udp:
-      return "shm+udp";
+      return names::kShmUdp.data();
     case Transport::udp:
-      return "udp";
+      return names::kUdp.data();
     case Transport::shm:
-      return "shm";
+      return names::kShm.data();
   }
   return "?";
 }

@@ -21,6 +21,7 @@
 #include <memory>
 #include <sstream>
 
+#include "fjr/core/names.hpp"
 #include "fjr/dds/dds.hpp"
 
 namespace fjr {
@@ -434,8 +435,7 @@ std::pair<Cert, Key> ensure_ca(const std::string& cert_file, const std::string& 
 // ------------------------------------------------------------------ roles
 
 const std::vector<std::string>& security_roles() {
-  static const std::vector<std::string> r = {"plant", "reference", "controller", "optimizer",
-                                             "launcher"};
+  static const std::vector<std::string> r = names::strings(names::kSecurityRoles);
   return r;
 }
 
@@ -455,19 +455,19 @@ RoleGrant role_grant(const std::string& role) {
     g.publish = {topics::ack_of(r), topics::status_of(r)};
     g.subscribe = {topics::spec, topics::control};
   };
-  if (role == "plant") {
+  if (role == names::kPlant) {
     node(wire::ROLE_PLANT);
     g.publish.insert(g.publish.end(), {topics::state, topics::result_plant});
     g.subscribe.push_back(topics::command);
-  } else if (role == "reference") {
+  } else if (role == names::kReference) {
     node(wire::ROLE_REFERENCE);
     g.publish.push_back(topics::reference);
     g.subscribe.push_back(topics::ack_controller);  // the controller's progress
-  } else if (role == "controller") {
+  } else if (role == names::kController) {
     node(wire::ROLE_CONTROLLER);
     g.publish.insert(g.publish.end(), {topics::command, topics::result_controller, topics::trace});
     g.subscribe.insert(g.subscribe.end(), {topics::state, topics::reference});
-  } else if (role == "launcher" || role == "optimizer") {
+  } else if (role == names::kLauncher || role == names::kOptimizer) {
     g.publish = {topics::spec, topics::control};
     g.subscribe = {topics::ack_plant,
                    topics::ack_reference,

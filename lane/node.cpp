@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "fjr/core/names.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/dds/shm_cleanup.hpp"
 
@@ -16,11 +17,11 @@ namespace fjr {
 const char* to_string(NodeRole r) {
   switch (r) {
     case NodeRole::plant:
-      return "plant";
+      return names::kPlant.data();
     case NodeRole::reference:
-      return "reference";
+      return names::kReference.data();
     case NodeRole::controller:
-      return "controller";
+      return names::kController.data();
   }
   return "?";
 }
@@ -40,15 +41,15 @@ std::uint8_t wire_role(NodeRole r) {
 const char* role_name(std::uint8_t r) {
   switch (r) {
     case wire::ROLE_PLANT:
-      return "plant";
+      return names::kPlant.data();
     case wire::ROLE_REFERENCE:
-      return "reference";
+      return names::kReference.data();
     case wire::ROLE_CONTROLLER:
-      return "controller";
+      return names::kController.data();
     case wire::ROLE_CLIENT:
       return "client";
     case wire::ROLE_OBSERVER:
-      return "observer";
+      return names::kObserver.data();
   }
   return "unknown role";
 }

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "fjr/config/scenario.hpp"
+#include "fjr/core/names.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
@@ -18,8 +19,8 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
                  "Fast DDS XML profile FILE[#NAME] instead of the built-in loopback profile");
   app.add_option_function<std::string>(
          "--transport", [&dds](const std::string& v) { dds.transport = parse_transport(v); },
-         "shm+udp | udp | shm (built-in profile)")
-      ->check(CLI::IsMember({"shm+udp", "udp", "shm"}));
+         names::join(names::kTransports, " | ") + " (built-in profile)")
+      ->check(CLI::IsMember(names::strings(names::kTransports)));
   app.add_flag("--data-sharing,!--no-data-sharing", dds.data_sharing,
                "Fast DDS data-sharing on the local endpoints");
   app.add_flag_callback(

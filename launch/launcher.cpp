@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "fjr/core/names.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/security.hpp"
@@ -54,7 +55,10 @@ std::string find_node(const std::string& name, const std::string& hint_dir) {
 
 namespace {
 
-constexpr const char* kRoles[] = {"plant", "reference", "controller"};
+// names::kLaneRoles as C strings.
+constexpr const char* kRoles[] = {names::kPlant.data(), names::kReference.data(),
+                                  names::kController.data()};
+static_assert(std::size(kRoles) == names::kLaneRoles.size());
 constexpr std::uint64_t kResendWarnPerSecond = 20;  // re-sent step messages per second
 
 nlohmann::json counters_json(const wire::CounterSet& c) {
@@ -115,8 +119,9 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
   const DdsOptions dds = dds_options_of(s);
   // Bad security files stop the run before any node starts (each node checks its own too).
   if (!dds.security.empty())
-    for (const char* role : {"plant", "reference", "controller", "launcher"})
-      check_security_files(dds.security, role);
+    for (std::string_view role :
+         {names::kPlant, names::kReference, names::kController, names::kLauncher})
+      check_security_files(dds.security, std::string(role));
   clean_stale_shm();  // leftovers of killed processes never break this run
 
   auto is_external = [&](const std::string& r) {
@@ -164,7 +169,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       Child c;
       c.node = names[i];
       std::vector<std::string> a = args;
-      if (names[i] == "controller") {
+      if (names[i] == names::kController) {
         a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
         // The trace writer keeps this episode's whole trace for a late recorder (bounded, as
         // the trace itself, by trace_max_bytes).
@@ -373,7 +378,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
           } else {
             j["host"] = nullptr;
           }
-          if (std::string(r) == "controller" && cs.steps_done > 0)
+          if (r == names::kController && cs.steps_done > 0)
             j["counters_episode"] = counters_json(cs.controller_counters);
           nodes.push_back(std::move(j));
         }

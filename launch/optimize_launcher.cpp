@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "fjr/config/resolved.hpp"
+#include "fjr/core/names.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/security.hpp"
 #include "fjr/lane/timeouts.hpp"
@@ -67,8 +68,9 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
   if (!dds.security.empty())
-    for (const char* role : {"plant", "reference", "controller", "optimizer"})
-      check_security_files(dds.security, role);
+    for (std::string_view role :
+         {names::kPlant, names::kReference, names::kController, names::kOptimizer})
+      check_security_files(dds.security, std::string(role));
   const int nlanes = s.dds.lanes;
   if (nlanes < 1 || nlanes > 64)
     throw InputError(s.path.empty() ? "scenario" : s.path, "dds.lanes", "an integer in [1, 64]",
@@ -77,10 +79,10 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
   // finds the lanes once the external nodes announce themselves, and nobody stops them
   // (fjr-optimizer --keep-lanes; the launcher stops its own children by signal).
   std::vector<std::string> roles, external;
-  for (const char* r : {"plant", "reference", "controller"})
+  for (std::string_view r : names::kLaneRoles)
     (std::find(s.dds.external.begin(), s.dds.external.end(), r) != s.dds.external.end() ? external
                                                                                         : roles)
-        .push_back(r);
+        .push_back(std::string(r));
   std::vector<std::string> exes;
   for (const auto& r : roles) exes.push_back(find_node("fjr-" + r));
   const std::string opt_exe = find_node("fjr-optimizer");
@@ -160,7 +162,7 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
       oargs.push_back(std::to_string(lo.max_members));
     }
     Child oc;
-    oc.node = "optimizer";
+    oc.node = names::kOptimizer;
     oc.pid = spawn_child(opt_exe, oargs, 0);
     opt_c.push_back(oc);
     progress << "fjr: started fjr-optimizer " << oc.pid << " (" << nlanes << " lane(s) expected)\n"

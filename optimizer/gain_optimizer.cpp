@@ -12,6 +12,7 @@
 
 #include "fjr/config/objective.hpp"
 #include "fjr/controller/backstepping.hpp"
+#include "fjr/core/names.hpp"
 #include "fjr/core/time_grid.hpp"
 #include "fjr/runtime/output.hpp"
 
@@ -30,7 +31,9 @@ std::array<std::uint64_t, 4> bits_of(const Gains& g) {
 }
 
 bool uses_constraints(const std::string& a) {
-  return a == "LD_SLSQP" || a == "LD_MMA" || a == "LN_COBYLA";
+  for (const auto& alg : names::kAlgorithms)
+    if (alg.name == a) return alg.constrained;
+  return false;
 }
 
 // Barrier threshold on the normalised Routh-Hurwitz margins r_i = c_i(l) / c_i(l_0).
