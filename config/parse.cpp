@@ -336,6 +336,266 @@ std::int64_t fitting_step(const EpisodeSpec& ep, std::int64_t target_ns) {
   return ep.h_ns;
 }
 
+// The time grid (T, h: seconds -> integer ns), the hold, the nodes, the substep, x0.
+void read_grid(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
+  const std::string& where = c.where;
+  // Time grid: T and h in seconds -> integer ns; T = steps * h exactly.
+  if (m.has("h")) ep.h_ns = read_time_ns(c, m.get("h"), "h");
+  if (ep.h_ns <= 0)
+    c.fail("h", "a positive step in seconds", m.has("h") ? describe(m.get("h")) : "");
+  std::int64_t T_ns = 7'000'000'000;
+  if (m.has("T")) T_ns = read_time_ns(c, m.get("T"), "T");
+  if (T_ns <= 0)
+    c.fail("T", "a positive horizon in seconds", m.has("T") ? describe(m.get("T")) : "");
+  if (T_ns % ep.h_ns != 0)
+    c.fail("T", "a whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
+           m.has("T") ? describe(m.get("T")) : "the default T = " + ns_to_s(T_ns) + " s");
+  ep.steps = T_ns / ep.h_ns;
+
+  if (m.has("hold")) ep.hold = parse_hold(read_string(c, m.get("hold"), "hold"), where, "hold");
+  if (m.has("nodes")) ep.nodes = static_cast<int>(read_integer(c, m.get("nodes"), "nodes"));
+  if (m.has("max_substep")) ep.max_substep_s = read_number(c, m.get("max_substep"), "max_substep");
+  if (m.has("x0")) ep.x0 = read_vec4(c, m.get("x0"), "x0");
+}
+
+// The sections plant, model, reference, cost and metrics.
+void read_problem(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
+  if (m.has("plant")) ep.plant = read_plant(c, m.get("plant"), "plant", ep.plant);
+  ep.model = m.has("model") ? read_plant(c, m.get("model"), "model", ep.plant) : ep.plant;
+
+  if (m.has("reference")) ep.reference = read_reference(c, m.get("reference"));
+
+  if (m.has("cost")) {
+    MapReader cm(c, m.get("cost"), "cost", {"Q", "R"});
+    if (cm.has("Q")) ep.Q = read_vec4(c, cm.get("Q"), "cost.Q");
+    if (cm.has("R")) ep.R = read_number(c, cm.get("R"), "cost.R");
+  }
+  if (m.has("metrics")) {
+    MapReader mm(c, m.get("metrics"), "metrics", {"tube_radius", "settle_time"});
+    if (mm.has("tube_radius"))
+      ep.tube_radius = read_number(c, mm.get("tube_radius"), "metrics.tube_radius");
+    if (mm.has("settle_time"))
+      ep.settle_ns = read_time_ns(c, mm.get("settle_time"), "metrics.settle_time");
+  }
+}
+
+// The members: gains, seed, members.
+void read_members(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
+  // Members: `gains` is one member, or the default gains of listed members.
+  Gains gains = MemberSpec{}.gains;
+  if (m.has("gains")) gains = read_vec4(c, m.get("gains"), "gains");
+  std::uint64_t seed = 1;
+  if (m.has("seed")) seed = read_seed(c, m.get("seed"), "seed");
+  ep.members.clear();
+  if (m.has("members")) {
+    const YAML::Node& mn = m.get("members");
+    if (!mn.IsSequence()) c.fail("members", "a list of members", describe(mn));
+    for (std::size_t i = 0; i < mn.size(); ++i)
+      ep.members.push_back(read_member(c, mn[i], i, gains, seed, ep.plant, ep.model));
+  } else {
+    MemberSpec one;
+    one.gains = gains;
+    one.seed = seed;
+    ep.members.push_back(one);
+  }
+}
+
+// The disturbances: section.
+void read_disturbances(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
+  if (m.has("disturbances")) {
+    MapReader dm(c, m.get("disturbances"), "disturbances",
+                 {"motor_noise", "link_noise", "sensor_noise", "step_torque"});
+    Disturbances& d = ep.disturbances;
+    if (dm.has("motor_noise"))
+      d.motor = read_noise(c, dm.get("motor_noise"), "disturbances.motor_noise");
+    if (dm.has("link_noise"))
+      d.link = read_noise(c, dm.get("link_noise"), "disturbances.link_noise");
+    if (dm.has("sensor_noise"))
+      d.sensor_sigma = read_vec4(c, dm.get("sensor_noise"), "disturbances.sensor_noise");
+    if (dm.has("step_torque")) {
+      MapReader st(c, dm.get("step_torque"), "disturbances.step_torque",
+                   {"enabled", "channel", "value", "time"});
+      d.step.enabled =
+          st.has("enabled") ? read_bool(c, st.get("enabled"), st.key("enabled")) : true;
+      if (st.has("channel"))
+        d.step.channel = static_cast<TorqueChannel>(
+            read_choice(c, st.get("channel"), st.key("channel"), {"motor", "link"}));
+      if (st.has("value")) d.step.value = read_number(c, st.get("value"), st.key("value"));
+      if (st.has("time")) d.step.start_ns = read_time_ns(c, st.get("time"), st.key("time"));
+    }
+  }
+}
+
+// The continuous: section.
+void read_continuous(const Ctx& c, const MapReader& m, Scenario& s) {
+  if (m.has("continuous")) {
+    MapReader cm(c, m.get("continuous"), "continuous", {"rtol", "atol", "max_steps"});
+    if (cm.has("rtol")) s.continuous.rtol = read_number(c, cm.get("rtol"), cm.key("rtol"));
+    if (cm.has("atol")) s.continuous.atol = read_number(c, cm.get("atol"), cm.key("atol"));
+    if (cm.has("max_steps"))
+      s.continuous.max_steps = static_cast<long>(read_integer(
+          c, cm.get("max_steps"), cm.key("max_steps"), 1, std::numeric_limits<long>::max()));
+  }
+}
+
+// The dds: section (with dds.network and dds.external).
+void read_dds(const Ctx& c, const MapReader& m, Scenario& s) {
+  const std::string& where = c.where;
+  if (m.has("dds")) {
+    MapReader dm(c, m.get("dds"), "dds",
+                 {"domain", "profile", "transport", "data_sharing", "ready_timeout", "step_timeout",
+                  "lanes", "security", "network", "external", "observers"});
+    DdsConfig& d = s.dds;
+    if (dm.has("domain"))
+      d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
+    if (dm.has("profile"))
+      d.profile = path_of_scenario(where, read_string(c, dm.get("profile"), "dds.profile"));
+    if (dm.has("security"))
+      d.security = path_of_scenario(where, read_string(c, dm.get("security"), "dds.security"));
+    if (dm.has("network")) {
+      MapReader nm(
+          c, dm.get("network"), "dds.network",
+          {"interfaces", "peers", "discovery_server", "multicast", "max_participants_per_host"});
+      NetworkOptions& n = d.network;
+      if (nm.has("interfaces"))
+        n.interfaces = read_string_list(c, nm.get("interfaces"), nm.key("interfaces"));
+      if (nm.has("peers")) n.peers = read_string_list(c, nm.get("peers"), nm.key("peers"));
+      if (nm.has("discovery_server"))
+        n.discovery_server = read_string(c, nm.get("discovery_server"), nm.key("discovery_server"));
+      if (nm.has("multicast")) n.multicast = read_bool(c, nm.get("multicast"), nm.key("multicast"));
+      if (nm.has("max_participants_per_host"))
+        n.max_participants_per_host = static_cast<int>(read_integer(
+            c, nm.get("max_participants_per_host"), nm.key("max_participants_per_host"), 0, 120));
+    }
+    if (dm.has("external")) d.external = read_string_list(c, dm.get("external"), "dds.external");
+    if (dm.has("transport")) d.transport = read_string(c, dm.get("transport"), "dds.transport");
+    if (dm.has("data_sharing"))
+      d.data_sharing = read_bool(c, dm.get("data_sharing"), "dds.data_sharing");
+    if (dm.has("ready_timeout"))
+      d.ready_timeout_s = read_number(c, dm.get("ready_timeout"), "dds.ready_timeout");
+    if (dm.has("step_timeout"))
+      d.step_timeout_s = read_number(c, dm.get("step_timeout"), "dds.step_timeout");
+    if (dm.has("lanes")) d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
+    if (dm.has("observers"))
+      d.observers = static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, 16));
+  }
+}
+
+// The pacing: section.
+void read_pacing(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
+  if (m.has("pacing")) {
+    MapReader pm(c, m.get("pacing"), "pacing",
+                 {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque"});
+    PacingSpec& p = ep.pacing;
+    if (pm.has("mode")) {
+      const std::string v = read_string(c, pm.get("mode"), "pacing.mode");
+      check_choice(c, v, std::vector<std::string>{"lockstep", "realtime"}, "pacing.mode");
+      p.mode = v == "realtime" ? PacingMode::realtime : PacingMode::lockstep;
+    }
+    if (pm.has("rtf")) p.rtf = read_number(c, pm.get("rtf"), "pacing.rtf");
+    if (pm.has("deadline")) p.deadline_ns = read_time_ns(c, pm.get("deadline"), "pacing.deadline");
+    if (pm.has("on_miss")) {
+      const std::string v = read_string(c, pm.get("on_miss"), "pacing.on_miss");
+      check_choice(c, v, std::vector<std::string>{"hold", "fail"}, "pacing.on_miss");
+      p.on_miss = v == "fail" ? OnMiss::fail : OnMiss::hold;
+    }
+    if (pm.has("watchdog")) {
+      p.watchdog_ns = read_time_ns(c, pm.get("watchdog"), "pacing.watchdog");
+      if (p.watchdog_ns <= 0)
+        c.fail("pacing.watchdog", "a positive time in seconds", describe(pm.get("watchdog")));
+    }
+    if (pm.has("safe_torque"))
+      p.safe_torque = read_number(c, pm.get("safe_torque"), "pacing.safe_torque");
+  }
+}
+
+// The optimizer: section, and the defaults of optimizer.h and optimizer.finish_h.
+void read_optimizer(const Ctx& c, const MapReader& m, Scenario& s) {
+  const std::string& where = c.where;
+  bool optimizer_h_given = false, finish_h_given = false;
+  if (m.has("optimizer")) {
+    MapReader om(c, m.get("optimizer"), "optimizer",
+                 {"algorithm", "gradient", "fd_step", "max_evals", "ftol_rel", "xtol_rel",
+                  "restarts", "lower", "upper", "precondition", "finish", "finish_h",
+                  "finish_nodes", "hold", "h", "nodes", "max_substep", "objective"});
+    OptimizerConfig& o = s.optimizer;
+    auto k = [&](const char* name) { return om.key(name); };
+    if (om.has("algorithm")) o.algorithm = read_string(c, om.get("algorithm"), k("algorithm"));
+    if (om.has("gradient")) o.gradient = read_string(c, om.get("gradient"), k("gradient"));
+    if (om.has("fd_step")) o.fd_step = read_number(c, om.get("fd_step"), k("fd_step"));
+    if (om.has("max_evals"))
+      o.max_evals = static_cast<int>(read_integer(c, om.get("max_evals"), k("max_evals")));
+    if (om.has("ftol_rel")) o.ftol_rel = read_number(c, om.get("ftol_rel"), k("ftol_rel"));
+    if (om.has("xtol_rel")) o.xtol_rel = read_number(c, om.get("xtol_rel"), k("xtol_rel"));
+    if (om.has("restarts"))
+      o.restarts = static_cast<int>(read_integer(c, om.get("restarts"), k("restarts")));
+    if (om.has("lower")) o.lower = read_vec4(c, om.get("lower"), k("lower"));
+    if (om.has("upper")) o.upper = read_vec4(c, om.get("upper"), k("upper"));
+    if (om.has("finish")) o.finish = read_string(c, om.get("finish"), k("finish"));
+    if (om.has("precondition"))
+      o.precondition = read_string(c, om.get("precondition"), k("precondition"));
+    if (om.has("hold"))
+      o.hold = parse_hold(read_string(c, om.get("hold"), k("hold")), where, k("hold"));
+    if (om.has("h")) {
+      const double h = read_number(c, om.get("h"), k("h"));
+      if (!(std::isfinite(h) && h > 0 && h < 1e3))
+        c.fail(k("h"), "a positive number of seconds", num(h));
+      o.h_ns = std::llround(h * 1e9);
+    }
+    if (om.has("nodes")) o.nodes = static_cast<int>(read_integer(c, om.get("nodes"), k("nodes")));
+    if (om.has("max_substep"))
+      o.max_substep_s = read_number(c, om.get("max_substep"), k("max_substep"));
+    if (om.has("finish_h")) {
+      const double h = read_number(c, om.get("finish_h"), k("finish_h"));
+      if (!(std::isfinite(h) && h > 0 && h < 1e3))
+        c.fail(k("finish_h"), "a positive number of seconds", num(h));
+      o.finish_h_ns = std::llround(h * 1e9);
+    }
+    if (om.has("finish_nodes"))
+      o.finish_nodes = static_cast<int>(read_integer(c, om.get("finish_nodes"), k("finish_nodes")));
+    if (om.has("objective")) o.objective = read_string(c, om.get("objective"), k("objective"));
+    optimizer_h_given = om.has("h");
+    finish_h_given = om.has("finish_h");
+  }
+  // The documented defaults of optimizer.h and optimizer.finish_h: the target step when the
+  // episode can be re-gridded to it, else the largest multiple of h below it that can.
+  if (!optimizer_h_given) s.optimizer.h_ns = fitting_step(s.episode, s.optimizer.h_ns);
+  if (!finish_h_given) s.optimizer.finish_h_ns = fitting_step(s.episode, s.optimizer.finish_h_ns);
+}
+
+// The uncertainty: section.
+void read_uncertainty(const Ctx& c, const MapReader& m, Scenario& s) {
+  if (m.has("uncertainty")) {
+    UncertaintySpec& u = s.uncertainty;
+    u.enabled = true;
+    MapReader um(c, m.get("uncertainty"), "uncertainty",
+                 {"k", "Mgl", "Jm", "I", "samples", "seed", "holdout_seed", "holdout_samples",
+                  "noise_seeds"});
+    const auto spread = [&](const char* name, ParamSpread& p) {
+      if (!um.has(name)) return;
+      MapReader pm(c, um.get(name), um.key(name), {"rel", "dist"});
+      if (pm.has("rel")) p.rel = read_number(c, pm.get("rel"), pm.key("rel"));
+      if (pm.has("dist"))
+        p.dist = static_cast<SpreadKind>(read_choice(c, pm.get("dist"), pm.key("dist"), kSpreads));
+    };
+    spread("k", u.k);
+    spread("Mgl", u.Mgl);
+    spread("Jm", u.Jm);
+    spread("I", u.I);
+    if (um.has("samples"))
+      u.samples = static_cast<int>(read_integer(c, um.get("samples"), um.key("samples")));
+    if (um.has("seed")) u.seed = read_seed(c, um.get("seed"), um.key("seed"));
+    u.holdout_seed = um.has("holdout_seed")
+                         ? read_seed(c, um.get("holdout_seed"), um.key("holdout_seed"))
+                         : u.seed + 1;
+    if (um.has("holdout_samples"))
+      u.holdout_samples =
+          static_cast<int>(read_integer(c, um.get("holdout_samples"), um.key("holdout_samples")));
+    if (um.has("noise_seeds"))
+      u.noise_seeds = read_bool(c, um.get("noise_seeds"), um.key("noise_seeds"));
+  }
+}
+
 }  // namespace
 
 // -------------------------------------------------------------------------------------------------
@@ -378,243 +638,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
     s.name = m.has("name") ? read_string(c, m.get("name"), "name")
                            : safe_text(std::filesystem::path(where).stem().string(), kMaxNameBytes);
 
-    // Time grid: T and h in seconds -> integer ns; T = steps * h exactly.
-    if (m.has("h")) ep.h_ns = read_time_ns(c, m.get("h"), "h");
-    if (ep.h_ns <= 0)
-      c.fail("h", "a positive step in seconds", m.has("h") ? describe(m.get("h")) : "");
-    std::int64_t T_ns = 7'000'000'000;
-    if (m.has("T")) T_ns = read_time_ns(c, m.get("T"), "T");
-    if (T_ns <= 0)
-      c.fail("T", "a positive horizon in seconds", m.has("T") ? describe(m.get("T")) : "");
-    if (T_ns % ep.h_ns != 0)
-      c.fail("T", "a whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
-             m.has("T") ? describe(m.get("T")) : "the default T = " + ns_to_s(T_ns) + " s");
-    ep.steps = T_ns / ep.h_ns;
-
-    if (m.has("hold")) ep.hold = parse_hold(read_string(c, m.get("hold"), "hold"), where, "hold");
-    if (m.has("nodes")) ep.nodes = static_cast<int>(read_integer(c, m.get("nodes"), "nodes"));
-    if (m.has("max_substep"))
-      ep.max_substep_s = read_number(c, m.get("max_substep"), "max_substep");
-    if (m.has("x0")) ep.x0 = read_vec4(c, m.get("x0"), "x0");
-
-    if (m.has("plant")) ep.plant = read_plant(c, m.get("plant"), "plant", ep.plant);
-    ep.model = m.has("model") ? read_plant(c, m.get("model"), "model", ep.plant) : ep.plant;
-
-    if (m.has("reference")) ep.reference = read_reference(c, m.get("reference"));
-
-    if (m.has("cost")) {
-      MapReader cm(c, m.get("cost"), "cost", {"Q", "R"});
-      if (cm.has("Q")) ep.Q = read_vec4(c, cm.get("Q"), "cost.Q");
-      if (cm.has("R")) ep.R = read_number(c, cm.get("R"), "cost.R");
-    }
-    if (m.has("metrics")) {
-      MapReader mm(c, m.get("metrics"), "metrics", {"tube_radius", "settle_time"});
-      if (mm.has("tube_radius"))
-        ep.tube_radius = read_number(c, mm.get("tube_radius"), "metrics.tube_radius");
-      if (mm.has("settle_time"))
-        ep.settle_ns = read_time_ns(c, mm.get("settle_time"), "metrics.settle_time");
-    }
-
-    // Members: `gains` is one member, or the default gains of listed members.
-    Gains gains = MemberSpec{}.gains;
-    if (m.has("gains")) gains = read_vec4(c, m.get("gains"), "gains");
-    std::uint64_t seed = 1;
-    if (m.has("seed")) seed = read_seed(c, m.get("seed"), "seed");
-    ep.members.clear();
-    if (m.has("members")) {
-      const YAML::Node& mn = m.get("members");
-      if (!mn.IsSequence()) c.fail("members", "a list of members", describe(mn));
-      for (std::size_t i = 0; i < mn.size(); ++i)
-        ep.members.push_back(read_member(c, mn[i], i, gains, seed, ep.plant, ep.model));
-    } else {
-      MemberSpec one;
-      one.gains = gains;
-      one.seed = seed;
-      ep.members.push_back(one);
-    }
-
-    if (m.has("disturbances")) {
-      MapReader dm(c, m.get("disturbances"), "disturbances",
-                   {"motor_noise", "link_noise", "sensor_noise", "step_torque"});
-      Disturbances& d = ep.disturbances;
-      if (dm.has("motor_noise"))
-        d.motor = read_noise(c, dm.get("motor_noise"), "disturbances.motor_noise");
-      if (dm.has("link_noise"))
-        d.link = read_noise(c, dm.get("link_noise"), "disturbances.link_noise");
-      if (dm.has("sensor_noise"))
-        d.sensor_sigma = read_vec4(c, dm.get("sensor_noise"), "disturbances.sensor_noise");
-      if (dm.has("step_torque")) {
-        MapReader st(c, dm.get("step_torque"), "disturbances.step_torque",
-                     {"enabled", "channel", "value", "time"});
-        d.step.enabled =
-            st.has("enabled") ? read_bool(c, st.get("enabled"), st.key("enabled")) : true;
-        if (st.has("channel"))
-          d.step.channel = static_cast<TorqueChannel>(
-              read_choice(c, st.get("channel"), st.key("channel"), {"motor", "link"}));
-        if (st.has("value")) d.step.value = read_number(c, st.get("value"), st.key("value"));
-        if (st.has("time")) d.step.start_ns = read_time_ns(c, st.get("time"), st.key("time"));
-      }
-    }
-
-    if (m.has("continuous")) {
-      MapReader cm(c, m.get("continuous"), "continuous", {"rtol", "atol", "max_steps"});
-      if (cm.has("rtol")) s.continuous.rtol = read_number(c, cm.get("rtol"), cm.key("rtol"));
-      if (cm.has("atol")) s.continuous.atol = read_number(c, cm.get("atol"), cm.key("atol"));
-      if (cm.has("max_steps"))
-        s.continuous.max_steps = static_cast<long>(read_integer(
-            c, cm.get("max_steps"), cm.key("max_steps"), 1, std::numeric_limits<long>::max()));
-    }
-
-    if (m.has("dds")) {
-      MapReader dm(c, m.get("dds"), "dds",
-                   {"domain", "profile", "transport", "data_sharing", "ready_timeout",
-                    "step_timeout", "lanes", "security", "network", "external", "observers"});
-      DdsConfig& d = s.dds;
-      if (dm.has("domain"))
-        d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
-      if (dm.has("profile"))
-        d.profile = path_of_scenario(where, read_string(c, dm.get("profile"), "dds.profile"));
-      if (dm.has("security"))
-        d.security = path_of_scenario(where, read_string(c, dm.get("security"), "dds.security"));
-      if (dm.has("network")) {
-        MapReader nm(
-            c, dm.get("network"), "dds.network",
-            {"interfaces", "peers", "discovery_server", "multicast", "max_participants_per_host"});
-        NetworkOptions& n = d.network;
-        if (nm.has("interfaces"))
-          n.interfaces = read_string_list(c, nm.get("interfaces"), nm.key("interfaces"));
-        if (nm.has("peers")) n.peers = read_string_list(c, nm.get("peers"), nm.key("peers"));
-        if (nm.has("discovery_server"))
-          n.discovery_server =
-              read_string(c, nm.get("discovery_server"), nm.key("discovery_server"));
-        if (nm.has("multicast"))
-          n.multicast = read_bool(c, nm.get("multicast"), nm.key("multicast"));
-        if (nm.has("max_participants_per_host"))
-          n.max_participants_per_host = static_cast<int>(read_integer(
-              c, nm.get("max_participants_per_host"), nm.key("max_participants_per_host"), 0, 120));
-      }
-      if (dm.has("external")) d.external = read_string_list(c, dm.get("external"), "dds.external");
-      if (dm.has("transport")) d.transport = read_string(c, dm.get("transport"), "dds.transport");
-      if (dm.has("data_sharing"))
-        d.data_sharing = read_bool(c, dm.get("data_sharing"), "dds.data_sharing");
-      if (dm.has("ready_timeout"))
-        d.ready_timeout_s = read_number(c, dm.get("ready_timeout"), "dds.ready_timeout");
-      if (dm.has("step_timeout"))
-        d.step_timeout_s = read_number(c, dm.get("step_timeout"), "dds.step_timeout");
-      if (dm.has("lanes"))
-        d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
-      if (dm.has("observers"))
-        d.observers =
-            static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, 16));
-    }
-
-    if (m.has("pacing")) {
-      MapReader pm(c, m.get("pacing"), "pacing",
-                   {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque"});
-      PacingSpec& p = ep.pacing;
-      if (pm.has("mode")) {
-        const std::string v = read_string(c, pm.get("mode"), "pacing.mode");
-        check_choice(c, v, std::vector<std::string>{"lockstep", "realtime"}, "pacing.mode");
-        p.mode = v == "realtime" ? PacingMode::realtime : PacingMode::lockstep;
-      }
-      if (pm.has("rtf")) p.rtf = read_number(c, pm.get("rtf"), "pacing.rtf");
-      if (pm.has("deadline"))
-        p.deadline_ns = read_time_ns(c, pm.get("deadline"), "pacing.deadline");
-      if (pm.has("on_miss")) {
-        const std::string v = read_string(c, pm.get("on_miss"), "pacing.on_miss");
-        check_choice(c, v, std::vector<std::string>{"hold", "fail"}, "pacing.on_miss");
-        p.on_miss = v == "fail" ? OnMiss::fail : OnMiss::hold;
-      }
-      if (pm.has("watchdog")) {
-        p.watchdog_ns = read_time_ns(c, pm.get("watchdog"), "pacing.watchdog");
-        if (p.watchdog_ns <= 0)
-          c.fail("pacing.watchdog", "a positive time in seconds", describe(pm.get("watchdog")));
-      }
-      if (pm.has("safe_torque"))
-        p.safe_torque = read_number(c, pm.get("safe_torque"), "pacing.safe_torque");
-    }
-
-    bool optimizer_h_given = false, finish_h_given = false;
-    if (m.has("optimizer")) {
-      MapReader om(c, m.get("optimizer"), "optimizer",
-                   {"algorithm", "gradient", "fd_step", "max_evals", "ftol_rel", "xtol_rel",
-                    "restarts", "lower", "upper", "precondition", "finish", "finish_h",
-                    "finish_nodes", "hold", "h", "nodes", "max_substep", "objective"});
-      OptimizerConfig& o = s.optimizer;
-      auto k = [&](const char* name) { return om.key(name); };
-      if (om.has("algorithm")) o.algorithm = read_string(c, om.get("algorithm"), k("algorithm"));
-      if (om.has("gradient")) o.gradient = read_string(c, om.get("gradient"), k("gradient"));
-      if (om.has("fd_step")) o.fd_step = read_number(c, om.get("fd_step"), k("fd_step"));
-      if (om.has("max_evals"))
-        o.max_evals = static_cast<int>(read_integer(c, om.get("max_evals"), k("max_evals")));
-      if (om.has("ftol_rel")) o.ftol_rel = read_number(c, om.get("ftol_rel"), k("ftol_rel"));
-      if (om.has("xtol_rel")) o.xtol_rel = read_number(c, om.get("xtol_rel"), k("xtol_rel"));
-      if (om.has("restarts"))
-        o.restarts = static_cast<int>(read_integer(c, om.get("restarts"), k("restarts")));
-      if (om.has("lower")) o.lower = read_vec4(c, om.get("lower"), k("lower"));
-      if (om.has("upper")) o.upper = read_vec4(c, om.get("upper"), k("upper"));
-      if (om.has("finish")) o.finish = read_string(c, om.get("finish"), k("finish"));
-      if (om.has("precondition"))
-        o.precondition = read_string(c, om.get("precondition"), k("precondition"));
-      if (om.has("hold"))
-        o.hold = parse_hold(read_string(c, om.get("hold"), k("hold")), where, k("hold"));
-      if (om.has("h")) {
-        const double h = read_number(c, om.get("h"), k("h"));
-        if (!(std::isfinite(h) && h > 0 && h < 1e3))
-          c.fail(k("h"), "a positive number of seconds", num(h));
-        o.h_ns = std::llround(h * 1e9);
-      }
-      if (om.has("nodes")) o.nodes = static_cast<int>(read_integer(c, om.get("nodes"), k("nodes")));
-      if (om.has("max_substep"))
-        o.max_substep_s = read_number(c, om.get("max_substep"), k("max_substep"));
-      if (om.has("finish_h")) {
-        const double h = read_number(c, om.get("finish_h"), k("finish_h"));
-        if (!(std::isfinite(h) && h > 0 && h < 1e3))
-          c.fail(k("finish_h"), "a positive number of seconds", num(h));
-        o.finish_h_ns = std::llround(h * 1e9);
-      }
-      if (om.has("finish_nodes"))
-        o.finish_nodes =
-            static_cast<int>(read_integer(c, om.get("finish_nodes"), k("finish_nodes")));
-      if (om.has("objective")) o.objective = read_string(c, om.get("objective"), k("objective"));
-      optimizer_h_given = om.has("h");
-      finish_h_given = om.has("finish_h");
-    }
-    // The documented defaults of optimizer.h and optimizer.finish_h: the target step when the
-    // episode can be re-gridded to it, else the largest multiple of h below it that can.
-    if (!optimizer_h_given) s.optimizer.h_ns = fitting_step(s.episode, s.optimizer.h_ns);
-    if (!finish_h_given) s.optimizer.finish_h_ns = fitting_step(s.episode, s.optimizer.finish_h_ns);
-
-    if (m.has("uncertainty")) {
-      UncertaintySpec& u = s.uncertainty;
-      u.enabled = true;
-      MapReader um(c, m.get("uncertainty"), "uncertainty",
-                   {"k", "Mgl", "Jm", "I", "samples", "seed", "holdout_seed", "holdout_samples",
-                    "noise_seeds"});
-      const auto spread = [&](const char* name, ParamSpread& p) {
-        if (!um.has(name)) return;
-        MapReader pm(c, um.get(name), um.key(name), {"rel", "dist"});
-        if (pm.has("rel")) p.rel = read_number(c, pm.get("rel"), pm.key("rel"));
-        if (pm.has("dist"))
-          p.dist =
-              static_cast<SpreadKind>(read_choice(c, pm.get("dist"), pm.key("dist"), kSpreads));
-      };
-      spread("k", u.k);
-      spread("Mgl", u.Mgl);
-      spread("Jm", u.Jm);
-      spread("I", u.I);
-      if (um.has("samples"))
-        u.samples = static_cast<int>(read_integer(c, um.get("samples"), um.key("samples")));
-      if (um.has("seed")) u.seed = read_seed(c, um.get("seed"), um.key("seed"));
-      u.holdout_seed = um.has("holdout_seed")
-                           ? read_seed(c, um.get("holdout_seed"), um.key("holdout_seed"))
-                           : u.seed + 1;
-      if (um.has("holdout_samples"))
-        u.holdout_samples =
-            static_cast<int>(read_integer(c, um.get("holdout_samples"), um.key("holdout_samples")));
-      if (um.has("noise_seeds"))
-        u.noise_seeds = read_bool(c, um.get("noise_seeds"), um.key("noise_seeds"));
-    }
+    read_grid(c, m, ep);
+    read_problem(c, m, ep);
+    read_members(c, m, ep);
+    read_disturbances(c, m, ep);
+    read_continuous(c, m, s);
+    read_dds(c, m, s);
+    read_pacing(c, m, ep);
+    read_optimizer(c, m, s);
+    read_uncertainty(c, m, s);
 
     if (m.has("trace_every"))
       s.trace_every = static_cast<int>(read_integer(c, m.get("trace_every"), "trace_every"));

@@ -60,47 +60,9 @@ Ctx ctx_of(const Scenario& s) {
   return Ctx{s.path.empty() ? std::string("scenario") : s.path};
 }
 
-}  // namespace
-
-std::int64_t estimated_trace_bytes(const Scenario& s, std::size_t traced_members) {
-  const std::int64_t every = std::max(s.trace_every, 1);
-  const std::int64_t rows = s.episode.steps / every + 1;
-  // steps <= 1e8 and members <= 64 (checked before): no overflow.
-  return rows * kTraceRowBytes * static_cast<std::int64_t>(traced_members);
-}
-
-void check_trace_size(const Scenario& s, std::size_t traced_members, const std::string& where,
-                      const std::string& key) {
-  const std::int64_t bytes = estimated_trace_bytes(s, traced_members);
-  if (bytes <= s.trace_max_bytes) return;
-  // The smallest trace_every n that fits: steps / n + 1 <= max_rows, i.e. steps / n <= r with
-  // r = max_rows - 1, i.e. n = steps / (r + 1) + 1.
-  const std::int64_t max_rows =
-      s.trace_max_bytes / (kTraceRowBytes * static_cast<std::int64_t>(traced_members));
-  std::string how;
-  if (max_rows >= 2) {
-    const std::int64_t n = s.episode.steps / max_rows + 1;
-    how = "; write every n-th step with trace_every: " + std::to_string(n) + " (or --trace-every " +
-          std::to_string(n) + ") or more, or raise trace_max_bytes";
-  } else {
-    how = "; raise trace_max_bytes";
-  }
-  std::ostringstream got;
-  got << "an estimated " << std::setprecision(3) << static_cast<double>(bytes) * 1e-9 << " GB ("
-      << s.episode.steps / std::max(s.trace_every, 1) + 1 << " rows of ~" << kTraceRowBytes
-      << " bytes";
-  if (traced_members > 1) got << " in each of " << traced_members << " trace files";
-  got << " with h = " << ns_to_s(s.episode.h_ns) << " s, trace_every = " << s.trace_every << ")";
-  throw InputError(
-      where, key,
-      "a trace of at most trace_max_bytes = " + std::to_string(s.trace_max_bytes) + " bytes" + how,
-      got.str());
-}
-
-void validate(const Scenario& s, Use use) {
-  const Ctx c = ctx_of(s);
+// The name, the plant and model, the time grid, x0, cost and metrics.
+void check_episode(const Ctx& c, const Scenario& s) {
   const EpisodeSpec& ep = s.episode;
-
   // The name goes into summary.json, the printed table and the plot titles.
   if (s.name.size() > kMaxNameBytes)
     c.fail("name", kNameExpected, "a name of " + std::to_string(s.name.size()) + " bytes");
@@ -128,7 +90,11 @@ void validate(const Scenario& s, Use use) {
   if (!(std::isfinite(ep.tube_radius) && ep.tube_radius > 0))
     c.fail("metrics.tube_radius", "a positive number", num(ep.tube_radius));
   if (ep.settle_ns < 0) c.fail("metrics.settle_time", "a non-negative time", ns_to_s(ep.settle_ns));
+}
 
+// The members: 1 to kMaxMembers, finite gains, sane plants.
+void check_members(const Ctx& c, const Scenario& s) {
+  const EpisodeSpec& ep = s.episode;
   const auto B = ep.members.size();
   if (B < 1 || B > static_cast<std::size_t>(kMaxMembers))
     c.fail("members", "1 to " + std::to_string(kMaxMembers) + " members",
@@ -139,7 +105,11 @@ void validate(const Scenario& s, Use use) {
     if (ep.members[m].plant) check_plant(c, *ep.members[m].plant, p + ".plant");
     if (ep.members[m].model) check_plant(c, *ep.members[m].model, p + ".model");
   }
+}
 
+// The disturbances: section.
+void check_disturbances(const Ctx& c, const Scenario& s) {
+  const EpisodeSpec& ep = s.episode;
   const Disturbances& d = ep.disturbances;
   check_noise(c, d.motor, ep.h_ns, "disturbances.motor_noise");
   check_noise(c, d.link, ep.h_ns, "disturbances.link_noise");
@@ -157,7 +127,11 @@ void validate(const Scenario& s, Use use) {
              "a non-negative whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
              ns_to_s(d.step.start_ns));
   }
+}
 
+// The reference: section.
+void check_reference(const Ctx& c, const Scenario& s) {
+  const EpisodeSpec& ep = s.episode;
   const ReferenceSpec& r = ep.reference;
   if (r.kind == ReferenceKind::sines) {
     if (r.terms.empty()) c.fail("reference.terms", "at least 1 sine term", "none");
@@ -178,13 +152,19 @@ void validate(const Scenario& s, Use use) {
     c.fail("reference.type", "one of paper, sines, rest_to_rest",
            std::to_string(static_cast<int>(r.kind)));
   }
+}
 
+// The continuous: section.
+void check_continuous(const Ctx& c, const Scenario& s) {
   if (!(std::isfinite(s.continuous.rtol) && s.continuous.rtol > 0))
     c.fail("continuous.rtol", "a positive number", num(s.continuous.rtol));
   if (!(std::isfinite(s.continuous.atol) && s.continuous.atol > 0))
     c.fail("continuous.atol", "a positive number", num(s.continuous.atol));
   c.check_at_least("continuous.max_steps", s.continuous.max_steps, 1);
+}
 
+// The dds: section.
+void check_dds(const Ctx& c, const Scenario& s) {
   const DdsConfig& dds = s.dds;
   c.check_range("dds.domain", dds.domain_id, 0, kMaxDomain);
   c.check_range("dds.lanes", dds.lanes, 1, kMaxLanes);
@@ -224,7 +204,11 @@ void validate(const Scenario& s, Use use) {
     c.fail("dds.step_timeout", "a positive number of seconds", num(dds.step_timeout_s));
   if (dds.step_timeout_s > kMaxWaitS)
     c.fail("dds.step_timeout", kWaitBound, num(dds.step_timeout_s));
+}
 
+// The pacing: section.
+void check_pacing(const Ctx& c, const Scenario& s) {
+  const EpisodeSpec& ep = s.episode;
   const PacingSpec& pc = s.episode.pacing;
   if (!(std::isfinite(pc.rtf) && pc.rtf > 0 && pc.rtf <= 1000))
     c.fail("pacing.rtf", "a real-time factor in (0, 1000]", num(pc.rtf));
@@ -252,7 +236,11 @@ void validate(const Scenario& s, Use use) {
            ns_to_s(pc.watchdog_ns));
   if (!std::isfinite(pc.safe_torque))
     c.fail("pacing.safe_torque", "a finite torque in N m", num(pc.safe_torque));
+}
 
+// The uncertainty: section.
+void check_uncertainty(const Ctx& c, const Scenario& s) {
+  const EpisodeSpec& ep = s.episode;
   const UncertaintySpec& u = s.uncertainty;
   if (u.enabled) {
     const auto spread = [&](const char* name, const ParamSpread& p) {
@@ -274,56 +262,106 @@ void validate(const Scenario& s, Use use) {
       c.fail("uncertainty", "a scenario with one member (its gains are run on every sampled plant)",
              std::to_string(ep.members.size()) + " members");
   }
+}
 
+// The optimizer: section.
+void check_optimizer(const Ctx& c, const Scenario& s) {
+  const OptimizerConfig& o = s.optimizer;
+  check_choice(c, o.algorithm, kAlgorithms, "optimizer.algorithm");
+  check_choice(c, o.gradient, kGradients, "optimizer.gradient");
+  check_choice(c, o.finish, kFinish, "optimizer.finish");
+  check_choice(c, o.precondition, kPreconditions, "optimizer.precondition");
+  if (!(std::isfinite(o.fd_step) && o.fd_step > 0))
+    c.fail("optimizer.fd_step", "a positive number", num(o.fd_step));
+  c.check_at_least("optimizer.max_evals", o.max_evals, 1);
+  c.check_at_least("optimizer.restarts", o.restarts, 0);
+  if (!(std::isfinite(o.ftol_rel) && o.ftol_rel >= 0))
+    c.fail("optimizer.ftol_rel", "a non-negative number", num(o.ftol_rel));
+  if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
+    c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
+  c.check_range("optimizer.nodes", o.nodes, 1, kMaxNodes);
+  if (!(std::isfinite(o.max_substep_s) && o.max_substep_s > 0))
+    c.fail("optimizer.max_substep", "a positive number of seconds", num(o.max_substep_s));
+  // The optimiser's episodes are the scenario's on its grid: the same disturbance (see
+  // regrid_problem).
+  if (const std::string p = regrid_problem(s.episode, o.h_ns); !p.empty())
+    c.fail("optimizer.h", p, num(static_cast<double>(o.h_ns) * 1e-9));
+  c.check_range("optimizer.finish_nodes", o.finish_nodes, 1, kMaxNodes);
+  if (const std::string p = regrid_problem(s.episode, o.finish_h_ns);
+      o.finish == "polish" && !p.empty())
+    c.fail("optimizer.finish_h", p, num(static_cast<double>(o.finish_h_ns) * 1e-9));
+  if (!objective_of(o.objective))
+    c.fail("optimizer.objective", "one of nominal, mean, worst, cvar:ALPHA (0 < ALPHA <= 1)",
+           "\"" + o.objective + "\"");
+  if (o.objective != "nominal" && !s.uncertainty.enabled)
+    c.fail(
+        "optimizer.objective",
+        "nominal without an uncertainty: section (the plants to take the " + o.objective + " over)",
+        "\"" + o.objective + "\"");
+  if (o.lower) check_gains(c, *o.lower, "optimizer.lower");
+  if (o.upper) check_gains(c, *o.upper, "optimizer.upper");
+  if (o.lower && o.upper)
+    for (std::size_t i = 0; i < 4; ++i)
+      if (!((*o.lower)[i] < (*o.upper)[i]))
+        c.fail("optimizer.lower",
+               "bounds below optimizer.upper = " + vec_text(*o.upper, num) + " in every component",
+               vec_text(*o.lower, num));
+}
+
+}  // namespace
+
+std::int64_t estimated_trace_bytes(const Scenario& s, std::size_t traced_members) {
+  const std::int64_t every = std::max(s.trace_every, 1);
+  const std::int64_t rows = s.episode.steps / every + 1;
+  // steps <= 1e8 and members <= 64 (checked before): no overflow.
+  return rows * kTraceRowBytes * static_cast<std::int64_t>(traced_members);
+}
+
+void check_trace_size(const Scenario& s, std::size_t traced_members, const std::string& where,
+                      const std::string& key) {
+  const std::int64_t bytes = estimated_trace_bytes(s, traced_members);
+  if (bytes <= s.trace_max_bytes) return;
+  // The smallest trace_every n that fits: steps / n + 1 <= max_rows, i.e. steps / n <= r with
+  // r = max_rows - 1, i.e. n = steps / (r + 1) + 1.
+  const std::int64_t max_rows =
+      s.trace_max_bytes / (kTraceRowBytes * static_cast<std::int64_t>(traced_members));
+  std::string how;
+  if (max_rows >= 2) {
+    const std::int64_t n = s.episode.steps / max_rows + 1;
+    how = "; write every n-th step with trace_every: " + std::to_string(n) + " (or --trace-every " +
+          std::to_string(n) + ") or more, or raise trace_max_bytes";
+  } else {
+    how = "; raise trace_max_bytes";
+  }
+  std::ostringstream got;
+  got << "an estimated " << std::setprecision(3) << static_cast<double>(bytes) * 1e-9 << " GB ("
+      << s.episode.steps / std::max(s.trace_every, 1) + 1 << " rows of ~" << kTraceRowBytes
+      << " bytes";
+  if (traced_members > 1) got << " in each of " << traced_members << " trace files";
+  got << " with h = " << ns_to_s(s.episode.h_ns) << " s, trace_every = " << s.trace_every << ")";
+  throw InputError(
+      where, key,
+      "a trace of at most trace_max_bytes = " + std::to_string(s.trace_max_bytes) + " bytes" + how,
+      got.str());
+}
+
+void validate(const Scenario& s, Use use) {
+  const Ctx c = ctx_of(s);
+  check_episode(c, s);
+  check_members(c, s);
+  check_disturbances(c, s);
+  check_reference(c, s);
+  check_continuous(c, s);
+  check_dds(c, s);
+  check_pacing(c, s);
+  check_uncertainty(c, s);
   c.check_at_least("trace_every", s.trace_every, 1);
   if (s.trace_max_bytes < 1)
     c.fail("trace_max_bytes", "a positive number of bytes", std::to_string(s.trace_max_bytes));
   check_trace_size(s, 1, c.where, "trace_max_bytes");
 
   // The optimizer section: read by `fjr optimize` only.
-  if (use != Use::run) {
-    const OptimizerConfig& o = s.optimizer;
-    check_choice(c, o.algorithm, kAlgorithms, "optimizer.algorithm");
-    check_choice(c, o.gradient, kGradients, "optimizer.gradient");
-    check_choice(c, o.finish, kFinish, "optimizer.finish");
-    check_choice(c, o.precondition, kPreconditions, "optimizer.precondition");
-    if (!(std::isfinite(o.fd_step) && o.fd_step > 0))
-      c.fail("optimizer.fd_step", "a positive number", num(o.fd_step));
-    c.check_at_least("optimizer.max_evals", o.max_evals, 1);
-    c.check_at_least("optimizer.restarts", o.restarts, 0);
-    if (!(std::isfinite(o.ftol_rel) && o.ftol_rel >= 0))
-      c.fail("optimizer.ftol_rel", "a non-negative number", num(o.ftol_rel));
-    if (!(std::isfinite(o.xtol_rel) && o.xtol_rel >= 0))
-      c.fail("optimizer.xtol_rel", "a non-negative number", num(o.xtol_rel));
-    c.check_range("optimizer.nodes", o.nodes, 1, kMaxNodes);
-    if (!(std::isfinite(o.max_substep_s) && o.max_substep_s > 0))
-      c.fail("optimizer.max_substep", "a positive number of seconds", num(o.max_substep_s));
-    // The optimiser's episodes are the scenario's on its grid: the same disturbance (see
-    // regrid_problem).
-    if (const std::string p = regrid_problem(s.episode, o.h_ns); !p.empty())
-      c.fail("optimizer.h", p, num(static_cast<double>(o.h_ns) * 1e-9));
-    c.check_range("optimizer.finish_nodes", o.finish_nodes, 1, kMaxNodes);
-    if (const std::string p = regrid_problem(s.episode, o.finish_h_ns);
-        o.finish == "polish" && !p.empty())
-      c.fail("optimizer.finish_h", p, num(static_cast<double>(o.finish_h_ns) * 1e-9));
-    if (!objective_of(o.objective))
-      c.fail("optimizer.objective", "one of nominal, mean, worst, cvar:ALPHA (0 < ALPHA <= 1)",
-             "\"" + o.objective + "\"");
-    if (o.objective != "nominal" && !s.uncertainty.enabled)
-      c.fail("optimizer.objective",
-             "nominal without an uncertainty: section (the plants to take the " + o.objective +
-                 " over)",
-             "\"" + o.objective + "\"");
-    if (o.lower) check_gains(c, *o.lower, "optimizer.lower");
-    if (o.upper) check_gains(c, *o.upper, "optimizer.upper");
-    if (o.lower && o.upper)
-      for (std::size_t i = 0; i < 4; ++i)
-        if (!((*o.lower)[i] < (*o.upper)[i]))
-          c.fail(
-              "optimizer.lower",
-              "bounds below optimizer.upper = " + vec_text(*o.upper, num) + " in every component",
-              vec_text(*o.lower, num));
-  }
+  if (use != Use::run) check_optimizer(c, s);
 }
 
 }  // namespace fjr
