@@ -1,0 +1,167 @@
+#include "fjr/ros2/ros2.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <limits>
+
+#include "fjr/core/input_error.hpp"
+#include "fjr/core/text.hpp"
+
+namespace fjr::ros2 {
+
+namespace {
+
+eprosima::fastrtps::Duration_t ms(int v) {
+  return eprosima::fastrtps::Duration_t(0, static_cast<std::uint32_t>(v) * 1'000'000u);
+}
+
+template <class Q>
+void ros2_common(Q& q, int depth) {
+  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  q.resource_limits().max_samples = depth;
+  q.resource_limits().max_instances = 1;
+  q.resource_limits().max_samples_per_instance = depth;
+  q.data_sharing().off();  // plain transports only, as every ROS 2 middleware can read
+}
+
+}  // namespace
+
+std::string dds_type_name(const std::string& ros_type) {
+  const auto a = ros_type.find('/');
+  const auto b = ros_type.rfind('/');
+  if (a == std::string::npos || b == a) return ros_type;
+  return ros_type.substr(0, a) + "::" + ros_type.substr(a + 1, b - a - 1) +
+         "::dds_::" + ros_type.substr(b + 1) + "_";
+}
+
+std::string namespace_problem(const std::string& ns) {
+  if (ns.empty() || ns[0] != '/') return "a namespace starts with '/'";
+  if (ns == "/") return "";
+  if (ns.back() == '/') return "no '/' at the end";
+  std::size_t i = 1;
+  while (i <= ns.size()) {
+    const std::size_t j = std::min(ns.find('/', i), ns.size());
+    if (j == i) return "no empty token (\"//\")";
+    if (ns[i] >= '0' && ns[i] <= '9') return "no token that starts with a digit";
+    for (std::size_t k = i; k < j; ++k) {
+      const char ch = ns[k];
+      if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+            ch == '_'))
+        return "only letters, digits, '_' and '/'";
+    }
+    i = j + 1;
+  }
+  return "";
+}
+
+std::string ros_name(const std::string& ns, const std::string& name) {
+  return (ns == "/" ? std::string() : ns) + "/" + name;
+}
+
+std::string dds_topic(const std::string& ns, const std::string& name) {
+  return "rt" + ros_name(ns, name);
+}
+
+int domain_id(std::optional<int> given) {
+  if (given) return *given;
+  const char* e = std::getenv("ROS_DOMAIN_ID");
+  if (!e || !*e) return 0;
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(e, &end, 10);
+  if (errno != 0 || *end != '\0' || v < 0 || v > 232)
+    throw InputError("environment", "ROS_DOMAIN_ID", "an integer 0..232 (the ROS 2 domain)",
+                     "\"" + safe_text(e, 64) + "\"");
+  return static_cast<int>(v);
+}
+
+dds::DataWriterQos default_writer_qos() {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  ros2_common(q, kDefaultDepth);
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = ms(100);
+  // fjr's own writer timing, not part of what a reader sees: heartbeats every 2 ms and no NACK
+  // delay. A subscriber acknowledges on a heartbeat, and the mirror waits for that every 9 rows
+  // (mirror.cpp): with 10 ms the paper run's 7001 rows took 7.8 s to acknowledge.
+  auto& t = q.reliable_writer_qos().times;
+  t.heartbeatPeriod = ms(2);
+  t.nackResponseDelay = ms(0);
+  t.nackSupressionDuration = ms(0);
+  t.initialHeartbeatDelay = ms(1);
+  return q;
+}
+
+dds::DataWriterQos sensor_data_writer_qos() {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  ros2_common(q, kSensorDataDepth);
+  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  return q;
+}
+
+dds::DataReaderQos default_reader_qos() {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  ros2_common(q, kDefaultDepth);
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  return q;
+}
+
+dds::DataReaderQos sensor_data_reader_qos() {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  ros2_common(q, kSensorDataDepth);
+  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  return q;
+}
+
+builtin_interfaces::msg::dds_::Time_ stamp_of(std::int64_t ns) {
+  std::int64_t sec = ns / 1'000'000'000;
+  std::int64_t rem = ns % 1'000'000'000;
+  if (rem < 0) {
+    rem += 1'000'000'000;
+    --sec;
+  }
+  builtin_interfaces::msg::dds_::Time_ t;
+  t.sec(static_cast<std::int32_t>(sec));
+  t.nanosec(static_cast<std::uint32_t>(rem));
+  return t;
+}
+
+JointState joint_state_of(const TraceRow& r, std::int64_t ns) {
+  JointState m;
+  m.header().stamp(stamp_of(ns));
+  m.name({kLinkJoint, kMotorJoint});
+  m.position({r.x[0], r.x[2]});
+  m.velocity({r.x[1], r.x[3]});
+  m.effort({std::numeric_limits<double>::quiet_NaN(), r.u});
+  return m;
+}
+
+Float64MultiArray command_of(const TraceRow& r) {
+  Float64MultiArray m;
+  m.layout().data_offset(0);
+  m.data({r.u});
+  return m;
+}
+
+JointState reference_of(const TraceRow& r, std::int64_t ns) {
+  JointState m;
+  m.header().stamp(stamp_of(ns));
+  m.name({kLinkJoint});
+  m.position({r.xd});
+  return m;
+}
+
+Float64MultiArray errors_of(const TraceRow& r) {
+  Float64MultiArray m;
+  std_msgs::msg::dds_::MultiArrayDimension_ d;
+  d.label("e");
+  d.size(4);
+  d.stride(4);
+  m.layout().dim({d});
+  m.layout().data_offset(0);
+  m.data({r.e[0], r.e[1], r.e[2], r.e[3]});
+  return m;
+}
+
+}  // namespace fjr::ros2
