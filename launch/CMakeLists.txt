@@ -6,7 +6,7 @@ add_library(fjr_launch STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/optimize_launcher.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distributed_evaluator.cpp)
 target_include_directories(fjr_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fjr_launch PUBLIC fjr_lane fjr_dds fjr_runtime fjr_optimizer)
+target_link_libraries(fjr_launch PUBLIC fjr_lane fjr_dds fjr_ros2 fjr_runtime fjr_optimizer)
 target_compile_definitions(fjr_launch PRIVATE FJR_NODE_BUILD_DIR="${FJR_NODE_DIR}")
 fjr_target_warnings(fjr_launch)
 

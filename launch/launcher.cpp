@@ -24,6 +24,7 @@
 #include "fjr/lane/lane_watch.hpp"
 #include "fjr/lane/node.hpp"
 #include "fjr/launch/children.hpp"
+#include "fjr/ros2/mirror.hpp"
 #include "fjr/wire/wire_convert.hpp"
 
 #ifndef FJR_NODE_BUILD_DIR
@@ -118,6 +119,31 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
     for (const char* role : {"plant", "reference", "controller", "launcher"})
       check_security_files(dds.security, role);
   clean_stale_shm();  // leftovers of killed processes never break this run
+
+  // The ROS 2 mirror (dds.ros2_mirror, docs/ros2.md) is fed from the trace sink: the rows of
+  // member 0 as the lane client hands them over, after the controller computed and sent them.
+  // It reads them and nothing else, so the lane's lock-step path and the run's bits are the
+  // same with it as without it. Its participant starts now, so that ROS 2 tools discover it
+  // while the episode runs.
+  std::unique_ptr<ros2::Mirror> mirror;
+  if (s.dds.ros2_mirror) {
+    ros2::MirrorOptions mo;
+    mo.dds = dds;
+    mo.dds.domain_id = ros2::domain_id(s.dds.ros2.domain);
+    mo.dds.security.clear();
+    mo.dds.security_role.clear();
+    mo.dds.guid_prefix.clear();
+    mo.ns = s.dds.ros2.ns;
+    mo.h_ns = s.episode.h_ns;
+    mo.subscribers = s.dds.ros2.subscribers;
+    mo.wait_s = s.dds.ready_timeout_s;
+    mirror = std::make_unique<ros2::Mirror>(mo);
+    progress << "fjr: ROS 2 mirror: " << mirror->describe() << "\n";
+  }
+  const TraceSink run_sink = !mirror ? sink : TraceSink([&](std::uint32_t m, const TraceRow& r) {
+    if (sink) sink(m, r);
+    if (m == 0) mirror->publish(r);
+  });
 
   auto is_external = [&](const std::string& r) {
     return std::find(s.dds.external.begin(), s.dds.external.end(), r) != s.dds.external.end();
@@ -307,7 +333,22 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       ClientRunStats cs;
       const double attach_s = elapsed();
       if (out.members.empty()) {
-        out = client.run(s.episode, sink, co, &cs);
+        out = client.run(s.episode, run_sink, co, &cs);
+        if (mirror) {
+          const ros2::MirrorStats ms = mirror->finish();
+          progress << "fjr: ROS 2 mirror: " << ms.rows << " steps published to " << ms.subscribers
+                   << " subscriber(s)"
+                   << (ms.waited_out ? " (fewer than dds.ros2.subscribers within dds.ready_timeout)"
+                                     : "")
+                   << (ms.ack_timeouts ? ", " + std::to_string(ms.ack_timeouts) +
+                                             " acknowledgment wait(s) of 1 s ran out"
+                                       : std::string())
+                   << (ms.subscribers > 0 && !ms.last_acknowledged
+                           ? " (the last rows are not acknowledged: a subscriber left?)"
+                           : "")
+                   << "\n"
+                   << std::flush;
+        }
         for (const auto& m : out.members)
           if (m.status != Status::ok && !m.reason.empty()) {
             progress << "fjr: " << lane_s << ": " << to_string(m.status) << ": " << m.reason

@@ -40,6 +40,9 @@
 //   dds.network: {interfaces: [10.77.0.2], peers: [10.77.0.1], discovery_server: "10.77.0.1:11811",
 //                 multicast: true, max_participants_per_host: 0}   # default: loopback only
 //   dds.external: [plant]    # roles that run elsewhere: the launchers attach to them
+//   dds.ros2_mirror: false   # publish member 0's steps on ROS 2 topics (docs/ros2.md)
+//   dds.ros2: {namespace: /fjr, domain: 0, subscribers: 0}
+//        # domain: default $ROS_DOMAIN_ID, else 0; subscribers: the mirror waits for them
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
 //               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
 //               finish: polish}   # polish | none
@@ -663,9 +666,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
     }
 
     if (m.has("dds")) {
-      MapReader dm(c, m.get("dds"), "dds",
-                   {"domain", "profile", "transport", "data_sharing", "ready_timeout",
-                    "step_timeout", "lanes", "security", "network", "external", "observers"});
+      MapReader dm(
+          c, m.get("dds"), "dds",
+          {"domain", "profile", "transport", "data_sharing", "ready_timeout", "step_timeout",
+           "lanes", "security", "network", "external", "observers", "ros2_mirror", "ros2"});
       DdsConfig& d = s.dds;
       if (dm.has("domain"))
         d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
@@ -703,6 +707,47 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
       if (dm.has("observers"))
         d.observers =
             static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, 16));
+      // ---- ROS 2 (docs/ros2.md): dds.ros2_mirror, dds.ros2 {namespace, domain, subscribers} ----
+      if (dm.has("ros2_mirror"))
+        d.ros2_mirror = read_bool(c, dm.get("ros2_mirror"), "dds.ros2_mirror");
+      if (dm.has("ros2")) {
+        MapReader rm(c, dm.get("ros2"), "dds.ros2", {"namespace", "domain", "subscribers"});
+        if (rm.has("namespace")) {
+          d.ros2.ns = read_string(c, rm.get("namespace"), rm.key("namespace"));
+          // A ROS 2 namespace: "/" or "/a/b", tokens of letters, digits and '_' that do not
+          // start with a digit (the same rule as fjr::ros2::namespace_problem).
+          bool ok = !d.ros2.ns.empty() && d.ros2.ns[0] == '/' &&
+                    (d.ros2.ns.size() == 1 || d.ros2.ns.back() != '/');
+          bool token_start = true;
+          for (std::size_t i = 1; ok && i < d.ros2.ns.size(); ++i) {
+            const char ch = d.ros2.ns[i];
+            if (ch == '/') {
+              ok = !token_start;
+              token_start = true;
+              continue;
+            }
+            const bool digit = ch >= '0' && ch <= '9';
+            ok = (digit && !token_start) || ch == '_' || (ch >= 'a' && ch <= 'z') ||
+                 (ch >= 'A' && ch <= 'Z');
+            token_start = false;
+          }
+          if (!ok)
+            c.fail(rm.key("namespace"),
+                   "a ROS 2 namespace such as /fjr (\"/\" or /a/b: letters, digits and '_', no "
+                   "token starting with a digit, no empty token, no '/' at the end)",
+                   describe(rm.get("namespace")));
+        }
+        if (rm.has("domain"))
+          d.ros2.domain =
+              static_cast<int>(read_integer(c, rm.get("domain"), rm.key("domain"), 0, 232));
+        if (rm.has("subscribers"))
+          d.ros2.subscribers = static_cast<int>(
+              read_integer(c, rm.get("subscribers"), rm.key("subscribers"), 0, 16));
+      }
+      if (d.ros2_mirror && !d.security.empty())
+        c.fail("dds.ros2_mirror", "no ROS 2 mirror with dds.security (the mirror is unsecured)",
+               "true");
+      // ---- end ROS 2 ----
     }
 
     if (m.has("pacing")) {
@@ -1253,6 +1298,12 @@ std::string resolved_yaml(const Scenario& s) {
     << "\n  ready_timeout: " << num17(dds.ready_timeout_s)
     << "\n  step_timeout: " << num17(dds.step_timeout_s) << "\n  lanes: " << dds.lanes
     << "\n  observers: " << dds.observers << "\n";
+  // ---- ROS 2 (docs/ros2.md) ----
+  y << "  ros2_mirror: " << (dds.ros2_mirror ? "true" : "false")
+    << "\n  ros2:\n    namespace: " << yaml_quote(dds.ros2.ns) << "\n";
+  if (dds.ros2.domain) y << "    domain: " << *dds.ros2.domain << "\n";
+  y << "    subscribers: " << dds.ros2.subscribers << "\n";
+  // ---- end ROS 2 ----
   if (!dds.security.empty()) y << "  security: " << yaml_quote(dds.security) << "\n";
   auto list = [](const std::vector<std::string>& v) {
     std::string t = "[";

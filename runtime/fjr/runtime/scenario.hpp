@@ -49,6 +49,15 @@ struct DdsConfig {
   // loopback), dropping this percentage of DATA messages (DdsOptions::drop_data_percent).
   // Not read from YAML; set by tests and benches.
   double drop_data_percent = 0;
+  // ---- ROS 2 (docs/ros2.md): dds.ros2_mirror, dds.ros2 ----
+  // Mirror every lock-step step of member 0 to ROS 2 topics (`--ros2-mirror`).
+  bool ros2_mirror = false;
+  struct Ros2 {
+    std::string ns = "/fjr";    // dds.ros2.namespace: the topics' ROS 2 namespace
+    std::optional<int> domain;  // dds.ros2.domain; unset: $ROS_DOMAIN_ID, else 0
+    int subscribers = 0;  // dds.ros2.subscribers: the mirror waits for these (dds.ready_timeout)
+  } ros2;
+  // ---- end ROS 2 ----
 };
 
 // Settings of `fjr optimize`.

@@ -1,0 +1,20 @@
+# ROS 2 (docs/ros2.md): a ROS 2-style Cyclone DDS subscriber (types from its own IDL,
+# ros2_msgs_cyclone.idl) records the mirror of a paper run.
+find_package(CycloneDDS CONFIG QUIET)
+if(CycloneDDS_FOUND AND TARGET fjr)
+  enable_language(C)
+  idlc_generate(TARGET fjr_ros2_cyclone_types FILES ${CMAKE_CURRENT_SOURCE_DIR}/ros2_msgs_cyclone.idl)
+  add_executable(fjr-ros2-reader ros2_style_reader.c)
+  target_link_libraries(fjr-ros2-reader PRIVATE fjr_ros2_cyclone_types CycloneDDS::ddsc)
+  target_compile_options(fjr-ros2-reader PRIVATE -Wall -Wextra)
+  set(FJR_ROS2_READER_BIN $<TARGET_FILE:fjr-ros2-reader>)
+else()
+  set(FJR_ROS2_READER_BIN "")
+endif()
+find_program(FJR_PYTHON3_ROS2 python3 REQUIRED)
+# fjr's lane on domain 218, the ROS 2 mirror on 220 (ROS_DOMAIN_ID).
+add_test(NAME ros2.MirrorOfAPaperRunIsReadBitForBitAndChangesNoBit
+         COMMAND ${FJR_PYTHON3_ROS2} ${CMAKE_CURRENT_SOURCE_DIR}/test_ros2_mirror.py
+                 $<TARGET_FILE:fjr> "${FJR_ROS2_READER_BIN}" ${FJR_SOURCE_ROOT} 218 220)
+set_tests_properties(ros2.MirrorOfAPaperRunIsReadBitForBitAndChangesNoBit PROPERTIES
+                     TIMEOUT 300 LABELS "dds;interop;ros2" SKIP_RETURN_CODE 77)
