@@ -30,6 +30,7 @@
 #include "fjr/launch/children.hpp"
 #include "fjr/launch/launcher.hpp"
 #include "fjr/launch/optimize_launcher.hpp"
+#include "fjr/ros2/mcap.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -108,6 +109,9 @@ struct RunArgs {
   std::string realtime_rtf;  // its value; empty: 1
   std::string lanes;         // --lanes: refused with a pointer to `fjr optimize`
   DdsFlags dds;
+  // ROS 2 (docs/ros2.md): --ros2-mirror (dds.ros2_mirror), --record FILE.mcap
+  bool ros2_mirror = false;
+  std::string record;
 };
 
 // --seed: a decimal integer 0..2^64-1, all of the text.
@@ -157,6 +161,19 @@ int cmd_run(const RunArgs& a) {
   apply_overrides(s, overrides_of(a), Use::run);
   if (a.trace_all) check_trace_size(s, s.episode.members.size(), "command line", "--trace-all");
   apply_dds_flags(s, a.dds, Use::run);
+  // ---- ROS 2 (docs/ros2.md) ----
+  if (a.ros2_mirror) {
+    if (!s.dds.security.empty())
+      throw InputError("command line", "--ros2-mirror",
+                       "no ROS 2 mirror with dds.security (the mirror is unsecured)");
+    s.dds.ros2_mirror = true;
+  }
+  if (s.dds.ros2_mirror && (a.continuous || a.in_process))
+    throw InputError(a.ros2_mirror ? "command line" : s.path,
+                     a.ros2_mirror ? "--ros2-mirror" : "dds.ros2_mirror",
+                     "the distributed mode (the mirror is of the lanes' run; --record writes an "
+                     "MCAP file in every mode)");
+  // ---- end ROS 2 ----
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec || !fs::is_directory(a.out))
@@ -176,7 +193,28 @@ int cmd_run(const RunArgs& a) {
     writers[m] = std::make_unique<TraceCsvWriter>(
         (fs::path(a.out) / (m == 0 ? "trace.csv" : "trace_member_" + std::to_string(m) + ".csv"))
             .string());
-  const TraceSink sink = [&](std::uint32_t m, const TraceRow& r) { writers.at(m)->write(r); };
+    // ---- ROS 2: --record FILE.mcap, member 0's rows as they reach trace.csv ----
+#ifdef FJR_WITH_DDS
+  std::unique_ptr<ros2::McapEpisodeRecorder> recorder;
+  if (!a.record.empty()) {
+    try {
+      recorder =
+          std::make_unique<ros2::McapEpisodeRecorder>(a.record, s.dds.ros2.ns, s.episode.h_ns);
+    } catch (const std::runtime_error& e) {
+      throw InputError("command line", "--record", "a file that can be created", e.what());
+    }
+  }
+#else
+  if (!a.record.empty())
+    throw InputError("command line", "--record", "an fjr built with Fast DDS (FJR_WITH_DDS)");
+#endif
+  // ---- end ROS 2 ----
+  const TraceSink sink = [&](std::uint32_t m, const TraceRow& r) {
+    writers.at(m)->write(r);
+#ifdef FJR_WITH_DDS
+    if (recorder && m == 0) recorder->add(r);
+#endif
+  };
 
   std::string mode;
   EpisodeOutcome out;
@@ -282,6 +320,16 @@ int cmd_run(const RunArgs& a) {
                            std::to_string(s.uncertainty.seed) + ")",
                        out.members);
   const bool plotted = plot_and_record(a.out, !a.no_plot, info);
+#ifdef FJR_WITH_DDS
+  if (recorder) {  // ROS 2: the summary as the recording's metadata
+    recorder->finish(
+        {{"summary.json",
+          summary_json(info).dump(2, ' ', false, nlohmann::json::error_handler_t::replace)},
+         {"scenario", s.name}});
+    std::cout << "wrote " << a.record << " (MCAP, " << recorder->messages() << " messages, "
+              << recorder->bytes() << " bytes)\n";
+  }
+#endif
   std::cout << "wrote " << a.out << "/summary.json, scenario.resolved.yaml, trace.csv"
             << (info.timing ? ", latency.csv" : "")
             << (plotted ? ", states.png, errors.png, input.png" : "")
@@ -412,6 +460,10 @@ int main(int argc, char** argv) {
       ->expected(0, 1);
   run->add_option("--lanes", ra.lanes)->group("");  // hidden: only to refuse it in one line
   add_dds_flags(run, ra.dds, true);
+  // ROS 2 (docs/ros2.md)
+  run->add_flag("--ros2-mirror", ra.ros2_mirror,
+                "publish every step of member 0 on ROS 2 topics (dds.ros2_mirror)");
+  run->add_option("--record", ra.record, "also write the episode as an MCAP file (ROS 2)");
 
   OptArgs oa;
   auto* optc = app.add_subcommand("optimize", "tune the gains by minimising J (NLopt)");

@@ -1,5 +1,6 @@
 # ROS 2 (docs/ros2.md): a ROS 2-style Cyclone DDS subscriber (types from its own IDL,
-# ros2_msgs_cyclone.idl) records the mirror of a paper run.
+# ros2_msgs_cyclone.idl) records the mirror of a paper run; the MCAP recording read by readers
+# fjr did not write (tools/mcap-check).
 find_package(CycloneDDS CONFIG QUIET)
 if(CycloneDDS_FOUND AND TARGET fjr)
   enable_language(C)
@@ -18,3 +19,8 @@ add_test(NAME ros2.MirrorOfAPaperRunIsReadBitForBitAndChangesNoBit
                  $<TARGET_FILE:fjr> "${FJR_ROS2_READER_BIN}" ${FJR_SOURCE_ROOT} 218 220)
 set_tests_properties(ros2.MirrorOfAPaperRunIsReadBitForBitAndChangesNoBit PROPERTIES
                      TIMEOUT 300 LABELS "dds;interop;ros2" SKIP_RETURN_CODE 77)
+add_test(NAME ros2.McapRecordingReadByExternalReaders
+         COMMAND ${FJR_PYTHON3_ROS2} ${CMAKE_CURRENT_SOURCE_DIR}/test_mcap_record.py
+                 $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT})
+set_tests_properties(ros2.McapRecordingReadByExternalReaders PROPERTIES
+                     TIMEOUT 240 LABELS "ros2" SKIP_RETURN_CODE 77)
