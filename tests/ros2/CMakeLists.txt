@@ -1,6 +1,6 @@
 # ROS 2 (docs/ros2.md): a ROS 2-style Cyclone DDS subscriber (types from its own IDL,
 # ros2_msgs_cyclone.idl) records the mirror of a paper run; the MCAP recording read by readers
-# fjr did not write (tools/mcap-check).
+# fjr did not write (tools/mcap-check); the package's URDF checked by check_urdf.
 find_package(CycloneDDS CONFIG QUIET)
 if(CycloneDDS_FOUND AND TARGET fjr)
   enable_language(C)
@@ -24,3 +24,12 @@ add_test(NAME ros2.McapRecordingReadByExternalReaders
                  $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT})
 set_tests_properties(ros2.McapRecordingReadByExternalReaders PROPERTIES
                      TIMEOUT 240 LABELS "ros2" SKIP_RETURN_CODE 77)
+find_program(FJR_CHECK_URDF check_urdf)
+if(NOT FJR_CHECK_URDF)
+  set(FJR_CHECK_URDF "")
+endif()
+add_test(NAME ros2.UrdfParsesAndHasTheScenarioInertias
+         COMMAND ${FJR_PYTHON3_ROS2} ${CMAKE_CURRENT_SOURCE_DIR}/test_urdf.py ${FJR_SOURCE_ROOT}
+                 "${FJR_CHECK_URDF}")
+set_tests_properties(ros2.UrdfParsesAndHasTheScenarioInertias PROPERTIES
+                     TIMEOUT 60 LABELS "unit;ros2" SKIP_RETURN_CODE 77)
