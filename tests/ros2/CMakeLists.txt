@@ -33,3 +33,7 @@ add_test(NAME ros2.UrdfParsesAndHasTheScenarioInertias
                  "${FJR_CHECK_URDF}")
 set_tests_properties(ros2.UrdfParsesAndHasTheScenarioInertias PROPERTIES
                      TIMEOUT 60 LABELS "unit;ros2" SKIP_RETURN_CODE 77)
+add_executable(test_ros2_unit test_ros2_unit.cpp)
+target_link_libraries(test_ros2_unit PRIVATE fjr_ros2 GTest::gtest GTest::gtest_main)
+fjr_target_warnings(test_ros2_unit)
+gtest_discover_tests(test_ros2_unit DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS "unit;ros2")
