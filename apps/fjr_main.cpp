@@ -193,6 +193,7 @@ int cmd_run(const RunArgs& a) {
     writers[m] = std::make_unique<TraceCsvWriter>(
         (fs::path(a.out) / (m == 0 ? "trace.csv" : "trace_member_" + std::to_string(m) + ".csv"))
             .string());
+
     // ---- ROS 2: --record FILE.mcap, member 0's rows as they reach trace.csv ----
 #ifdef FJR_WITH_DDS
   std::unique_ptr<ros2::McapEpisodeRecorder> recorder;
