@@ -40,6 +40,9 @@
 //   dds.network: {interfaces: [10.77.0.2], peers: [10.77.0.1], discovery_server: "10.77.0.1:11811",
 //                 multicast: true, max_participants_per_host: 0}   # default: loopback only
 //   dds.external: [plant]    # roles that run elsewhere: the launchers attach to them
+//   dds.ros2_mirror: false   # publish member 0's steps on ROS 2 topics (docs/ros2.md)
+//   dds.ros2: {namespace: /fjr, domain: 0, subscribers: 0}
+//        # domain: default $ROS_DOMAIN_ID, else 0; subscribers: the mirror waits for them
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
 //               ftol_rel: 1e-12, xtol_rel: 1e-10, restarts: 8, lower: [...], upper: [...],
 //               finish: polish}   # polish | none
@@ -68,6 +71,7 @@
 
 #include "detail.hpp"
 #include "fjr/config/validate.hpp"
+#include "fjr/core/ros2_namespace.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/core/time_grid.hpp"
 
@@ -439,12 +443,36 @@ void read_continuous(const Ctx& c, const MapReader& m, Scenario& s) {
 }
 
 // The dds: section (with dds.network and dds.external).
+// dds.ros2_mirror, dds.ros2 {namespace, domain, subscribers} (docs/ros2.md).
+void read_dds_ros2(const Ctx& c, const MapReader& dm, DdsConfig& d) {
+  if (dm.has("ros2_mirror")) d.ros2_mirror = read_bool(c, dm.get("ros2_mirror"), "dds.ros2_mirror");
+  if (dm.has("ros2")) {
+    MapReader rm(c, dm.get("ros2"), "dds.ros2", {"namespace", "domain", "subscribers"});
+    if (rm.has("namespace")) {
+      d.ros2.ns = read_string(c, rm.get("namespace"), rm.key("namespace"));
+      if (!ros2::namespace_problem(d.ros2.ns).empty())
+        c.fail(rm.key("namespace"),
+               "a ROS 2 namespace such as /fjr (\"/\" or /a/b: letters, digits and '_', no "
+               "token starting with a digit, no empty token, no '/' at the end)",
+               describe(rm.get("namespace")));
+    }
+    if (rm.has("domain"))
+      d.ros2.domain = static_cast<int>(read_integer(c, rm.get("domain"), rm.key("domain"), 0, 232));
+    if (rm.has("subscribers"))
+      d.ros2.subscribers =
+          static_cast<int>(read_integer(c, rm.get("subscribers"), rm.key("subscribers"), 0, 16));
+  }
+  if (d.ros2_mirror && !d.security.empty())
+    c.fail("dds.ros2_mirror", "no ROS 2 mirror with dds.security (the mirror is unsecured)",
+           "true");
+}
+
 void read_dds(const Ctx& c, const MapReader& m, Scenario& s) {
   const std::string& where = c.where;
   if (m.has("dds")) {
     MapReader dm(c, m.get("dds"), "dds",
                  {"domain", "profile", "transport", "data_sharing", "ready_timeout", "step_timeout",
-                  "lanes", "security", "network", "external", "observers"});
+                  "lanes", "security", "network", "external", "observers", "ros2_mirror", "ros2"});
     DdsConfig& d = s.dds;
     if (dm.has("domain"))
       d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));
@@ -478,6 +506,7 @@ void read_dds(const Ctx& c, const MapReader& m, Scenario& s) {
     if (dm.has("lanes")) d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
     if (dm.has("observers"))
       d.observers = static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, 16));
+    read_dds_ros2(c, dm, d);
   }
 }
 

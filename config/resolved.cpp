@@ -102,6 +102,10 @@ std::string resolved_yaml(const Scenario& s) {
     << "\n  ready_timeout: " << num17(dds.ready_timeout_s)
     << "\n  step_timeout: " << num17(dds.step_timeout_s) << "\n  lanes: " << dds.lanes
     << "\n  observers: " << dds.observers << "\n";
+  y << "  ros2_mirror: " << (dds.ros2_mirror ? "true" : "false")
+    << "\n  ros2:\n    namespace: " << yaml_quote(dds.ros2.ns) << "\n";
+  if (dds.ros2.domain) y << "    domain: " << *dds.ros2.domain << "\n";
+  y << "    subscribers: " << dds.ros2.subscribers << "\n";
   if (!dds.security.empty()) y << "  security: " << yaml_quote(dds.security) << "\n";
   auto list = [](const std::vector<std::string>& v) {
     std::string t = "[";
