@@ -83,13 +83,6 @@ void DeadlineMonitor::on_watchdog(std::int64_t k, double safe_torque) {
   summary_.safe_torque = safe_torque;
 }
 
-std::int64_t quantile(const std::vector<std::int64_t>& v, double q) {
-  if (v.empty()) return 0;
-  auto r = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  r = std::clamp<std::size_t>(r, 1, v.size());
-  return v[r - 1];
-}
-
 const TimingSummary& DeadlineMonitor::finish(std::int64_t steps_paced, std::int64_t wall_ns) {
   TimingSummary& s = summary_;
   s.steps = steps_paced;

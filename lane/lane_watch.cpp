@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iterator>
 
+#include "fjr/core/pacing.hpp"
 #include "fjr/lane/node.hpp"
 #include "fjr/wire/wire_convert.hpp"
 #include "fjrPubSubTypes.h"
@@ -168,13 +169,8 @@ StepTimes LaneWatch::step_times() const {
   t.blocks = per_step.size();
   if (per_step.empty()) return t;
   std::sort(per_step.begin(), per_step.end());
-  // Nearest-rank percentiles: the ceil(q n)-th smallest value.
-  auto rank = [&](double q) {
-    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(per_step.size())));
-    return per_step[std::min(per_step.size(), std::max<std::size_t>(k, 1)) - 1];
-  };
-  t.median_us = rank(0.5);
-  t.p99_us = rank(0.99);
+  t.median_us = quantile(per_step, 0.5);  // nearest rank (core/fjr/core/pacing.hpp)
+  t.p99_us = quantile(per_step, 0.99);
   return t;
 }
 

@@ -507,14 +507,6 @@ std::vector<std::uint32_t> DistributedEvaluator::live_lane_ids() const {
   return v;
 }
 
-std::vector<std::uint32_t> DistributedEvaluator::dead_lane_ids() const {
-  std::vector<std::uint32_t> v;
-  std::lock_guard<std::mutex> g(impl_->lanes_mu);
-  for (const auto& [id, l] : impl_->lanes)
-    if (l.dead) v.push_back(id);
-  return v;
-}
-
 std::uint64_t DistributedEvaluator::episodes_run() const {
   std::lock_guard<std::mutex> g(impl_->lanes_mu);
   return impl_->runs;

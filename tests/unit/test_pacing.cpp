@@ -336,4 +336,18 @@ TEST(PacingOutput, DeadlineMissedHasExitCodeFiveAndTheSummaryHasTiming) {
   EXPECT_EQ(j["deadline_us"], 500.0);
 }
 
+// One nearest-rank quantile for every series (latencies in ns, the lanes' time per step in µs):
+// lane_watch.cpp had its own copy for doubles.
+TEST(Pacing, OneQuantileForIntegersAndDoubles) {
+  const std::vector<std::int64_t> ns{10, 20, 30, 40};
+  EXPECT_EQ(quantile(ns, 0.5), 20);
+  EXPECT_EQ(quantile(ns, 0.99), 40);
+  EXPECT_EQ(quantile(ns, 0.0), 10);
+  EXPECT_EQ(quantile(std::vector<std::int64_t>{}, 0.5), 0);
+  const std::vector<double> us{0.5, 1.5, 2.5};
+  EXPECT_EQ(quantile(us, 0.5), 1.5);
+  EXPECT_EQ(quantile(us, 0.99), 2.5);
+  EXPECT_EQ(quantile(std::vector<double>{}, 0.5), 0.0);
+}
+
 }  // namespace

@@ -9,7 +9,9 @@
 // ControlCommand(k) must arrive within `deadline` of it. A miss either holds the previous
 // command over [t_k, t_k+1] (on_miss hold) or ends the episode (on_miss fail). No command at
 // all for `watchdog` seconds: the plant applies the safe torque and the episode fails.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -57,8 +59,15 @@ class Pacer {
   std::int64_t t0_ = 0;
 };
 
-// Nearest-rank quantile of sorted values: v[ceil(q n) - 1] (0 when v is empty).
-std::int64_t quantile(const std::vector<std::int64_t>& sorted, double q);
+// Nearest-rank quantile of sorted values: v[ceil(q n) - 1] (0 when v is empty). The one
+// quantile of fjr (latencies here, the controller's step times, the lanes' time per step).
+template <class T>
+T quantile(const std::vector<T>& sorted, double q) {
+  if (sorted.empty()) return T{};
+  auto r = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+  r = std::clamp<std::size_t>(r, 1, sorted.size());
+  return sorted[r - 1];
+}
 
 // Upper edges of the lateness histogram [us]; the last bin is everything above.
 inline constexpr std::array<std::int64_t, 11> kLatenessEdgesUs = {

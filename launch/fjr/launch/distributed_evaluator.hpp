@@ -83,9 +83,8 @@ class DistributedEvaluator final : public EpisodeEvaluator {
   std::string mode() const override { return "distributed"; }
   int lanes() const override;  // live lanes that are not dead
 
-  // Lane ids in use (with a client, not dead) and the dead ones.
+  // Lane ids in use (with a client, not dead).
   std::vector<std::uint32_t> live_lane_ids() const;
-  std::vector<std::uint32_t> dead_lane_ids() const;
   std::uint64_t episodes_run() const;  // runs on lanes, re-runs included
   std::uint64_t reruns() const;
   std::string timing_text() const;  // mean wall, ready barrier and stepping time per lane run

@@ -24,7 +24,6 @@ std::map<std::string, std::string> parse_kv(const std::string& text);
 // The participants of a lane's three roles, as pinned at the ready barrier.
 struct LanePins {
   std::string plant, reference, controller;  // prefix_hex of each role's participant
-  bool complete() const { return !plant.empty() && !reference.empty() && !controller.empty(); }
 };
 std::string format_pins(const LanePins& p);
 // nullopt unless all three roles are given as valid prefixes.
