@@ -209,6 +209,32 @@ TEST(PacketLossOption, OutOfRangeIsInputError) {
   EXPECT_THROW(run_distributed(s, {}, {}, 0, progress), InputError);
 }
 
+// The controller's resends in its EpisodeResult are that episode's (issue 22, item 9): the
+// counter was the node's lifetime's, so every episode through the same nodes also reported the
+// resends of the ones before. A long lossy episode, then a short one through the same three
+// processes: the short one has fewer (it had as many as the long one, and more, before).
+TEST(PacketLossCounters, ControllerResendsArePerEpisode) {
+  Scenario s = paper(kDomainBase + 12);
+  s.dds.transport = "udp";
+  s.dds.data_sharing = false;
+  s.dds.drop_data_percent = 10;
+  ManualLane lane(s);
+  EpisodeSpec longer = s.episode, shorter = s.episode;
+  longer.steps = 3000;
+  shorter.steps = 100;
+  ClientRunStats a, b;
+  const EpisodeOutcome ra = lane.run(longer, nullptr, &a);
+  ASSERT_EQ(ra.members[0].status, Status::ok) << ra.members[0].reason;
+  const EpisodeOutcome rb = lane.run(shorter, nullptr, &b);
+  ASSERT_EQ(rb.members[0].status, Status::ok) << rb.members[0].reason;
+  const std::uint64_t n_long = a.controller_counters.resends();
+  const std::uint64_t n_short = b.controller_counters.resends();
+  std::printf("controller resends: %llu in 3000 steps, then %llu in 100 steps\n",
+              static_cast<unsigned long long>(n_long), static_cast<unsigned long long>(n_short));
+  ASSERT_GT(n_long, 30u) << "10 % of DATA dropped over 3000 steps and hardly a resend?";
+  EXPECT_LT(n_short, n_long) << "the second episode's count includes the first one's";
+}
+
 // =========================================================================== 2. hostile input
 
 // The plant never integrates a non-finite input: the member is masked (rejected), its state
@@ -234,6 +260,76 @@ TEST(Hostile, PlantNeverIntegratesNonFiniteInput) {
   EXPECT_FALSE(same_bits(x1.members[2].x, x0.members[2].x));
   for (const auto& m : x1.members)
     for (double v : m.x) EXPECT_TRUE(std::isfinite(v));
+}
+
+// A forged ControlCommand during a real-time episode (issue 22, item 9): Node::on_forged calls
+// on_abort(), so the plant's paced thread stops with the episode it drops. Without that call
+// the thread went on publishing PlantState at h / rtf until T, for an episode that nobody runs
+// any more. The ControlCommand is forged as fjr-forger --mode command does: the header of a
+// PlantState of the plant, from a participant that is not the lane's controller.
+TEST(Hostile, ForgedCommandStopsThePacedPlantThread) {
+  Scenario s = paper(kDomainBase + 13);
+  s.episode.pacing.mode = PacingMode::realtime;  // rtf 1: 7 s of PlantStates at 1 kHz
+  // Missed commands are held and the watchdog waits 5 s: the paced thread does not end by
+  // itself soon after the controller goes quiet (the default watchdog, 10 steps, would).
+  s.episode.pacing.on_miss = OnMiss::hold;
+  s.episode.pacing.watchdog_ns = 5'000'000'000;
+  ManualLane lane(s);
+  Participant foreign(dds_options_of(s), "fjr-test-forger", true);
+  const std::string part = lane_partition(0);
+  Writer<wire::ControlCommandPubSubType> cmd_w(foreign, topics::command, part, TopicClass::step);
+  std::mutex mu;
+  bool forged = false;
+  std::atomic<bool> counting{false};
+  std::atomic<long> late_states{0};
+  std::atomic<std::int64_t> last_step{-1};
+  Reader<wire::PlantStatePubSubType> watch(
+      foreign, topics::state, part, TopicClass::step,
+      [&](const wire::PlantState& st, const eprosima::fastdds::dds::SampleInfo&) {
+        if (st.header().source_role() != wire::ROLE_PLANT ||
+            st.header().run_nonce() != lane.nonce())
+          return;
+        last_step = st.header().step();
+        if (counting) ++late_states;
+        std::lock_guard<std::mutex> g(mu);
+        if (forged || st.header().step() < 50) return;  // the paced thread is running
+        forged = true;
+        wire::ControlCommand c;
+        auto h = st.header();
+        h.source_role(wire::ROLE_CONTROLLER);
+        c.header(h);
+        c.members().resize(st.members().size());
+        for (std::size_t m = 0; m < st.members().size(); ++m) {
+          c.members()[m].status(wire::STATUS_OK);
+          c.members()[m].u(1000.0);
+          c.members()[m].x_ref(st.members()[m].y());
+        }
+        cmd_w.write(c);
+      });
+  foreign.enable();
+  const auto t0 = Clock::now();
+  const EpisodeOutcome out = lane.run(s.episode, nullptr);
+  ASSERT_EQ(out.members.size(), 1u);
+  ASSERT_EQ(out.members[0].status, Status::rejected) << out.members[0].reason;
+  EXPECT_NE(out.members[0].reason.find("forged ControlCommand"), std::string::npos)
+      << out.members[0].reason;
+  EXPECT_LT(since(t0), 5.0) << "the forged command did not end the episode at once";
+  // In-flight samples settle; then the lane is quiet (the nodes wait for the next spec).
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  counting = true;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  counting = false;
+  EXPECT_EQ(late_states.load(), 0) << "the paced plant thread went on after the forged command "
+                                   << "(last PlantState step " << last_step.load() << ")";
+  // The lane still serves: the next (lock-step) episode gives the in-process bits.
+  Scenario ls = s;
+  ls.episode.pacing.mode = PacingMode::lockstep;
+  ls.episode.steps = 500;
+  const RunResult ref = in_process(ls.episode);
+  RunResult got;
+  got.out = lane.run(ls.episode, nullptr);
+  ASSERT_EQ(got.out.members[0].status, Status::ok) << got.out.members[0].reason;
+  EXPECT_TRUE(same_bits(got.out.members[0].J, ref.out.members[0].J));
 }
 
 wire::CounterSet delta(const wire::CounterSet& a, const wire::CounterSet& b) {
