@@ -14,6 +14,7 @@
 #include <memory>
 #include <sstream>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
@@ -97,16 +98,16 @@ void apply_dds_flags(Scenario& s, const DdsFlags& f, Use use) {
 }
 
 struct RunArgs {
-  std::string scenario, out = "out";
+  std::string scenario, out = default_out("run");
   bool continuous = false, in_process = false, no_plot = false, trace_all = false;
   std::string gains, hold;
   std::optional<double> R, h;
   std::optional<std::string> seed;  // text: CLI11 would wrap "-1" and saturate overflows silently
   std::optional<int> nodes, domain;
   std::optional<int> trace_every;
-  bool realtime = false;     // --realtime [RTF]
-  std::string realtime_rtf;  // its value; empty: 1
-  std::string lanes;         // --lanes: refused with a pointer to `fjr optimize`
+  bool realtime = false;  // --realtime: pacing.mode realtime
+  double rtf = 1.0;       // --rtf: its real-time factor
+  std::string lanes;      // --lanes: refused with a pointer to `fjr optimize`
   DdsFlags dds;
 };
 
@@ -130,17 +131,12 @@ Overrides overrides_of(const RunArgs& a) {
   o.nodes = a.nodes;
   o.domain_id = a.domain;
   if (a.realtime) {
-    double rtf = 1.0;
-    if (!a.realtime_rtf.empty()) {
-      const auto r = std::from_chars(a.realtime_rtf.data(),
-                                     a.realtime_rtf.data() + a.realtime_rtf.size(), rtf);
-      if (r.ec != std::errc() || r.ptr != a.realtime_rtf.data() + a.realtime_rtf.size())
-        throw InputError("command line", "--realtime", "a real-time factor such as 1 or 0.5",
-                         "\"" + a.realtime_rtf + "\"");
-    }
+    if (!(std::isfinite(a.rtf) && a.rtf > 0 && a.rtf <= 1000))
+      throw InputError("command line", "--rtf", "a real-time factor in (0, 1000]",
+                       std::to_string(a.rtf));
     if (a.continuous)
       throw InputError("command line", "--realtime", "a sampled mode (not with --continuous)");
-    o.realtime_rtf = rtf;
+    o.realtime_rtf = a.rtf;
   }
   o.trace_every = a.trace_every;
   return o;
@@ -180,7 +176,8 @@ int cmd_run(const RunArgs& a) {
 
   std::string mode;
   EpisodeOutcome out;
-  // SIGINT/SIGTERM end the run with a summary (status timeout, exit 3), in every mode.
+  // SIGINT/SIGTERM end the run with a summary (status timeout, exit 128 + the signal), in
+  // every mode.
   install_stop_handlers();
   std::optional<nlohmann::json> transport;
   if (a.continuous) {
@@ -286,11 +283,12 @@ int cmd_run(const RunArgs& a) {
             << (info.timing ? ", latency.csv" : "")
             << (plotted ? ", states.png, errors.png, input.png" : "")
             << (plotted && info.timing ? ", latency.png" : "") << "\n";
-  return exit_code_for(info.status);
+  if (stop_requested()) return exit_code::interrupted_by(stop_signal());
+  return exit_code::of(info.status);
 }
 
 struct OptArgs {
-  std::string scenario, out = "out-optimize", resume, algorithm, gains;
+  std::string scenario, out = default_out("optimize"), resume, algorithm, gains;
   bool in_process = false, no_plot = false, split = false;
   int max_members = 0;
   std::optional<int> lanes, max_evals, domain;
@@ -300,6 +298,7 @@ struct OptArgs {
 
 int cmd_optimize(const OptArgs& a) {
   Scenario s = load_scenario(a.scenario, Use::optimize);
+  refuse_realtime_pacing(s);  // before any lane or file
   Overrides o;
   if (!a.gains.empty()) o.gains = parse_gains(a.gains);
   o.R = a.R;
@@ -333,7 +332,8 @@ int cmd_optimize(const OptArgs& a) {
   if (job.resume) check_resume_dir(s, job.dir);
   if (a.in_process) {
     InProcessEvaluator ev(s.dds.lanes);  // --lanes N: N in-process lanes (threads)
-    return run_optimize_job(s, ev, job, std::cerr);
+    const int code = run_optimize_job(s, ev, job, std::cerr);
+    return stop_requested() ? exit_code::interrupted_by(stop_signal()) : code;
   }
 #ifdef FJR_WITH_DDS
   OptimizeLaunchOptions lo;
@@ -384,6 +384,17 @@ int cmd_profile(const ProfileArgs& a) {
 }
 #endif
 
+// Every option's default in --help ("--h FLOAT [0.001]"); options without one show none.
+void show_defaults(CLI::App& app) {
+  for (CLI::Option* o : app.get_options()) {
+    // Not an empty list ("[]"), nor over a description that states the default itself.
+    if (o->get_description().find("(default") != std::string::npos) continue;
+    o->capture_default_str();
+    if (o->get_default_str() == "[]") o->default_str("");
+  }
+  for (CLI::App* sub : app.get_subcommands({})) show_defaults(*sub);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -393,7 +404,7 @@ int main(int argc, char** argv) {
   RunArgs ra;
   auto* run = app.add_subcommand("run", "run one episode of a scenario");
   run->add_option("scenario", ra.scenario, "scenario YAML file")->required();
-  run->add_option("--out", ra.out, "output directory (default: out)");
+  run->add_option("--out", ra.out, "output directory");
   auto* c = run->add_flag("--continuous", ra.continuous, "the law inside CVODE (no sampling)");
   auto* ip = run->add_flag("--in-process", ra.in_process, "the sampled loop in one process");
   c->excludes(ip);
@@ -401,22 +412,24 @@ int main(int argc, char** argv) {
   run->add_option("--R", ra.R, "input weight R");
   run->add_option("--h", ra.h, "communication step [s]");
   run->add_option("--hold", ra.hold, "zoh | affine");
-  run->add_option("--seed", ra.seed, "noise seed (member m gets seed + m)");
+  run->add_option("--seed", ra.seed, "noise seed (member m gets seed + m)")->type_name("UINT64");
   run->add_option("--nodes", ra.nodes, "Gauss-Legendre nodes per step (1..8)");
   run->add_option("--domain", ra.domain, "DDS domain id");
   run->add_option("--trace-every", ra.trace_every, "write every n-th step to the trace");
   run->add_flag("--trace-all", ra.trace_all, "also write trace_member_<m>.csv for members m > 0");
   run->add_flag("--no-plot", ra.no_plot, "do not write PNG plots");
-  run->add_option("--realtime", ra.realtime_rtf,
-                  "pace the loop in real time at real-time factor RTF (default 1)")
-      ->expected(0, 1);
+  auto* rt = run->add_flag("--realtime", ra.realtime,
+                           "pace the loop in real time (pacing.mode realtime) at --rtf");
+  run->add_option("--rtf", ra.rtf,
+                  "real-time factor of --realtime: simulated seconds per wall-clock second")
+      ->needs(rt);
   run->add_option("--lanes", ra.lanes)->group("");  // hidden: only to refuse it in one line
   add_dds_flags(run, ra.dds, true);
 
   OptArgs oa;
   auto* optc = app.add_subcommand("optimize", "tune the gains by minimising J (NLopt)");
   optc->add_option("scenario", oa.scenario, "scenario YAML file")->required();
-  optc->add_option("--out", oa.out, "output directory (default: out-optimize)");
+  optc->add_option("--out", oa.out, "output directory");
   optc->add_flag("--in-process", oa.in_process, "episodes in this process, without DDS");
   optc->add_option("--lanes", oa.lanes, "number of lanes (plant+reference+controller trios)");
   optc->add_option("--algorithm", oa.algorithm, "NLopt algorithm, e.g. LD_LBFGS, LN_BOBYQA");
@@ -437,7 +450,7 @@ int main(int argc, char** argv) {
   auto* prof = app.add_subcommand(
       "profile", "write the Fast DDS XML profile equivalent to the built-in DDS settings");
   prof->add_option("scenario", pfa.scenario, "scenario YAML file (its dds section)");
-  prof->add_option("--out", pfa.out, "write to this file (default: standard output)");
+  prof->add_option("--out", pfa.out, "write to this file (none: standard output)");
   prof->add_option("--domain", pfa.domain, "DDS domain id");
   prof->add_option("--lanes", pfa.lanes, "lanes per host (sizes the initial peers)");
   add_dds_flags(prof, pfa.dds, false);
@@ -446,7 +459,7 @@ int main(int argc, char** argv) {
   auto* dsc = app.add_subcommand("discovery-server",
                                  "run a Fast DDS Discovery Server until SIGINT/SIGTERM");
   dsc->add_option("--listen", dso.listen, "IP:PORT to listen on, e.g. 10.77.0.1:11811")->required();
-  dsc->add_option("--domain", dso.domain_id, "DDS domain id (default 42)");
+  dsc->add_option("--domain", dso.domain_id, "DDS domain id");
   dsc->add_option("--id", dso.server_id, "server id 0..255 (GUID prefix; clients use 0)");
 #endif
 
@@ -464,7 +477,7 @@ int main(int argc, char** argv) {
                        "comma-separated roles (default: plant,reference,controller,optimizer,"
                        "launcher)");
   sec_init->add_option("--lanes", sec.lanes, "grant lanes 0..N-1 only (default: any lane)");
-  sec_init->add_option("--days", sec.days, "validity of certificates and grants (default 365)");
+  sec_init->add_option("--days", sec.days, "validity of certificates and grants");
   sec_init->add_flag("--force", sec.force, "replace existing keys and everything signed with them");
 #endif
 
@@ -474,6 +487,7 @@ int main(int argc, char** argv) {
   val->add_option("--for", vfor, "run | optimize: check only the keys that command reads")
       ->check(CLI::IsMember({"run", "optimize"}));
 
+  show_defaults(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -485,16 +499,13 @@ int main(int argc, char** argv) {
       std::cerr << "fjr: command line: expected a subcommand (" << names << ")"
                 << (argc > 1 ? std::string(", got '") + argv[1] + "'" : std::string())
                 << "; see fjr --help\n";
-      return 2;
+      return exit_code::usage;
     }
     std::cerr << "fjr: command line: " << e.what() << "\n";
-    return 2;
+    return exit_code::usage;
   }
   try {
-    if (*run) {
-      ra.realtime = run->count("--realtime") > 0;
-      return cmd_run(ra);
-    }
+    if (*run) return cmd_run(ra);
     if (*optc) return cmd_optimize(oa);
     if (*paper) return cmd_paper(pa);
 #ifdef FJR_WITH_DDS
@@ -521,10 +532,10 @@ int main(int argc, char** argv) {
     }
   } catch (const InputError& e) {
     std::cerr << "fjr: " << e.what() << "\n";
-    return 2;
+    return exit_code::usage;
   } catch (const std::exception& e) {
-    std::cerr << "fjr: error: " << e.what() << "\n";
-    return 3;
+    std::cerr << "fjr: internal error: " << e.what() << "\n";
+    return exit_code::internal_error;
   }
   return 0;
 }

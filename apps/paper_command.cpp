@@ -11,6 +11,8 @@
 #include <iostream>
 #include <vector>
 
+#include "fjr/core/exit_codes.hpp"
+#include "fjr/core/stop.hpp"
 #include "fjr/runtime/scenario.hpp"
 
 extern char** environ;
@@ -40,8 +42,8 @@ fs::path find_data(const std::string& installed, const std::string& source) {
   return {};
 }
 
-// Runs argv[0] with argv (no shell), stdout and stderr into `log`; returns the exit code
-// (128 + signal when killed, 127 when it could not start).
+// Runs argv[0] with argv (no shell), stdout and stderr into `log`; returns the exit code (128 +
+// the signal when a stop signal ended it; internal_error when it could not start or crashed).
 int run_logged(const std::vector<std::string>& argv, const fs::path& log) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
@@ -54,13 +56,14 @@ int run_logged(const std::vector<std::string>& argv, const fs::path& log) {
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, av[0], &fa, nullptr, av.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return 127;
+  if (rc != 0) return exit_code::internal_error;
   int st = 0;
   while (waitpid(pid, &st, 0) < 0)
-    if (errno != EINTR) return 127;
+    if (errno != EINTR) return exit_code::internal_error;
   if (WIFEXITED(st)) return WEXITSTATUS(st);
-  if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
-  return 127;
+  if (WIFSIGNALED(st) && signal_of_stopped_exit(128 + WTERMSIG(st)) != 0)
+    return exit_code::interrupted_by(WTERMSIG(st));
+  return exit_code::internal_error;
 }
 
 }  // namespace
@@ -68,7 +71,7 @@ int run_logged(const std::vector<std::string>& argv, const fs::path& log) {
 CLI::App* add_paper_command(CLI::App& app, PaperArgs& a) {
   auto* c = app.add_subcommand(
       "paper", "reproduce the paper: run its cases and write DIR/report.md and report.html");
-  c->add_option("--out", a.out, "output directory (default: out/paper)");
+  c->add_option("--out", a.out, "output directory");
   c->add_option("--scenarios", a.scenarios, "folder with paper_r10.yaml, paper_r0.1.yaml, ...");
   c->add_option("--domain", a.domain, "DDS domain id of the distributed case");
   c->add_flag("--no-distributed{false}", a.distributed, "skip the case over DDS");
@@ -154,7 +157,7 @@ int cmd_paper(const PaperArgs& a) {
     std::cout << (fs::path(a.out) / "report.md").string() << "\n"
               << (fs::path(a.out) / "report.html").string() << "\n";
   if (first_failure != 0) return first_failure;
-  return rc == 0 ? 0 : 3;
+  return rc == 0 ? exit_code::ok : exit_code::internal_error;
 }
 
 }  // namespace fjr

@@ -9,8 +9,14 @@
 
 namespace fjr {
 
+// The default output folder of every command: out/<command> (out/run, out/optimize,
+// out/paper), relative to the working directory (docs/outputs.md).
+inline std::string default_out(const std::string& command) {
+  return "out/" + command;
+}
+
 struct PaperArgs {
-  std::string out = "out/paper";
+  std::string out = default_out("paper");
   std::string scenarios;      // folder with paper_r10.yaml & co.; empty: installed or source tree
   std::optional<int> domain;  // DDS domain of the distributed case
   bool distributed = true;    // --no-distributed: skip the DDS case

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Latency distribution and miss rate of real-time paced episodes (issue: real-time runs).
 
-Runs `fjr run SCENARIO --realtime 1` over DDS on loopback (the nodes' default participant) and,
-as the baseline in the same process tree, `--in-process --realtime 1`, for
+Runs `fjr run SCENARIO --realtime --rtf 1` over DDS on loopback (the nodes' default participant) and,
+as the baseline in the same process tree, `--in-process --realtime --rtf 1`, for
 
   h = 1 ms,  zero-order hold, deadline 0.5 ms   (scenarios/paper_r10.yaml)
   h = 10 ms, affine hold,     deadline 0.5 ms   (scenarios/paper_r10_affine_10ms.yaml)

@@ -11,6 +11,7 @@
 #include <ostream>
 #include <thread>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/shm_cleanup.hpp"
@@ -62,7 +63,7 @@ int run_discovery_server(const DiscoveryServerOptions& opt, std::ostream& log) {
     q = discovery_server_qos(opt);
   } catch (const DdsError& e) {
     log << "fjr: command line: " << e.what() << "\n";
-    return 2;
+    return exit_code::usage;
   }
   install_stop_handlers();
   clean_stale_shm();
@@ -73,7 +74,7 @@ int run_discovery_server(const DiscoveryServerOptions& opt, std::ostream& log) {
   if (!dp) {
     log << "fjr discovery-server: cannot listen on " << opt.listen
         << " (address not on this host, or the port is taken)\n";
-    return 3;
+    return exit_code::usage;
   }
   std::ostringstream prefix;
   prefix << q.wire_protocol().prefix;
@@ -85,7 +86,7 @@ int run_discovery_server(const DiscoveryServerOptions& opt, std::ostream& log) {
   dp->delete_contained_entities();
   f->delete_participant(dp);
   log << "fjr discovery-server: stopped\n";
-  return 0;
+  return exit_code::ok;
 }
 
 }  // namespace fjr

@@ -4,15 +4,23 @@
 
 #include <iostream>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/core/text.hpp"
+#include "fjr/core/version.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/lane/lane.hpp"
+#include "fjr/lane/node.hpp"
 #include "fjr/runtime/scenario.hpp"
 
 namespace fjr {
 
-void add_dds_flags(CLI::App& app, DdsOptions& dds) {
+namespace {
+// Options in no group are left out of --help: test hooks and what only launchers set.
+const std::string kHiddenGroup;
+}  // namespace
+
+void add_dds_flags(CLI::App& app, DdsOptions& dds, bool with_security) {
   app.add_option("--domain", dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--profile", dds.profile,
                  "Fast DDS XML profile FILE[#NAME] instead of the built-in loopback profile");
@@ -25,12 +33,14 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
   app.add_flag_callback(
       "--reliable-loop", [&dds] { dds.loop = LoopReliability::reliable; },
       "per-step topics reliable instead of best effort with resends");
-  app.add_option("--security", dds.security,
-                 "DDS-Security DIR of `fjr security init`: authenticated, access-controlled, "
-                 "encrypted (this node uses DIR/<role>/)");
+  if (with_security)
+    app.add_option("--security", dds.security,
+                   "DDS-Security DIR of `fjr security init`: authenticated, access-controlled, "
+                   "encrypted (this node uses DIR/<role>/)");
   app.add_option("--drop-data-percent", dds.drop_data_percent,
                  "fault injection: lossy UDP test transport dropping P % of DATA")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(CLI::Range(0.0, 100.0))
+      ->group(kHiddenGroup);
   // Network settings (dds/fjr/dds/network.hpp); the default is loopback only.
   NetworkOptions& n = dds.network;
   app.add_option("--interface", n.interfaces,
@@ -73,16 +83,29 @@ void add_scope_flag(CLI::App& app, std::string& scope) {
             return valid_scope(v) ? std::string()
                                   : "expected 1-32 characters of [0-9a-zA-Z_-], got '" + v + "'";
           },
-          "ID"));
+          "ID"))
+      ->group(kHiddenGroup);
+}
+
+void show_defaults(CLI::App& app) {
+  for (CLI::Option* o : app.get_options()) {
+    // Not an empty list ("[]"), nor over a description that states the default itself.
+    if (o->get_description().find("(default") != std::string::npos) continue;
+    o->capture_default_str();
+    if (o->get_default_str() == "[]") o->default_str("");
+  }
+  for (CLI::App* sub : app.get_subcommands({})) show_defaults(*sub);
 }
 
 int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog) {
+  app.set_version_flag("--version", prog + " " + kVersion);
+  show_defaults(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << prog << ": command line: " << e.what() << "\n";
-    return 2;
+    return exit_code::usage;
   }
   return -1;
 }
@@ -98,40 +121,40 @@ int node_main(NodeRole role, int argc, char** argv) {
     app.add_option("--test-delay-steps", o.test_delay_steps,
                    "test hook: steps K1,K2,... whose ControlCommand is sent late")
         ->delimiter(',')
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::NonNegativeNumber)
+        ->group(kHiddenGroup);
     app.add_option("--test-delay-us", o.test_delay_us, "test hook: how late, in microseconds")
-        ->check(CLI::Range(0, 10'000'000));
+        ->check(CLI::Range(0, 10'000'000))
+        ->group(kHiddenGroup);
     app.add_option("--trace-history", o.trace_history_chunks,
-                   "trace chunks (256 rows) kept for a recorder that joins late (default 64)")
+                   "trace chunks (256 rows) kept for a recorder that joins late")
         ->check(CLI::Range(1, 1'000'000));
   }
   add_scope_flag(app, o.scope);
   app.add_option(
          "--owner", o.owner,
          "obey only the participant with this GUID prefix (24 hex digits; set by launchers)")
-      ->check(guid_prefix_validator());
+      ->check(guid_prefix_validator())
+      ->group(kHiddenGroup);
   if (const int code = parse_command_line(app, argc, argv, prog); code >= 0) return code;
   if (const std::string p = dds_flags_problem(app, o.dds); !p.empty()) {
     std::cerr << prog << ": command line: " << p << "\n";
-    return 2;
+    return exit_code::usage;
   }
-  if (o.verbose || o.dds.network.any()) {
-    char host[256] = {};
-    if (gethostname(host, sizeof host - 1) != 0) host[0] = '?';
-    std::cerr << prog << "[lane " << o.lane << "]: pid " << getpid() << " on host " << host << ": "
-              << describe_network(o.dds) << "\n";
-  }
+  if (o.verbose || o.dds.network.any())
+    std::cerr << prog << "[lane " << o.lane << "]: pid " << getpid() << " on host " << host_name()
+              << ": " << describe_network(o.dds) << "\n";
   try {
     return run_node(role, o);
   } catch (const DdsError& e) {
     std::cerr << prog << ": " << e.what() << "\n";
-    return 2;
+    return exit_code::usage;
   } catch (const InputError& e) {  // a bad security file among them
     std::cerr << prog << ": " << e.what() << "\n";
-    return 2;
+    return exit_code::usage;
   } catch (const std::exception& e) {
-    std::cerr << prog << ": " << e.what() << "\n";
-    return 1;
+    std::cerr << prog << ": internal error: " << e.what() << "\n";
+    return exit_code::internal_error;
   }
 }
 

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <thread>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/security.hpp"
 #include "fjr/lane/timeouts.hpp"
@@ -101,7 +102,7 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
     if (!opt_c.empty()) stop_children(opt_c, opt_c[0].pid, 0.0);
     stop_children(lanes_c, lane_pgid, 0.0);
   };
-  int code = 3;
+  int code = exit_code::internal_error;
   try {
     for (int l = 0; l < nlanes; ++l) {
       std::vector<std::string> args = {"--lane", std::to_string(l)};
@@ -238,17 +239,20 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    // The optimiser's exit code is the run's (one table: fjr/core/exit_codes.hpp); killed by a
+    // signal it is a lost peer, and a code outside the table is an internal error.
     const Child& o = opt_c[0];
     if (WIFSIGNALED(o.status)) {
       progress << "\nfjr: " << describe_exit(o) << "\n";
-      code = 3;
+      code = exit_code::peer_lost;
     } else {
       code = WEXITSTATUS(o.status);
-      if (code != 0 && code != 2 && code != 3 && code != 4) {
+      if (!exit_code::known(code)) {
         progress << "\nfjr: " << describe_exit(o) << "\n";
-        code = 3;
+        code = exit_code::internal_error;
       }
     }
+    if (stop_requested()) code = exit_code::interrupted_by(stop_signal());
     // The optimiser asked the lanes to shut down; give them a moment, then stop them.
     stop_children(lanes_c, lane_pgid, !external.empty() ? 0.0 : (forwarded ? 0.5 : 2.0));
   } catch (...) {

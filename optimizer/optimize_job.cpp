@@ -7,6 +7,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/robust.hpp"
 
@@ -79,6 +80,14 @@ void check_resume_dir(const Scenario& s, const std::string& dir) {
         : resolved.string() + " differs from this scenario";
   throw InputError("command line: --resume " + dir + ": " + what +
                    " (a resumed run needs the same scenario and flags)");
+}
+
+void refuse_realtime_pacing(const Scenario& s) {
+  if (s.episode.pacing.mode == PacingMode::realtime)
+    throw InputError(s.path.empty() ? "scenario" : s.path, "pacing.mode",
+                     "lockstep for fjr optimize (its episodes run in lock step, as fast as they "
+                     "go; real-time pacing is for fjr run --realtime)",
+                     "realtime");
 }
 
 int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const OptimizeJob& job,
@@ -270,7 +279,7 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
                              ? ", states.png, errors.png, input.png, convergence.png"
                              : ", states.png, errors.png, input.png, convergence.png, robust.png")
                       : "");
-  return r.status == Status::ok ? 0 : exit_code_for(r.status);
+  return exit_code::of(r.status);
 }
 
 }  // namespace fjr

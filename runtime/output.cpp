@@ -241,24 +241,6 @@ Status overall_status(const std::vector<MemberResult>& results) {
   return Status::ok;
 }
 
-int exit_code_for(Status s) {
-  switch (s) {
-    case Status::ok:
-      return 0;
-    case Status::invalid_input:
-    case Status::rejected:
-      return 2;
-    case Status::peer_lost:
-    case Status::timeout:
-      return 3;
-    case Status::diverged:
-      return 4;
-    case Status::deadline_missed:
-      return 5;
-  }
-  return 3;  // a value outside the enumeration: a failed run
-}
-
 // ---------------------------------------------------------------------------------------------
 
 TraceCsvWriter::TraceCsvWriter(const std::string& path) : path_(path) {

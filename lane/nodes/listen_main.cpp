@@ -11,7 +11,8 @@
 //
 // Output (stdout, and FILE with --out): one line per topic, then one summary line, either
 // "fjr-listen: discovered nothing: ..." or "fjr-listen: discovered N writer(s) ...".
-// Exit codes: 0 after the report (whatever it says), 2 bad input, 3 DDS failure.
+// Exit codes (fjr/core/exit_codes.hpp): 0 after the report (whatever it says), 2 bad input (a
+// flag, a profile, DDS settings Fast DDS refused), 1 an internal error.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -26,6 +27,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/node_cli.hpp"
@@ -50,25 +52,20 @@ int main(int argc, char** argv) {
   std::string out;
   CLI::App app{"fjr-listen: what a participant without DDS-Security sees of a domain",
                "fjr-listen"};
-  add_dds_flags(app, opts);
+  add_dds_flags(app, opts, false);  // no --security: it shows what an outsider sees
   app.add_option("--seconds", seconds, "listen this long at most (SIGINT/SIGTERM end it sooner)")
       ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--out", out, "also write the report to this file");
   if (const int code = parse_command_line(app, argc, argv, "fjr-listen"); code >= 0) return code;
   if (const std::string p = dds_flags_problem(app, opts); !p.empty()) {
     std::cerr << "fjr-listen: command line: " << p << "\n";
-    return 2;
-  }
-  if (!opts.security.empty()) {
-    std::cerr << "fjr-listen: command line: --security: fjr-listen runs without security "
-                 "(it shows what an outsider sees)\n";
-    return 2;
+    return exit_code::usage;
   }
   if (!out.empty()) {
     std::ofstream probe(out, std::ios::app);
     if (!probe) {
       std::cerr << "fjr-listen: command line: --out: cannot write " << out << "\n";
-      return 2;
+      return exit_code::usage;
     }
   }
   install_stop_handlers();
@@ -127,9 +124,12 @@ int main(int argc, char** argv) {
     }
     listened = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     p.close();
-  } catch (const std::exception& e) {
+  } catch (const DdsError& e) {  // as the node programs: settings Fast DDS refused
     std::cerr << "fjr-listen: " << e.what() << "\n";
-    return 3;
+    return exit_code::usage;
+  } catch (const std::exception& e) {
+    std::cerr << "fjr-listen: internal error: " << e.what() << "\n";
+    return exit_code::internal_error;
   }
 
   long writers = 0, samples = 0;
@@ -154,8 +154,8 @@ int main(int argc, char** argv) {
     f << r.str();
     if (!f) {
       std::cerr << "fjr-listen: cannot write " << out << "\n";
-      return 2;
+      return exit_code::usage;
     }
   }
-  return 0;
+  return exit_code::ok;
 }

@@ -14,7 +14,9 @@
 // count; anything else is ignored and counted (the last log line, summary.json's
 // optimizer.ignored).
 //
-// Exit codes: 0 ok, 2 bad input, 3 a failed run (no live lane, interrupted), 4 diverged.
+// Exit codes: the table of fjr/core/exit_codes.hpp (docs/outputs.md): 0 ok, 1 internal error,
+// 2 bad input, 3 no live lane left, 4 diverged, 5 deadline missed, 6 rejected, 128 + the signal
+// when a stop signal ended it.
 #include <unistd.h>
 
 #include <charconv>
@@ -23,6 +25,7 @@
 #include <optional>
 #include <string>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/node.hpp"
 #include "fjr/lane/node_cli.hpp"
@@ -99,14 +102,18 @@ int main(int argc, char** argv) {
       ->check([](const std::string& t) {
         return parse_lane_node(t) ? std::string()
                                   : "expected LANE:ROLE:PID (0:plant:1234), got '" + t + "'";
-      });
+      })
+      ->group("");  // set by fjr optimize: not in --help
   app.add_option("--guid-prefix", guid_prefix,
                  "this participant's GUID prefix (24 hex digits; set by fjr optimize, whose "
                  "lanes obey only it)")
-      ->check(guid_prefix_validator());
+      ->check(guid_prefix_validator())
+      ->group("");
   if (const int code = parse_command_line(app, argc, argv, "fjr-optimizer"); code >= 0) return code;
+  bool discovering = false, discovered = false;
   try {
     Scenario s = load_scenario(scenario);
+    refuse_realtime_pacing(s);
     // The file the scenario came from (its resolved copy names it: --resume compares them).
     if (!origin.empty()) s.path = origin;
     Overrides o;
@@ -138,11 +145,13 @@ int main(int argc, char** argv) {
     job.plots = !no_plot;
     job.progress_tty = isatty(STDERR_FILENO) != 0;  // stderr is the launcher's
 
-    int code = 3;
+    int code = exit_code::internal_error;
     {
       DistributedEvaluator ev(dds, eo);
+      discovering = true;
       try {
-        ev.discover();
+        ev.discover();  // no live lane: a DdsError, the run's lost peers
+        discovered = true;
         code = run_optimize_job(s, ev, job, std::cerr);
         std::cerr << "fjr-optimizer: " << ev.episodes_run() << " episode run(s) on lanes, "
                   << ev.reruns() << " re-run(s) after a lane failure; " << ev.timing_text() << "\n"
@@ -153,13 +162,20 @@ int main(int argc, char** argv) {
       }
       keep_lanes ? ev.release_lanes() : ev.shutdown_lanes(1.0);
     }  // the participant goes here (no /dev/shm leftovers)
-    if (stop_requested() && code == 0) code = 3;
+    if (stop_requested()) code = exit_code::interrupted_by(stop_signal());
     return code;
   } catch (const InputError& e) {
     std::cerr << "fjr-optimizer: " << e.what() << "\n";
-    return 2;
+    return exit_code::usage;
+  } catch (const DdsError& e) {
+    // Before discovery, DDS settings that Fast DDS refused (as in the node programs); during
+    // it, no live lane; later, a failure of ours.
+    std::cerr << "fjr-optimizer: " << e.what() << "\n";
+    if (stop_requested()) return exit_code::interrupted_by(stop_signal());
+    if (!discovering) return exit_code::usage;
+    return discovered ? exit_code::internal_error : exit_code::peer_lost;
   } catch (const std::exception& e) {
-    std::cerr << "fjr-optimizer: error: " << e.what() << "\n";
-    return 3;
+    std::cerr << "fjr-optimizer: internal error: " << e.what() << "\n";
+    return stop_requested() ? exit_code::interrupted_by(stop_signal()) : exit_code::internal_error;
   }
 }

@@ -65,3 +65,22 @@ foreach(refs_case "DocsReferencesExist:repository" "DocsReferencesCheckerSelfTes
                                      ${FJR_SOURCE_ROOT} ${refs_arg})
   set_tests_properties(${refs_name} PROPERTIES TIMEOUT 60 LABELS unit)
 endforeach()
+# CLI defects of issue 22 (items 7 and 8): --realtime and --rtf, --version, what --help shows,
+# the exit codes, optimising a real-time scenario, the default output folder. No DDS traffic
+# (the optimiser case is refused before anything starts).
+set(FJR_ISSUE22 ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_issue22.py)
+set(FJR_ISSUE22_NODES "")
+if(FJR_WITH_DDS)
+  set(FJR_ISSUE22_NODES $<TARGET_FILE:fjr-plant> $<TARGET_FILE:fjr-reference>
+                        $<TARGET_FILE:fjr-controller> $<TARGET_FILE:fjr-optimizer>
+                        $<TARGET_FILE:fjr-listen>)
+endif()
+foreach(issue22_case
+        realtime_is_a_flag_and_rtf_its_factor version_on_every_program
+        help_hides_test_hooks_and_launcher_flags help_shows_types_and_defaults
+        exit_codes_are_distinct optimize_refuses_realtime_pacing default_out_is_out_slash_command)
+  add_test(NAME CliIssue22.${issue22_case}
+           COMMAND ${FJR_PYTHON3} ${FJR_ISSUE22} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT}
+                   ${issue22_case} ${FJR_ISSUE22_NODES})
+  set_tests_properties(CliIssue22.${issue22_case} PROPERTIES TIMEOUT 300 LABELS cli)
+endforeach()

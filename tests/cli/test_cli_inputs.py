@@ -122,8 +122,9 @@ def case_waits(fjr, src, tmp, fails):
             expect_refused(fails, " ".join([argv[1], key] + flags), argv, key,
                            "a wait of at most 86400 s (one day)", out=out)
     scn = short_scenario(src, tmp, file="rtf.yaml")
-    expect_refused(fails, "run --realtime 1e-9", [fjr, "run", scn, "--realtime", "1e-9",
-                                                  "--no-plot", "--out", os.path.join(tmp, "r")],
+    expect_refused(fails, "run --realtime --rtf 1e-9",
+                   [fjr, "run", scn, "--realtime", "--rtf", "1e-9", "--no-plot", "--out",
+                    os.path.join(tmp, "r")],
                    "--realtime", "(T / rtf = 5e+08 s)")
 
 

@@ -4,7 +4,7 @@
 - a sampled run also reports the continuous J of the same scenario and the relative difference
   (stdout and summary.json "continuous_reference"), and the continuous run's banner names CVODE;
 - SIGINT during an --in-process run: summary.json with status "timeout" and "interrupted by
-  signal 2", exit 3 (not a bare death by signal).
+  signal 2", exit 130 = 128 + SIGINT (not a bare death by signal, and not the 3 of a lost node).
 
 usage: test_cli_user_edges.py FJR_BINARY SOURCE_ROOT
 """
@@ -74,7 +74,7 @@ def main():
         except (OSError, ValueError):
             s = {}
         reason = ((s.get("members") or [{}])[0]).get("reason", "")
-        if rc != 3 or s.get("status") != "timeout" or "interrupted by signal 2" not in reason:
+        if rc != 130 or s.get("status") != "timeout" or "interrupted by signal 2" not in reason:
             fails.append(f"SIGINT: exit {rc}, status {s.get('status')!r}, reason {reason!r}, "
                          f"stderr {se[-300:]!r}")
 

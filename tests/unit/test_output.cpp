@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/runtime/output.hpp"
 
 namespace fs = std::filesystem;
@@ -177,13 +179,29 @@ TEST(Output, MemberWithoutResult) {
   EXPECT_TRUE(j["members"][1].contains("reason"));
 }
 
-TEST(Output, ExitCodes) {
-  EXPECT_EQ(exit_code_for(Status::ok), 0);
-  EXPECT_EQ(exit_code_for(Status::invalid_input), 2);
-  EXPECT_EQ(exit_code_for(Status::rejected), 2);
-  EXPECT_EQ(exit_code_for(Status::peer_lost), 3);
-  EXPECT_EQ(exit_code_for(Status::timeout), 3);
-  EXPECT_EQ(exit_code_for(Status::diverged), 4);
+TEST(Output, ExitCodesAreDistinctPerMeaning) {
+  namespace ec = exit_code;
+  EXPECT_EQ(ec::of(Status::ok), 0);
+  EXPECT_EQ(ec::of(Status::invalid_input), 2);
+  EXPECT_EQ(ec::of(Status::peer_lost), 3);
+  EXPECT_EQ(ec::of(Status::timeout), 3);
+  EXPECT_EQ(ec::of(Status::diverged), 4);
+  EXPECT_EQ(ec::of(Status::deadline_missed), 5);
+  // A forged or non-finite input is not a typo: its own code (it shared 2 with usage errors).
+  EXPECT_EQ(ec::of(Status::rejected), 6);
+  EXPECT_EQ(ec::internal_error, 1);
+  EXPECT_EQ(ec::interrupted, 130);
+  EXPECT_EQ(ec::interrupted_by(SIGTERM), 143);
+  EXPECT_EQ(ec::interrupted_by(0), 130);
+  // Every meaning has its own code.
+  const int codes[] = {ec::ok,       ec::internal_error,  ec::usage,    ec::peer_lost,
+                       ec::diverged, ec::deadline_missed, ec::rejected, ec::interrupted};
+  for (std::size_t i = 0; i < std::size(codes); ++i) {
+    EXPECT_TRUE(ec::known(codes[i])) << codes[i];
+    for (std::size_t j = i + 1; j < std::size(codes); ++j) EXPECT_NE(codes[i], codes[j]);
+  }
+  EXPECT_FALSE(ec::known(7));
+  EXPECT_FALSE(ec::known(127));
 }
 
 TEST(Output, OverallStatus) {

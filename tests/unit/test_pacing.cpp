@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fjr/core/command_hold.hpp"
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/core/pacing.hpp"
 #include "fjr/core/realtime_start.hpp"
 #include "fjr/runtime/output.hpp"
@@ -320,7 +321,7 @@ TEST(PacingScenario, BadValuesNameTheKey) {
 }
 
 TEST(PacingOutput, DeadlineMissedHasExitCodeFiveAndTheSummaryHasTiming) {
-  EXPECT_EQ(exit_code_for(Status::deadline_missed), 5);
+  EXPECT_EQ(exit_code::of(Status::deadline_missed), 5);
   EXPECT_STREQ(to_string(Status::deadline_missed), "deadline_missed");
   std::vector<MemberResult> r(2);
   r[1].status = Status::deadline_missed;

@@ -13,7 +13,7 @@
 namespace fjr {
 
 struct OptimizeJob {
-  std::string dir = "out-optimize";
+  std::string dir = "out/optimize";
   bool resume = false;  // continue the run in dir through its history cache
   bool plots = true;
   // Progress on a terminal: one line rewritten in place (carriage return); otherwise (a pipe, a
@@ -26,7 +26,11 @@ struct OptimizeJob {
 // ("key 'cost.R': the run in DIR has 10, this scenario 0.1"). Called before anything starts.
 void check_resume_dir(const Scenario& s, const std::string& dir);
 
-// Returns the exit code (0 ok; see the README). Throws InputError for a bad directory.
+// A scenario with `pacing: {mode: realtime}`: InputError naming pacing.mode (an optimisation
+// runs its episodes in lock step, as fast as they go). Called before anything starts.
+void refuse_realtime_pacing(const Scenario& s);
+
+// Returns the exit code (fjr/core/exit_codes.hpp). Throws InputError for a bad directory.
 int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const OptimizeJob& job,
                      std::ostream& progress);
 

@@ -50,8 +50,6 @@ void write_text_file(const std::string& path, const std::string& text);
 // The overall status of an episode: ok if every member is ok; otherwise a failure of the run
 // (invalid_input, rejected, peer_lost, timeout, deadline_missed, in that order) before diverged.
 Status overall_status(const std::vector<MemberResult>& results);
-// ok 0, invalid_input/rejected 2, peer_lost/timeout 3, diverged 4, deadline_missed 5.
-int exit_code_for(Status s);
 
 // summary.json "timing" of a real-time run.
 nlohmann::ordered_json timing_json(const TimingSummary& t);
