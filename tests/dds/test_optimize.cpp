@@ -342,7 +342,7 @@ TEST(Optimize, InterruptedAndResumedEndsWithTheSameGains) {
   EXPECT_EQ(kids.size(), 4u) << "3 lane nodes and fjr-optimizer";
   ASSERT_EQ(kill(p.pid, SIGINT), 0);
   const int rc = finish(p, 30);
-  EXPECT_EQ(rc, 3) << diagnostics(p);
+  EXPECT_EQ(rc, 130) << diagnostics(p);  // 128 + SIGINT: interrupted, not a lost node (3)
   for (pid_t k : kids) EXPECT_NE(kill(k, 0), 0) << "child " << k << " outlived the launcher";
   const json s1 = summary(out);
   EXPECT_EQ(s1["status"], "timeout");
