@@ -11,9 +11,9 @@
 #include <iostream>
 #include <vector>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/core/exit_codes.hpp"
 #include "fjr/core/stop.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 extern char** environ;
 

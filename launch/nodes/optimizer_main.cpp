@@ -25,6 +25,8 @@
 #include <optional>
 #include <string>
 
+#include "fjr/config/overrides.hpp"
+#include "fjr/config/parse.hpp"
 #include "fjr/core/exit_codes.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/node.hpp"
@@ -33,7 +35,6 @@
 #include "fjr/launch/children.hpp"
 #include "fjr/launch/distributed_evaluator.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
-#include "fjr/runtime/scenario.hpp"
 
 using namespace fjr;
 
