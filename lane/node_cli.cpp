@@ -88,6 +88,8 @@ void add_scope_flag(CLI::App& app, std::string& scope) {
       ->group(kHiddenGroup);
 }
 
+namespace {
+// Every option's default in --help ("--domain INT=42"), not an empty list's "[]".
 void show_defaults(CLI::App& app) {
   for (CLI::Option* o : app.get_options()) {
     // Not an empty list ("[]"), nor over a description that states the default itself.
@@ -97,6 +99,7 @@ void show_defaults(CLI::App& app) {
   }
   for (CLI::App* sub : app.get_subcommands({})) show_defaults(*sub);
 }
+}  // namespace
 
 int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog) {
   app.set_version_flag("--version", prog + " " + kVersion);
