@@ -13,6 +13,7 @@
 #include "fjr/config/parse.hpp"
 #include "fjr/config/resolved.hpp"
 #include "fjr/core/command_hold.hpp"
+#include "fjr/core/exit_codes.hpp"
 #include "fjr/core/pacing.hpp"
 #include "fjr/core/realtime_start.hpp"
 #include "fjr/runtime/output.hpp"
@@ -322,7 +323,7 @@ TEST(PacingScenario, BadValuesNameTheKey) {
 }
 
 TEST(PacingOutput, DeadlineMissedHasExitCodeFiveAndTheSummaryHasTiming) {
-  EXPECT_EQ(exit_code_for(Status::deadline_missed), 5);
+  EXPECT_EQ(exit_code::of(Status::deadline_missed), 5);
   EXPECT_STREQ(to_string(Status::deadline_missed), "deadline_missed");
   std::vector<MemberResult> r(2);
   r[1].status = Status::deadline_missed;
@@ -336,6 +337,20 @@ TEST(PacingOutput, DeadlineMissedHasExitCodeFiveAndTheSummaryHasTiming) {
   EXPECT_EQ(j["misses"], 0);
   EXPECT_EQ(j["lockstep_identical"], true);
   EXPECT_EQ(j["deadline_us"], 500.0);
+}
+
+// One nearest-rank quantile for every series (latencies in ns, the lanes' time per step in µs):
+// lane_watch.cpp had its own copy for doubles.
+TEST(Pacing, OneQuantileForIntegersAndDoubles) {
+  const std::vector<std::int64_t> ns{10, 20, 30, 40};
+  EXPECT_EQ(quantile(ns, 0.5), 20);
+  EXPECT_EQ(quantile(ns, 0.99), 40);
+  EXPECT_EQ(quantile(ns, 0.0), 10);
+  EXPECT_EQ(quantile(std::vector<std::int64_t>{}, 0.5), 0);
+  const std::vector<double> us{0.5, 1.5, 2.5};
+  EXPECT_EQ(quantile(us, 0.5), 1.5);
+  EXPECT_EQ(quantile(us, 0.99), 2.5);
+  EXPECT_EQ(quantile(std::vector<double>{}, 0.5), 0.0);
 }
 
 }  // namespace
