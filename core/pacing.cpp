@@ -34,6 +34,19 @@ void sleep_until_ns(std::int64_t t_ns) {
   }
 }
 
+void sleep_spin_until_ns(std::int64_t t_ns, std::int64_t spin_ns) {
+  if (spin_ns <= 0) {
+    sleep_until_ns(t_ns);
+    return;
+  }
+  sleep_until_ns(t_ns - spin_ns);
+  while (monotonic_now_ns() < t_ns) {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+}
+
 DeadlineMonitor::DeadlineMonitor(const PacingSpec& p, std::int64_t h_ns, std::int64_t steps) {
   TimingSummary& s = summary_;
   s.realtime = p.mode == PacingMode::realtime;
@@ -43,11 +56,13 @@ DeadlineMonitor::DeadlineMonitor(const PacingSpec& p, std::int64_t h_ns, std::in
   s.watchdog_ns = p.watchdog_or_default(h_ns);
   s.on_miss = p.on_miss;
   s.safe_torque = p.safe_torque;
+  s.spin_ns = p.spin_ns;
   // stride = ceil(steps / kMaxSeriesPoints), at least 1
   s.series_stride = std::max<std::int64_t>(1, (steps + kMaxSeriesPoints - 1) / kMaxSeriesPoints);
   s.latency_series_ns.assign(
       static_cast<std::size_t>((steps + s.series_stride - 1) / s.series_stride), -1);
   lat_.reserve(static_cast<std::size_t>(steps));
+  wake_.reserve(static_cast<std::size_t>(steps));
 }
 
 void DeadlineMonitor::series(std::int64_t k, std::int64_t latency_ns) {
@@ -105,6 +120,11 @@ const TimingSummary& DeadlineMonitor::finish(std::int64_t steps_paced, std::int6
   s.latency_p99_ns = quantile(v, 0.99);
   s.latency_p999_ns = quantile(v, 0.999);
   s.latency_max_ns = v.empty() ? 0 : v.back();
+  std::vector<std::int64_t> w = wake_;
+  std::sort(w.begin(), w.end());
+  s.wake_median_ns = quantile(w, 0.5);
+  s.wake_p99_ns = quantile(w, 0.99);
+  s.wake_max_ns = w.empty() ? 0 : w.back();
   s.miss_steps.clear();
   s.miss_lateness_ns.clear();
   s.lateness_hist.fill(0);
@@ -177,7 +197,7 @@ LoopResult run_realtime_loop(const PacingSpec& p, std::int64_t h_ns, std::int64_
                  "watchdog: no ControlCommand(0) within " + ms(start_timeout_ns) +
                      " of PlantState(0); safe torque applied");
     }
-    mon.on_time(0, arr - t0);
+    mon.on_start(arr - t0);
     hooks.apply(0, Applied::fresh);
     have_prev = true;
     t0 = std::max(arr, t0);
@@ -186,8 +206,9 @@ LoopResult run_realtime_loop(const PacingSpec& p, std::int64_t h_ns, std::int64_
   pacer.start(t0);
   for (std::int64_t k = 1; k < steps; ++k) {
     if (hooks.stopped && hooks.stopped()) return end(LoopEnd::stopped, k, "stopped");
-    pacer.sleep_until_step(k);
+    pacer.sleep_until_step(k, p.spin_ns);
     const std::int64_t s = monotonic_now_ns();
+    mon.on_wake(s - pacer.step_start(k));
     sent[static_cast<std::size_t>(k)] = s;
     hooks.send_state(k);
     const std::int64_t dl = s + p.deadline_ns;
@@ -227,7 +248,7 @@ LoopResult run_realtime_loop(const PacingSpec& p, std::int64_t h_ns, std::int64_
     mon.on_held(k);
     hooks.apply(k, have_prev ? Applied::previous : Applied::safe);
   }
-  pacer.sleep_until_step(steps);
+  pacer.sleep_until_step(steps, p.spin_ns);
   hooks.send_state(steps);
   res.timing = mon.finish(steps, monotonic_now_ns() - t0);
   return res;

@@ -2,9 +2,13 @@
 // monitor's statistics, the paced loop's hold / fail / watchdog decisions with scripted command
 // arrivals, and the in-process runner paced and with the hold hook.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -12,6 +16,7 @@
 #include "fjr/core/command_hold.hpp"
 #include "fjr/core/pacing.hpp"
 #include "fjr/core/realtime_start.hpp"
+#include "fjr/core/scheduling.hpp"
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
@@ -337,3 +342,85 @@ TEST(PacingOutput, DeadlineMissedHasExitCodeFiveAndTheSummaryHasTiming) {
 }
 
 }  // namespace
+
+// ---- issue 24: scheduling of the paced thread (core/fjr/core/scheduling.hpp)
+
+namespace {
+
+// Runs f in a forked child and returns its exit code (the child may change its own credentials
+// and scheduling without touching this test process).
+int in_child(const std::function<int()>& f) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) _exit(f());
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 100;
+}
+
+}  // namespace
+
+TEST(Scheduling, RequestsAreValidated) {
+  EXPECT_EQ(fjr::scheduling_problem({}), "");
+  EXPECT_EQ(fjr::scheduling_problem({fjr::SchedPolicy::fifo, 80, {0}, true}), "");
+  EXPECT_NE(fjr::scheduling_problem({fjr::SchedPolicy::fifo, 0, {}, false}).find("priority"),
+            std::string::npos);
+  EXPECT_NE(fjr::scheduling_problem({fjr::SchedPolicy::other, 3, {}, false}).find("priority"),
+            std::string::npos);
+  EXPECT_NE(fjr::scheduling_problem({fjr::SchedPolicy::rr, 10, {1024}, false}).find("cpu"),
+            std::string::npos);
+}
+
+TEST(Scheduling, AnImpossibleCpuIsRefusedWithAWarningAndTheThreadKeepsItsPlace) {
+  const int rc = in_child([] {
+    const fjr::SchedulingReport before = fjr::current_scheduling();
+    const fjr::SchedulingReport r =
+        fjr::apply_scheduling({fjr::SchedPolicy::other, 0, {1000}, false});
+    if (r.granted()) return 1;
+    if (r.warning.find("cpu [1000] not granted") == std::string::npos) return 2;
+    if (r.cpus != before.cpus) return 3;
+    return 0;
+  });
+  EXPECT_EQ(rc, 0);
+}
+
+TEST(Scheduling, FifoWithoutThePrivilegeIsRefusedNeverSilentlyDowngraded) {
+  // The child gives up what would grant SCHED_FIFO: RLIMIT_RTPRIO 0 and, when root, its
+  // identity (nobody has no CAP_SYS_NICE).
+  const int rc = in_child([] {
+    rlimit rl{0, 0};
+    if (setrlimit(RLIMIT_RTPRIO, &rl) != 0) return 10;
+    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) return 11;
+    const fjr::SchedulingReport r = fjr::apply_scheduling({fjr::SchedPolicy::fifo, 10, {}, false});
+    if (r.granted()) return 1;
+    if (r.warning.find("policy fifo priority 10 not granted") == std::string::npos) return 2;
+    if (r.policy != fjr::SchedPolicy::other || !r.requested) return 3;
+    if (r.policy_requested != fjr::SchedPolicy::fifo || r.priority_requested != 10) return 4;
+    return 0;
+  });
+  EXPECT_EQ(rc, 0);
+}
+
+TEST(Scheduling, FifoIsGrantedToAPrivilegedThreadAndReadBack) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root or CAP_SYS_NICE";
+  const int rc = in_child([] {
+    const fjr::SchedulingReport r = fjr::apply_scheduling({fjr::SchedPolicy::fifo, 10, {0}, true});
+    if (!r.granted()) return 1;
+    if (r.policy != fjr::SchedPolicy::fifo || r.priority != 10) return 2;
+    if (r.cpus != std::vector<int>{0}) return 3;
+    if (!r.memory_locked) return 4;
+    return 0;
+  });
+  EXPECT_EQ(rc, 0);
+}
+
+TEST(Scheduling, TheInProcessRunnerPutsTheCallersSchedulingBack) {
+  const fjr::SchedulingReport before = fjr::current_scheduling();
+  {
+    const fjr::ScopedScheduling s({fjr::SchedPolicy::other, 0, {1000}, false});
+    EXPECT_FALSE(s.report().granted());
+  }
+  const fjr::SchedulingReport after = fjr::current_scheduling();
+  EXPECT_EQ(after.policy, before.policy);
+  EXPECT_EQ(after.cpus, before.cpus);
+}

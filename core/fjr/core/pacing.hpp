@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/scheduling.hpp"
+
 namespace fjr {
 
 enum class PacingMode : std::uint8_t { lockstep = 0, realtime = 1 };
@@ -27,6 +29,10 @@ struct PacingSpec {
   OnMiss on_miss = OnMiss::hold;
   std::int64_t watchdog_ns = 0;  // no command for this long: safe torque, fail; 0 = 10 h
   double safe_torque = 0.0;      // [N m], applied as a zero-order hold when the watchdog fires
+  // Where the paced threads run (scheduling.hpp). Not on the wire: the launcher passes it to
+  // the nodes as flags (--sched-*, --lock-memory, --spin-us).
+  SchedulingSpec scheduling;
+  std::int64_t spin_ns = 0;  // sleep until this long before each step's start, then spin
   bool operator==(const PacingSpec&) const = default;
 
   // Wall-clock period of one step: h / rtf [ns].
@@ -41,6 +47,8 @@ const char* to_string(OnMiss m);
 std::int64_t monotonic_now_ns();  // CLOCK_MONOTONIC
 // clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) until t_ns (restarted after signals).
 void sleep_until_ns(std::int64_t t_ns);
+// sleep_until_ns(t_ns - spin_ns), then busy-waits on CLOCK_MONOTONIC until t_ns.
+void sleep_spin_until_ns(std::int64_t t_ns, std::int64_t spin_ns);
 
 // Absolute step clock: step k starts at t0 + k * period.
 class Pacer {
@@ -50,7 +58,9 @@ class Pacer {
   std::int64_t t0() const { return t0_; }
   std::int64_t period() const { return period_; }
   std::int64_t step_start(std::int64_t k) const { return t0_ + k * period_; }
-  void sleep_until_step(std::int64_t k) const { sleep_until_ns(step_start(k)); }
+  void sleep_until_step(std::int64_t k, std::int64_t spin_ns = 0) const {
+    sleep_spin_until_ns(step_start(k), spin_ns);
+  }
 
  private:
   std::int64_t period_;
@@ -76,7 +86,7 @@ struct TimingSummary {
   std::int64_t steps = 0;    // steps paced (commands awaited)
   std::int64_t wall_ns = 0;  // t_0 to the start of the last step reached
   // Latency: PlantState(k) sent to ControlCommand(k) received, measured by the plant, over the
-  // commands that arrived.
+  // commands of steps 1.. that arrived (step 0 only in the series).
   std::int64_t latency_median_ns = 0, latency_p99_ns = 0, latency_p999_ns = 0, latency_max_ns = 0;
   std::uint64_t misses = 0;                    // steps whose command was late or never came
   std::vector<std::int64_t> miss_steps;        // the first kMaxReportedMisses
@@ -89,6 +99,13 @@ struct TimingSummary {
   bool deadline_failed = false;                 // on_miss fail ended the episode at miss_steps[0]
   std::int64_t series_stride = 1;               // steps per entry of latency_series_ns
   std::vector<std::int64_t> latency_series_ns;  // max latency per stride; -1: no command
+  // Wake-up lateness of the paced thread: PlantState(k) sent - t_0 - k period (k >= 1).
+  std::int64_t spin_ns = 0;
+  std::int64_t wake_median_ns = 0, wake_p99_ns = 0, wake_max_ns = 0;
+  // What was in force (scheduling.hpp): the plant's paced thread, and the controller's thread
+  // that answered PlantState (its requested flag false when the controller did not say).
+  SchedulingReport scheduling;
+  SchedulingReport controller_scheduling;
   bool lockstep_identical() const { return misses == 0 && held_steps == 0 && !watchdog_fired; }
 };
 
@@ -97,12 +114,16 @@ class DeadlineMonitor {
  public:
   DeadlineMonitor(const PacingSpec& p, std::int64_t h_ns, std::int64_t steps);
   void on_time(std::int64_t k, std::int64_t latency_ns);
+  // ControlCommand(0): step 0 synchronises (no deadline; the controller may first wait for the
+  // reference), so its latency goes to the series (latency.csv) but not the statistics.
+  void on_start(std::int64_t latency_ns) { series(0, latency_ns); }
   void on_miss(std::int64_t k);
   // ControlCommand(k) of a missed step arrived after all, `latency_ns` after its state.
   void on_late(std::int64_t k, std::int64_t latency_ns);
   void on_held(std::int64_t) { ++summary_.held_steps; }
   void on_watchdog(std::int64_t k, double safe_torque);
   void on_deadline_fail() { summary_.deadline_failed = true; }
+  void on_wake(std::int64_t late_ns) { wake_.push_back(late_ns); }
   const TimingSummary& finish(std::int64_t steps_paced, std::int64_t wall_ns);
   const TimingSummary& summary() const { return summary_; }
 
@@ -110,6 +131,7 @@ class DeadlineMonitor {
   void series(std::int64_t k, std::int64_t latency_ns);
   TimingSummary summary_;
   std::vector<std::int64_t> lat_;
+  std::vector<std::int64_t> wake_;
   std::vector<std::int64_t> missed_;    // every missed step, to match late arrivals
   std::vector<std::int64_t> miss_lat_;  // its latency once it arrived, else -1
 };
