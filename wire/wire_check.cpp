@@ -63,6 +63,8 @@ const char* sample_defect(const EpisodeResult& s) {
       !within(t.miss_lateness_ns(), TIMING_MAX_MISSES))
     return "more misses than TIMING_MAX_MISSES";
   if (!within(t.latency_series_ns(), TIMING_SERIES)) return "longer series than TIMING_SERIES";
+  if (!text_ok(t.scheduling().warning())) return "scheduling warning: not UTF-8";
+  if (!within(t.scheduling().cpus(), 64)) return "more than 64 scheduling CPUs";
   return nullptr;
 }
 

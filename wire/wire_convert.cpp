@@ -371,6 +371,47 @@ int count_nonfinite(const wire::MemberState& s) {
   return n;
 }
 
+namespace {
+
+void to_wire(const SchedulingReport& in, wire::SchedulingReport& out) {
+  out.requested(in.requested);
+  out.policy_requested(static_cast<std::uint8_t>(in.policy_requested));
+  out.priority_requested(in.priority_requested);
+  out.policy(static_cast<std::uint8_t>(in.policy));
+  out.priority(in.priority);
+  std::vector<std::int16_t> cpus;
+  for (int c : in.cpus)
+    if (cpus.size() < kMaxSchedCpus) cpus.push_back(static_cast<std::int16_t>(c));
+  out.cpus(cpus);
+  out.lock_requested(in.lock_requested);
+  out.memory_locked(in.memory_locked);
+  out.warning(safe_text(in.warning, 255));
+}
+
+SchedulingReport from_wire(const wire::SchedulingReport& in) {
+  SchedulingReport r;
+  r.requested = in.requested();
+  r.policy_requested = checked_enum<SchedPolicy>(in.policy_requested(), 3, "scheduling.policy");
+  r.priority_requested = in.priority_requested();
+  r.policy = checked_enum<SchedPolicy>(in.policy(), 3, "scheduling.policy");
+  r.priority = in.priority();
+  for (auto c : in.cpus()) r.cpus.push_back(c);
+  r.lock_requested = in.lock_requested();
+  r.memory_locked = in.memory_locked();
+  r.warning = wire_text(in.warning());
+  return r;
+}
+
+}  // namespace
+
+void to_wire(const SchedulingReport& in, wire::TimingReport& out) {
+  to_wire(in, out.scheduling());
+}
+
+SchedulingReport scheduling_from_wire(const wire::TimingReport& in) {
+  return from_wire(in.scheduling());
+}
+
 void to_wire(const TimingSummary& in, wire::TimingReport& out) {
   out.valid(in.realtime);
   out.rtf_requested(in.rtf_requested);
@@ -400,6 +441,11 @@ void to_wire(const TimingSummary& in, wire::TimingReport& out) {
   out.deadline_failed(in.deadline_failed);
   out.series_stride(in.series_stride);
   out.latency_series_ns(in.latency_series_ns);
+  out.spin_ns(in.spin_ns);
+  out.wake_median_ns(in.wake_median_ns);
+  out.wake_p99_ns(in.wake_p99_ns);
+  out.wake_max_ns(in.wake_max_ns);
+  to_wire(in.scheduling, out.scheduling());
 }
 
 TimingSummary from_wire(const wire::TimingReport& in) {
@@ -428,6 +474,11 @@ TimingSummary from_wire(const wire::TimingReport& in) {
   t.deadline_failed = in.deadline_failed();
   t.series_stride = in.series_stride() > 0 ? in.series_stride() : 1;
   t.latency_series_ns = in.latency_series_ns();
+  t.spin_ns = in.spin_ns();
+  t.wake_median_ns = in.wake_median_ns();
+  t.wake_p99_ns = in.wake_p99_ns();
+  t.wake_max_ns = in.wake_max_ns();
+  t.scheduling = from_wire(in.scheduling());
   return t;
 }
 

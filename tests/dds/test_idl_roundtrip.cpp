@@ -382,6 +382,20 @@ TEST(IdlRoundtrip, EpisodeResultFull) {
   t.deadline_failed = true;
   t.series_stride = 3;
   for (int i = 0; i < kMaxSeriesPoints; ++i) t.latency_series_ns.push_back(g.ll());
+  // protocol 3: the spin, the wake-up lateness and the scheduling in force
+  t.spin_ns = g.ll();
+  t.wake_median_ns = g.ll();
+  t.wake_p99_ns = g.ll();
+  t.wake_max_ns = g.ll();
+  t.scheduling = {true,
+                  SchedPolicy::fifo,
+                  80,
+                  SchedPolicy::rr,
+                  7,
+                  {0, 3, 1023},
+                  true,
+                  false,
+                  "policy fifo priority 80 not granted: Operation not permitted"};
   to_wire(t, w.timing());
   wire::EpisodeResult r = roundtrip<wire::EpisodeResultPubSubType>(w);
   const TimingSummary tb = from_wire(r.timing());
@@ -395,6 +409,9 @@ TEST(IdlRoundtrip, EpisodeResultFull) {
   EXPECT_EQ(tb.watchdog_step, t.watchdog_step);
   EXPECT_TRUE(tb.watchdog_fired && tb.deadline_failed && tb.realtime);
   EXPECT_EQ(tb.on_miss, OnMiss::fail);
+  EXPECT_EQ(tb.spin_ns, t.spin_ns);
+  EXPECT_EQ(tb.wake_max_ns, t.wake_max_ns);
+  EXPECT_EQ(tb.scheduling, t.scheduling);
   EXPECT_TRUE(r == w);
   expect_header(r.header(), w.header());
   EXPECT_EQ(r.reason().to_string(), w.reason().to_string());

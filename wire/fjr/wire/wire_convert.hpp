@@ -86,6 +86,9 @@ TraceRow from_wire(const wire::TraceRow& in);
 // The plant's real-time statistics (EpisodeResult.timing).
 void to_wire(const TimingSummary& in, wire::TimingReport& out);
 TimingSummary from_wire(const wire::TimingReport& in);
+// Only the scheduling part (the controller's result carries its own, timing otherwise zero).
+void to_wire(const SchedulingReport& in, wire::TimingReport& out);
+SchedulingReport scheduling_from_wire(const wire::TimingReport& in);
 
 // Number of non-finite doubles in a message's payload.
 int count_nonfinite(const wire::MemberCommand& c);
