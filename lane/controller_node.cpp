@@ -149,6 +149,7 @@ class ControllerNode final : public Node {
       }
     ++cnt_.accepted();
     ++episode_cnt_.accepted();
+    if (spec_.pacing.mode == PacingMode::realtime) raise_answer_thread();
     const std::int64_t now = monotonic_ns();
     if (k == 0) t_first_ = now;
     // One lock-step step: PlantState(k-1) to PlantState(k), the first kMaxStepSamples.
@@ -157,6 +158,18 @@ class ControllerNode final : public Node {
     t_last_state_ = now;
     refs_.waiting_from(now);
     try_step();
+  }
+
+  // Real time: the middleware's receive thread that delivers PlantState computes and sends
+  // ControlCommand; it gets the requested policy, priority and CPU the first time it does
+  // (Fast DDS 2.9 offers no thread settings; docs/realtime.md). Its state goes in the result.
+  void raise_answer_thread() {
+    thread_local bool raised = false;
+    if (!opt_.scheduling.requested() || raised || sched_paced_only()) return;
+    raised = true;
+    sched_ = apply_scheduling(opt_.scheduling);  // and the memory lock, once per process
+    if (!sched_.warning.empty())
+      log("scheduling of the PlantState receive thread: " + sched_.warning);
   }
 
   // Steps while PlantState(k) and ReferenceSample(k) are both there.
@@ -231,6 +244,7 @@ class ControllerNode final : public Node {
     r.step_p99_ns(quantile(step_ns_, 0.99));
     episode_cnt_.resends(resends_);
     r.counters(episode_cnt_);
+    if (spec_.pacing.mode == PacingMode::realtime) to_wire(sched_, r.timing());
     result_w_.write(r);
     end_episode();
     if (failure != Status::ok) log(reason);
@@ -272,6 +286,7 @@ class ControllerNode final : public Node {
   Writer<wire::EpisodeResultPubSubType> result_w_;
   Writer<wire::TraceChunkPubSubType> trace_w_;
   Reader<wire::PlantStatePubSubType> state_r_;
+  SchedulingReport sched_;  // the answering thread's, once raised
   Reader<wire::ReferenceSamplePubSubType> ref_r_;
   std::unique_ptr<ControllerRole> ctl_;
   std::unique_ptr<EpisodeObserver> obs_;

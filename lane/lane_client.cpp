@@ -573,6 +573,12 @@ struct LaneClient::Impl {
     lk.unlock();
     for (const auto& m : r.members()) out.members.push_back(from_wire(m));
     out.timing = timing;
+    if (out.timing) {  // the controller's answering thread (its result's timing.scheduling)
+      try {
+        out.timing->controller_scheduling = scheduling_from_wire(r.timing());
+      } catch (const WireError&) {
+      }
+    }
     if (realtime && !timing)
       for (auto& m : out.members)
         if (m.status == Status::ok) {

@@ -105,6 +105,31 @@ int node_main(NodeRole role, int argc, char** argv) {
                    "trace chunks (256 rows) kept for a recorder that joins late (default 64)")
         ->check(CLI::Range(1, 1'000'000));
   }
+  if (role != NodeRole::reference) {  // real time: the paced threads (docs/realtime.md)
+    app.add_option_function<std::string>(
+           "--sched-policy",
+           [&o](const std::string& v) {
+             o.scheduling.policy = v == "fifo" ? SchedPolicy::fifo
+                                   : v == "rr" ? SchedPolicy::rr
+                                               : SchedPolicy::other;
+           },
+           "real time: policy of the paced thread(s): other | fifo | rr")
+        ->check(CLI::IsMember({"other", "fifo", "rr"}));
+    app.add_option("--sched-priority", o.scheduling.priority,
+                   "real time: priority with --sched-policy fifo|rr, 1..99")
+        ->check(CLI::Range(0, 99));
+    app.add_option("--sched-cpu", o.scheduling.cpus,
+                   "real time: CPU(s) the paced thread(s) run on (C1,C2,...)")
+        ->delimiter(',')
+        ->check(CLI::Range(0, kMaxCpuIndex));
+    app.add_flag("--lock-memory", o.scheduling.lock_memory,
+                 "real time: mlockall and pre-fault before the first step");
+    if (role == NodeRole::plant)
+      app.add_option_function<std::int64_t>(
+             "--spin-us", [&o](std::int64_t v) { o.spin_ns = v * 1000; },
+             "real time: sleep until S us before each step, then spin")
+          ->check(CLI::Range(0, 100'000));
+  }
   add_scope_flag(app, o.scope);
   app.add_option(
          "--owner", o.owner,
@@ -113,6 +138,10 @@ int node_main(NodeRole role, int argc, char** argv) {
   if (const int code = parse_command_line(app, argc, argv, prog); code >= 0) return code;
   if (const std::string p = dds_flags_problem(app, o.dds); !p.empty()) {
     std::cerr << prog << ": command line: " << p << "\n";
+    return 2;
+  }
+  if (const std::string p = scheduling_problem(o.scheduling); !p.empty()) {
+    std::cerr << prog << ": command line: --sched-" << p << "\n";
     return 2;
   }
   if (o.verbose || o.dds.network.any()) {

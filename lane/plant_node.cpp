@@ -75,9 +75,14 @@ class PlantNode final : public Node {
       w.wall_ns(r.timing.wall_ns);
       to_wire(r.timing, w.timing());
       result_w_.write(w);
+      if (!r.timing.scheduling.warning.empty())
+        log("scheduling of the paced thread: " + r.timing.scheduling.warning);
       if (!ok) log(r.reason);
     };
-    rt_.start(spec_, std::move(io), static_cast<std::int64_t>(timeouts_.step_s * 1e9));
+    EpisodeSpec spec = spec_;  // the scheduling comes from this node's flags, not the wire
+    spec.pacing.scheduling = opt_.scheduling;
+    spec.pacing.spin_ns = opt_.spin_ns;
+    rt_.start(spec, std::move(io), static_cast<std::int64_t>(timeouts_.step_s * 1e9));
   }
 
   // PlantState(k) out; the episode ends with PlantState(N).
@@ -129,6 +134,13 @@ class PlantNode final : public Node {
 
   void on_realtime_command(const wire::ControlCommand& c, std::int64_t k) {
     const std::int64_t arrival = monotonic_ns();
+    // The middleware's receive thread that delivers the commands: the same policy, priority
+    // and CPU as the paced thread (Fast DDS 2.9 has no thread settings of its own; realtime.md).
+    if (opt_.scheduling.requested() && !sched_paced_only()) {
+      std::string w;
+      if (apply_scheduling_once_per_thread(opt_.scheduling, &w) && !w.empty())
+        log("scheduling of the command receive thread: " + w);
+    }
     if (finished_ || c.members().size() != spec_.members.size()) {
       ++cnt_.stale();
       return;

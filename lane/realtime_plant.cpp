@@ -20,6 +20,8 @@ void RealTimePlant::start(const EpisodeSpec& spec, Io io, std::int64_t start_tim
   late_.clear();
   hold_.reset();
   th_ = std::thread([this, spec, io = std::move(io), start_timeout_ns] {
+    // Policy, priority, CPU and memory lock before the first step (scheduling.hpp).
+    const SchedulingReport sched = apply_scheduling(spec.pacing.scheduling);
     RealTimeHooks h;
     h.send_state = [&](std::int64_t k) {
       {
@@ -42,7 +44,8 @@ void RealTimePlant::start(const EpisodeSpec& spec, Io io, std::int64_t start_tim
       io.advance(hold_.choose(a, &fresh_, spec.members.size(), spec.pacing.safe_torque));
     };
     h.stopped = [&] { return stop_.load(); };
-    const LoopResult r = run_realtime_loop(spec.pacing, spec.h_ns, spec.steps, h, start_timeout_ns);
+    LoopResult r = run_realtime_loop(spec.pacing, spec.h_ns, spec.steps, h, start_timeout_ns);
+    r.timing.scheduling = sched;
     done_ = true;
     if (r.end != LoopEnd::stopped) io.finished(r);
   });

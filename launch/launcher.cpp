@@ -105,6 +105,25 @@ nlohmann::json transports_json(const DdsOptions& d) {
   return t;
 }
 
+// pacing.scheduling and pacing.spin_us as the node flags (node_cli.cpp); none in lock step.
+std::vector<std::string> scheduling_flags(const PacingSpec& p, bool plant) {
+  std::vector<std::string> f;
+  if (p.mode != PacingMode::realtime) return f;
+  const SchedulingSpec& sc = p.scheduling;
+  if (sc.policy != SchedPolicy::other) {
+    f.insert(f.end(), {"--sched-policy", to_string(sc.policy), "--sched-priority",
+                       std::to_string(sc.priority)});
+  }
+  if (!sc.cpus.empty()) {
+    std::string list;
+    for (int c : sc.cpus) list += (list.empty() ? "" : ",") + std::to_string(c);
+    f.insert(f.end(), {"--sched-cpu", list});
+  }
+  if (sc.lock_memory) f.push_back("--lock-memory");
+  if (plant && p.spin_ns > 0) f.insert(f.end(), {"--spin-us", std::to_string(p.spin_ns / 1000)});
+  return f;
+}
+
 }  // namespace
 
 EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
@@ -164,6 +183,10 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       Child c;
       c.node = names[i];
       std::vector<std::string> a = args;
+      if (names[i] != "reference") {
+        const auto f = scheduling_flags(s.episode.pacing, names[i] == "plant");
+        a.insert(a.end(), f.begin(), f.end());
+      }
       if (names[i] == "controller") {
         a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
         // The trace writer keeps this episode's whole trace for a late recorder (bounded, as

@@ -154,6 +154,23 @@ Json summary_json(const SummaryInfo& info) {
   return j;
 }
 
+namespace {
+Json scheduling_json(const SchedulingReport& r) {
+  Json j;
+  j["requested"] = r.requested;
+  j["policy_requested"] = to_string(r.policy_requested);
+  j["priority_requested"] = r.priority_requested;
+  j["policy"] = to_string(r.policy);
+  j["priority"] = r.priority;
+  j["cpus"] = r.cpus;
+  j["lock_memory_requested"] = r.lock_requested;
+  j["memory_locked"] = r.memory_locked;
+  j["granted"] = r.granted();
+  j["warning"] = r.warning.empty() ? Json(nullptr) : Json(r.warning);
+  return j;
+}
+}  // namespace
+
 Json timing_json(const TimingSummary& t) {
   auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
   Json j;
@@ -187,6 +204,11 @@ Json timing_json(const TimingSummary& t) {
   }
   j["lateness_histogram"] = std::move(hist);
   j["held_steps"] = t.held_steps;
+  j["spin_us"] = us(t.spin_ns);
+  j["wake_late_us"] = {
+      {"median", us(t.wake_median_ns)}, {"p99", us(t.wake_p99_ns)}, {"max", us(t.wake_max_ns)}};
+  j["scheduling"] = scheduling_json(t.scheduling);
+  j["controller_scheduling"] = scheduling_json(t.controller_scheduling);
   j["watchdog"] = {
       {"fired", t.watchdog_fired}, {"step", t.watchdog_step}, {"safe_torque", t.safe_torque}};
   j["lockstep_identical"] = t.lockstep_identical();

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <set>
 
@@ -62,7 +63,12 @@ EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, const ObservedStep&
   };
   hooks.stopped = [] { return stop_requested(); };
   hooks.forced_holds = hold_steps;
+  // The caller's thread paces: the requested scheduling while it does, put back afterwards.
+  const ScopedScheduling sched(spec.pacing.scheduling);
+  if (!sched.report().warning.empty())
+    std::cerr << "fjr: scheduling of the paced thread: " << sched.report().warning << "\n";
   LoopResult r = run_realtime_loop(spec.pacing, spec.h_ns, spec.steps, hooks);
+  r.timing.scheduling = sched.report();
   EpisodeOutcome out;
   if (r.end == LoopEnd::done) {
     out.members = observer.results();

@@ -5,6 +5,7 @@
 // own domain id (kDomainBase + n); timing bounds leave room for a loaded 2-core machine.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -14,6 +15,7 @@
 
 #include "../support/dds_runs.hpp"
 #include "fjr/launch/launcher.hpp"
+#include "fjr/runtime/output.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "fjr/runtime/scenario.hpp"
 
@@ -190,6 +192,59 @@ TEST(RealTime, WatchdogAppliesTheSafeTorqueWhenTheControllerIsStopped) {
   // hold mode: the steps between the last command and the watchdog were held misses
   EXPECT_GE(t.misses, 8u);
   EXPECT_GE(t.held_steps, 8u);
+}
+
+// issue 24: pacing.scheduling goes to the plant and the controller as flags; the plant's paced
+// thread and both receive threads get it, and the summary says what was in force.
+TEST(RealTime, FifoSchedulingIsInForceAndReportedInTheSummary) {
+  if (geteuid() != 0) GTEST_SKIP() << "SCHED_FIFO needs root or CAP_SYS_NICE";
+  Scenario s = scenario("paper_r10.yaml", kDomainBase + 4, 0.3);
+  s.episode.pacing.deadline_ns = 900'000;
+  s.episode.pacing.watchdog_ns = 1'000'000'000;
+  s.episode.pacing.scheduling = {SchedPolicy::fifo, 20, {0}, true};
+  s.episode.pacing.spin_ns = 20'000;
+  const RunResult d = distributed(s);
+  ASSERT_EQ(d.out.members[0].status, Status::ok) << d.out.members[0].reason;
+  ASSERT_TRUE(d.out.timing);
+  const TimingSummary& t = *d.out.timing;
+  print_timing("fifo 20 on cpu 0", t);
+  for (const SchedulingReport* r : {&t.scheduling, &t.controller_scheduling}) {
+    EXPECT_TRUE(r->requested);
+    EXPECT_TRUE(r->granted()) << r->warning;
+    EXPECT_EQ(r->policy, SchedPolicy::fifo);
+    EXPECT_EQ(r->priority, 20);
+    EXPECT_EQ(r->cpus, std::vector<int>{0});
+    EXPECT_TRUE(r->memory_locked);
+  }
+  EXPECT_EQ(t.spin_ns, 20'000);
+  const auto j = timing_json(t);
+  EXPECT_EQ(j["scheduling"]["policy"], "fifo");
+  EXPECT_EQ(j["scheduling"]["priority"], 20);
+  EXPECT_EQ(j["scheduling"]["granted"], true);
+  EXPECT_TRUE(j["scheduling"]["warning"].is_null());
+  EXPECT_EQ(j["controller_scheduling"]["policy"], "fifo");
+}
+
+TEST(RealTime, ARefusedRequestIsAWarningInTheSummaryNotASilentDowngrade) {
+  // CPU 1000 exists on no machine here: the affinity is refused, the run goes on, and both
+  // nodes say so.
+  Scenario s = scenario("paper_r10.yaml", kDomainBase + 5, 0.3);
+  s.episode.pacing.deadline_ns = 900'000;
+  s.episode.pacing.watchdog_ns = 1'000'000'000;
+  s.episode.pacing.scheduling.cpus = {1000};
+  const RunResult d = distributed(s);
+  ASSERT_EQ(d.out.members[0].status, Status::ok) << d.out.members[0].reason;
+  ASSERT_TRUE(d.out.timing);
+  for (const SchedulingReport* r :
+       {&d.out.timing->scheduling, &d.out.timing->controller_scheduling}) {
+    EXPECT_TRUE(r->requested);
+    EXPECT_FALSE(r->granted());
+    EXPECT_NE(r->warning.find("cpu [1000] not granted"), std::string::npos) << r->warning;
+    EXPECT_FALSE(r->cpus.empty());
+  }
+  const auto j = timing_json(*d.out.timing);
+  EXPECT_EQ(j["scheduling"]["granted"], false);
+  EXPECT_TRUE(j["scheduling"]["warning"].is_string());
 }
 
 }  // namespace

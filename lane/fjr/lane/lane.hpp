@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/scheduling.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/lane_client.hpp"
 
@@ -50,6 +51,11 @@ struct NodeOptions {
   // Controller: TraceChunks its transient-local trace writer keeps for a late recorder
   // (--trace-history N; at least kMinTraceHistoryChunks). fjr run passes the episode's count.
   int trace_history_chunks = kMinTraceHistoryChunks;
+  // Real time (--sched-policy, --sched-priority, --sched-cpu, --lock-memory, --spin-us; fjr run
+  // passes pacing.scheduling and pacing.spin_us): the plant's paced thread and the receive
+  // threads that deliver ControlCommand (plant) and PlantState (controller).
+  SchedulingSpec scheduling;
+  std::int64_t spin_ns = 0;
 };
 
 // The node programs' main loops: serve episode after episode on one participant until
@@ -70,6 +76,8 @@ int run_node(NodeRole role, const NodeOptions& opt);
 //   --scope ID               run scope: the partitions of one launcher's run (set by launchers)
 //   --owner GUIDPREFIX       obey only this participant (24 hex digits; set by launchers);
 //                            without it the node is free-standing and serves whoever claims it
+//   --sched-policy other|fifo|rr --sched-priority N --sched-cpu C1,C2 --lock-memory
+//   --spin-us S              real time: scheduling of the paced threads (docs/realtime.md)
 // then runs the node; bad flags: one line on stderr and exit code 2.
 int node_main(NodeRole role, int argc, char** argv);
 
