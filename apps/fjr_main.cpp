@@ -108,7 +108,35 @@ struct RunArgs {
   std::string realtime_rtf;  // its value; empty: 1
   std::string lanes;         // --lanes: refused with a pointer to `fjr optimize`
   DdsFlags dds;
+  // ---- issue 24: pacing.scheduling / pacing.spin_us from the command line (docs/realtime.md)
+  std::optional<std::string> sched_policy;
+  std::optional<int> sched_priority, spin_us;
+  std::vector<int> sched_cpu;
+  bool lock_memory = false;
 };
+
+// The scheduling flags over the scenario's pacing.scheduling, re-validated.
+void apply_sched_flags(Scenario& s, const RunArgs& a) {
+  PacingSpec& p = s.episode.pacing;
+  if (a.sched_policy) {
+    const std::string& v = *a.sched_policy;
+    if (v != "other" && v != "fifo" && v != "rr")
+      throw InputError("command line", "--sched-policy", "other, fifo or rr", "\"" + v + "\"");
+    p.scheduling.policy = v == "fifo" ? SchedPolicy::fifo
+                          : v == "rr" ? SchedPolicy::rr
+                                      : SchedPolicy::other;
+    if (!a.sched_priority && v == "other") p.scheduling.priority = 0;
+  }
+  if (a.sched_priority) p.scheduling.priority = *a.sched_priority;
+  if (!a.sched_cpu.empty()) p.scheduling.cpus = a.sched_cpu;
+  if (a.lock_memory) p.scheduling.lock_memory = true;
+  if (a.spin_us) p.spin_ns = std::int64_t{*a.spin_us} * 1000;
+  if (const std::string e = scheduling_problem(p.scheduling); !e.empty())
+    throw InputError("command line: --sched-" + e);
+  if (a.spin_us && (*a.spin_us < 0 || p.spin_ns >= p.period_ns(s.episode.h_ns)))
+    throw InputError("command line", "--spin-us", "0 or more us, less than the step h / rtf",
+                     std::to_string(*a.spin_us));
+}
 
 // --seed: a decimal integer 0..2^64-1, all of the text.
 std::uint64_t parse_seed_flag(const std::string& text) {
@@ -155,6 +183,7 @@ int cmd_run(const RunArgs& a) {
                      a.lanes);
   Scenario s = load_scenario(a.scenario, Use::run);
   apply_overrides(s, overrides_of(a), Use::run);
+  apply_sched_flags(s, a);
   if (a.trace_all) check_trace_size(s, s.episode.members.size(), "command line", "--trace-all");
   apply_dds_flags(s, a.dds, Use::run);
   std::error_code ec;
@@ -411,6 +440,15 @@ int main(int argc, char** argv) {
                   "pace the loop in real time at real-time factor RTF (default 1)")
       ->expected(0, 1);
   run->add_option("--lanes", ra.lanes)->group("");  // hidden: only to refuse it in one line
+  // ---- issue 24: real-time scheduling (pacing.scheduling, pacing.spin_us)
+  run->add_option("--sched-policy", ra.sched_policy,
+                  "real time: policy of the paced threads: other | fifo | rr");
+  run->add_option("--sched-priority", ra.sched_priority,
+                  "real time: its priority (fifo, rr: 1..99)");
+  run->add_option("--sched-cpu", ra.sched_cpu, "real time: CPU(s) of the paced threads")
+      ->delimiter(',');
+  run->add_flag("--lock-memory", ra.lock_memory, "real time: mlockall and pre-fault");
+  run->add_option("--spin-us", ra.spin_us, "real time: spin this long before each step");
   add_dds_flags(run, ra.dds, true);
 
   OptArgs oa;

@@ -47,8 +47,10 @@
 //   trace_every: 1           # write every n-th step to trace.csv
 //   trace_max_bytes: 1000000000   # refuse a run whose trace would be larger (estimated)
 //   pacing: {mode: lockstep, rtf: 1.0, deadline: 0.0005, on_miss: hold, watchdog: 0.01,
-//            safe_torque: 0}   # realtime: the plant paces steps at h / rtf (pacing.hpp);
+//            safe_torque: 0,   # realtime: the plant paces steps at h / rtf (pacing.hpp);
 //                              # watchdog defaults to 10 h
+//            spin_us: 0, scheduling: {policy: other, priority: 0, cpu: [], lock_memory: false}}
+//                              # realtime: the paced threads' policy, CPU, memory lock
 //
 // Times are converted to integer nanoseconds with llround; a time that is not a whole number of
 // nanoseconds (to 1e-9 relative) is an error, and T must equal steps * h exactly.
@@ -707,7 +709,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
 
     if (m.has("pacing")) {
       MapReader pm(c, m.get("pacing"), "pacing",
-                   {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque"});
+                   {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque", "scheduling",
+                    "spin_us"});
       PacingSpec& p = ep.pacing;
       if (pm.has("mode")) {
         const std::string v = read_string(c, pm.get("mode"), "pacing.mode");
@@ -729,6 +732,40 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
       }
       if (pm.has("safe_torque"))
         p.safe_torque = read_number(c, pm.get("safe_torque"), "pacing.safe_torque");
+      // ---- begin issue 24: pacing.scheduling and pacing.spin_us (core/fjr/core/scheduling.hpp)
+      if (pm.has("scheduling")) {
+        MapReader sm(c, pm.get("scheduling"), "pacing.scheduling",
+                     {"policy", "priority", "cpu", "lock_memory"});
+        SchedulingSpec& sc = p.scheduling;
+        if (sm.has("policy")) {
+          const std::string v = read_string(c, sm.get("policy"), sm.key("policy"));
+          check_choice(c, v, std::vector<std::string>{"other", "fifo", "rr"}, sm.key("policy"));
+          sc.policy = v == "fifo" ? SchedPolicy::fifo
+                      : v == "rr" ? SchedPolicy::rr
+                                  : SchedPolicy::other;
+        }
+        if (sm.has("priority"))
+          sc.priority = static_cast<int>(
+              read_integer(c, sm.get("priority"), sm.key("priority"), 0, kMaxRtPriority));
+        if (sm.has("cpu")) {
+          const YAML::Node& n = sm.get("cpu");
+          if (n.IsScalar()) {
+            sc.cpus = {static_cast<int>(read_integer(c, n, sm.key("cpu"), 0, kMaxCpuIndex))};
+          } else if (n.IsSequence() && n.size() <= kMaxSchedCpus) {
+            sc.cpus.clear();
+            for (std::size_t i = 0; i < n.size(); ++i)
+              sc.cpus.push_back(
+                  static_cast<int>(read_integer(c, n[i], sm.key("cpu"), 0, kMaxCpuIndex)));
+          } else if (!n.IsNull()) {
+            c.fail(sm.key("cpu"), "a list of at most 64 CPU indices", describe(n));
+          }
+        }
+        if (sm.has("lock_memory"))
+          sc.lock_memory = read_bool(c, sm.get("lock_memory"), sm.key("lock_memory"));
+      }
+      if (pm.has("spin_us"))
+        p.spin_ns = 1000 * read_integer(c, pm.get("spin_us"), "pacing.spin_us", 0, 100'000);
+      // ---- end issue 24
     }
 
     bool optimizer_h_given = false, finish_h_given = false;
@@ -1030,6 +1067,24 @@ void validate(const Scenario& s, Use use) {
            ns_to_s(pc.watchdog_ns));
   if (!std::isfinite(pc.safe_torque))
     c.fail("pacing.safe_torque", "a finite torque in N m", num(pc.safe_torque));
+  // ---- begin issue 24: pacing.scheduling and pacing.spin_us
+  {
+    const SchedulingSpec& sc = pc.scheduling;
+    if (sc.policy == SchedPolicy::other && sc.priority != 0)
+      c.fail("pacing.scheduling.priority", "0 (or no priority) with policy other",
+             std::to_string(sc.priority));
+    if (sc.policy != SchedPolicy::other &&
+        (sc.priority < kMinRtPriority || sc.priority > kMaxRtPriority))
+      c.fail("pacing.scheduling.priority",
+             std::string("an integer in [1, 99] with policy ") + to_string(sc.policy),
+             sc.priority == 0 ? std::string("none") : std::to_string(sc.priority));
+    if (pc.spin_ns > 0 && pc.spin_ns >= pc.period_ns(s.episode.h_ns))
+      c.fail("pacing.spin_us",
+             "a spin shorter than the wall-clock step h / rtf = " +
+                 ns_to_s(pc.period_ns(s.episode.h_ns)) + " s",
+             std::to_string(pc.spin_ns / 1000) + " us");
+  }
+  // ---- end issue 24
 
   const UncertaintySpec& u = s.uncertainty;
   if (u.enabled) {
@@ -1300,7 +1355,18 @@ std::string resolved_yaml(const Scenario& s) {
     << ", rtf: " << num17(pc.rtf) << ", deadline: " << ns_to_s(pc.deadline_ns)
     << ", on_miss: " << to_string(pc.on_miss);
   if (pc.watchdog_ns > 0) y << ", watchdog: " << ns_to_s(pc.watchdog_ns);
-  y << ", safe_torque: " << num17(pc.safe_torque) << "}\n";
+  y << ", safe_torque: " << num17(pc.safe_torque);
+  // ---- begin issue 24
+  if (pc.spin_ns > 0) y << ", spin_us: " << pc.spin_ns / 1000;
+  if (pc.scheduling.requested()) {
+    y << ", scheduling: {policy: " << to_string(pc.scheduling.policy)
+      << ", priority: " << pc.scheduling.priority << ", cpu: [";
+    for (std::size_t i = 0; i < pc.scheduling.cpus.size(); ++i)
+      y << (i ? ", " : "") << pc.scheduling.cpus[i];
+    y << "], lock_memory: " << (pc.scheduling.lock_memory ? "true" : "false") << "}";
+  }
+  // ---- end issue 24
+  y << "}\n";
   return y.str();
 }
 

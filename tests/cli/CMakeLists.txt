@@ -50,7 +50,7 @@ set(FJR_INPUTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_inputs.py)
 foreach(inputs_case
         profile_fast_dds_cannot_load_is_refused huge_waits_are_refused
         name_not_utf8_is_refused_before_the_run out_named_like_an_option_gets_its_plots
-        tex_in_a_title_is_plotted_literally)
+        tex_in_a_title_is_plotted_literally scheduling_is_validated_and_reported)
   add_test(NAME CliInputs.${inputs_case}
            COMMAND ${FJR_PYTHON3} ${FJR_INPUTS} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${inputs_case})
   set_tests_properties(CliInputs.${inputs_case} PROPERTIES TIMEOUT 240 LABELS cli)

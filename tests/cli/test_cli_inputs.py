@@ -13,6 +13,10 @@ through the real `fjr` binary. One case per call:
       folder, so the folder "-h" gets its PNGs (and paper_report.py takes `--` too);
   tex_in_a_title_is_plotted_literally   a scenario named "$\\frac{$" and a folder of that name:
       the plots are written (matplotlib read the title as mathtext and failed).
+  scheduling_is_validated_and_reported   (issue 24) a bad pacing.scheduling (policy, priority,
+      cpu) or --sched-* flag: exit 2 naming the key (fjr validate, fjr run, fjr-plant); a
+      real-time in-process run with policy fifo (root here) says so in summary.json timing, and
+      one on CPU 1000 says it was refused.
 
 usage: test_cli_inputs.py FJR_BINARY SOURCE_ROOT CASE
 """
@@ -151,6 +155,52 @@ def case_name(fjr, src, tmp, fails):
         print(f"ok   a scenario file named bad\\xff.yaml runs as {name!r}")
 
 
+def case_scheduling(fjr, src, tmp, fails):
+    for key, extra, why in [
+        ("pacing.scheduling.policy", "pacing: {scheduling: {policy: idle}}\n", "one of other"),
+        ("pacing.scheduling.priority", "pacing: {scheduling: {policy: fifo, priority: 0}}\n",
+         "an integer in [1, 99] with policy fifo"),
+        ("pacing.scheduling.priority", "pacing: {scheduling: {policy: rr, priority: 120}}\n",
+         "from 0 to 99"),
+        ("pacing.scheduling.cpu", "pacing: {scheduling: {cpu: [-1]}}\n", "from 0 to 1023"),
+    ]:
+        scn = short_scenario(src, tmp, extra, file="sched.yaml")
+        out = os.path.join(tmp, "o_sched")
+        for argv in ([fjr, "validate", scn],
+                     [fjr, "run", scn, "--realtime", "--no-plot", "--out", out]):
+            expect_refused(fails, f"{argv[1]} {key} ({extra.strip()})", argv, key, why, out=out)
+    plant = os.path.join(os.path.dirname(fjr), "fjr-plant")
+    for flags in (["--sched-policy", "idle"], ["--sched-policy", "fifo"],
+                  ["--sched-cpu", "5000"]):
+        rc, _, err = run([plant, "--domain", "221"] + flags, timeout=30)
+        if rc != 2 or "--sched-" not in err:
+            fails.append(f"fjr-plant {' '.join(flags)}: exit {rc}, stderr {err[-300:]!r}")
+        else:
+            print(f"ok   fjr-plant {' '.join(flags)}: {err.strip()}")
+    cases = [("cpu 1000", "pacing: {scheduling: {cpu: [1000]}}\n", False)]
+    if os.geteuid() == 0:
+        cases.insert(0, ("fifo 10", "pacing: {scheduling: {policy: fifo, priority: 10, "
+                                    "lock_memory: true}}\n", True))
+    for what, extra, granted in cases:
+        scn = short_scenario(src, tmp, extra, file="sched_ok.yaml")
+        out = os.path.join(tmp, "o_sched_ok")
+        rc, _, err = run([fjr, "run", scn, "--in-process", "--realtime", "--no-plot", "--out", out])
+        try:
+            t = json.load(open(os.path.join(out, "summary.json")))["timing"]["scheduling"]
+        except (OSError, ValueError, KeyError) as e:
+            fails.append(f"{what}: exit {rc}, no timing.scheduling ({e}); {err[-300:]!r}")
+            continue
+        ok = rc == 0 and t["requested"] and t["granted"] == granted
+        if granted:
+            ok = ok and t["policy"] == "fifo" and t["priority"] == 10 and t["memory_locked"]
+        else:
+            ok = ok and "not granted" in (t["warning"] or "") and "not granted" in err
+        if not ok:
+            fails.append(f"{what}: exit {rc}, timing.scheduling {t}, stderr {err[-300:]!r}")
+        else:
+            print(f"ok   {what}: timing.scheduling {t}")
+
+
 def plots_written(out):
     try:
         s = json.load(open(os.path.join(out, "summary.json")))
@@ -224,6 +274,7 @@ CASES = {
     "name_not_utf8_is_refused_before_the_run": case_name,
     "out_named_like_an_option_gets_its_plots": case_out_dash,
     "tex_in_a_title_is_plotted_literally": case_tex,
+    "scheduling_is_validated_and_reported": case_scheduling,
 }
 
 

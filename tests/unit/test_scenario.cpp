@@ -507,6 +507,25 @@ INSTANTIATE_TEST_SUITE_P(
                 "a time in seconds of at most 9e9 s"},
         BadFile{"realtime_rtf_tiny", "pacing: {mode: realtime, rtf: 1e-300}\n", "pacing.rtf",
                 "T / rtf"},
+        // issue 24: pacing.scheduling and pacing.spin_us
+        BadFile{"sched_unknown_policy", "pacing: {scheduling: {policy: deadline}}\n",
+                "pacing.scheduling.policy", "other, fifo, rr"},
+        BadFile{"sched_fifo_without_priority", "pacing: {scheduling: {policy: fifo}}\n",
+                "pacing.scheduling.priority", "an integer in [1, 99] with policy fifo"},
+        BadFile{"sched_priority_100", "pacing: {scheduling: {policy: rr, priority: 100}}\n",
+                "pacing.scheduling.priority", "0 to 99"},
+        BadFile{"sched_priority_with_other", "pacing: {scheduling: {priority: 5}}\n",
+                "pacing.scheduling.priority", "with policy other"},
+        BadFile{"sched_cpu_negative", "pacing: {scheduling: {cpu: [0, -1]}}\n",
+                "pacing.scheduling.cpu", "0 to 1023"},
+        BadFile{"sched_cpu_not_a_list", "pacing: {scheduling: {cpu: {a: 1}}}\n",
+                "pacing.scheduling.cpu", "a list of at most 64 CPU indices"},
+        BadFile{"sched_unknown_key", "pacing: {scheduling: {nice: 5}}\n", "pacing.scheduling.nice",
+                "one of the keys"},
+        BadFile{"sched_lock_memory_not_bool", "pacing: {scheduling: {lock_memory: yes please}}\n",
+                "pacing.scheduling.lock_memory", "true or false"},
+        BadFile{"spin_us_a_whole_step", "h: 0.001\npacing: {spin_us: 1000}\n", "pacing.spin_us",
+                "shorter than the wall-clock step"},
         BadFile{"realtime_default_watchdog_over_a_day",
                 "h: 9000\nT: 9000\npacing: {mode: realtime}\n", "pacing.watchdog",
                 "the default 10 h = 90000 s"},
@@ -532,6 +551,25 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"seed_negative", "seed: -1\n", "seed", "non-negative integer"},
         BadFile{"trace_every_zero", "trace_every: 0\n", "trace_every"}),
     [](const ::testing::TestParamInfo<BadFile>& i) { return std::string(i.param.name); });
+
+TEST(ScenarioPacing, SchedulingParsesAndRoundTrips) {
+  const Scenario s = parse_scenario(
+      "pacing: {mode: realtime, spin_us: 50, scheduling: {policy: fifo, priority: 80, cpu: [1, "
+      "3], lock_memory: true}}\n",
+      "t.yaml");
+  const PacingSpec& p = s.episode.pacing;
+  EXPECT_EQ(p.scheduling.policy, SchedPolicy::fifo);
+  EXPECT_EQ(p.scheduling.priority, 80);
+  EXPECT_EQ(p.scheduling.cpus, (std::vector<int>{1, 3}));
+  EXPECT_TRUE(p.scheduling.lock_memory);
+  EXPECT_EQ(p.spin_ns, 50'000);
+  EXPECT_EQ(parse_scenario(resolved_yaml(s), "t.yaml").episode.pacing, p);
+  // One CPU as a scalar; the default asks for nothing.
+  EXPECT_EQ(
+      parse_scenario("pacing: {scheduling: {cpu: 0}}\n", "t.yaml").episode.pacing.scheduling.cpus,
+      (std::vector<int>{0}));
+  EXPECT_FALSE(parse_scenario("", "t.yaml").episode.pacing.scheduling.requested());
+}
 
 TEST(ScenarioName, IsAtMost128BytesOfUtf8WithoutControlCharacters) {
   const std::string ok = std::string(126, 'n') + "\xC3\xA9";  // 128 bytes
