@@ -113,6 +113,16 @@ int Node::run() {
       try_ready();
       if (have_episode_ && started_ && !finished_) tick(now);
       busy = have_episode_ && started_ && !finished_;
+      // Real time with a scheduling request: this thread (ticks, status, resends) writes
+      // through the same DDS and shared-memory locks as the paced and receive threads; left
+      // under SCHED_OTHER, a busy machine preempts it while it holds one of them and the paced
+      // loop stalls for milliseconds (measured: watchdog firings; docs/realtime.md).
+      if (busy && spec_.pacing.mode == PacingMode::realtime && opt_.scheduling.requested() &&
+          !sched_paced_only()) {
+        std::string w;
+        if (apply_scheduling_once_per_thread(opt_.scheduling, &w) && !w.empty())
+          log("scheduling of the node's main thread: " + w);
+      }
       if (opt_.verbose && have_episode_ && !ready_sent_ && now - last_diag_ > 1'000'000'000) {
         log("waiting for matches: " + match_text());
         last_diag_ = now;

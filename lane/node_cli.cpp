@@ -105,7 +105,7 @@ int node_main(NodeRole role, int argc, char** argv) {
                    "trace chunks (256 rows) kept for a recorder that joins late (default 64)")
         ->check(CLI::Range(1, 1'000'000));
   }
-  if (role != NodeRole::reference) {  // real time: the paced threads (docs/realtime.md)
+  {  // real time: the paced threads (docs/realtime.md)
     app.add_option_function<std::string>(
            "--sched-policy",
            [&o](const std::string& v) {

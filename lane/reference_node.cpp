@@ -59,6 +59,14 @@ class ReferenceNode final : public Node {
     }
     if (a.kind() != wire::ACK_PROGRESS) return;
     std::lock_guard<std::mutex> g(mu_);
+    // Real time: the thread that streams the chunks writes to the controller's shared-memory
+    // port, as the plant does; the same scheduling (docs/realtime.md).
+    if (spec_.pacing.mode == PacingMode::realtime && opt_.scheduling.requested() &&
+        !sched_paced_only()) {
+      std::string w;
+      if (apply_scheduling_once_per_thread(opt_.scheduling, &w) && !w.empty())
+        log("scheduling of the Ack receive thread: " + w);
+    }
     if (!accept_header(a.header())) return;
     if (!started_) {
       ++cnt_.stale();

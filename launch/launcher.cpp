@@ -183,7 +183,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       Child c;
       c.node = names[i];
       std::vector<std::string> a = args;
-      if (names[i] != "reference") {
+      {
         const auto f = scheduling_flags(s.episode.pacing, names[i] == "plant");
         a.insert(a.end(), f.begin(), f.end());
       }
