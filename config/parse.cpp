@@ -50,8 +50,10 @@
 //   trace_every: 1           # write every n-th step to trace.csv
 //   trace_max_bytes: 1000000000   # refuse a run whose trace would be larger (estimated)
 //   pacing: {mode: lockstep, rtf: 1.0, deadline: 0.0005, on_miss: hold, watchdog: 0.01,
-//            safe_torque: 0}   # realtime: the plant paces steps at h / rtf (pacing.hpp);
+//            safe_torque: 0,   # realtime: the plant paces steps at h / rtf (pacing.hpp);
 //                              # watchdog defaults to 10 h
+//            spin_us: 0, scheduling: {policy: other, priority: 0, cpu: [], lock_memory: false}}
+//                              # realtime: the paced threads' policy, CPU, memory lock
 //
 // Times are converted to integer nanoseconds with llround; a time that is not a whole number of
 #include "fjr/config/parse.hpp"
@@ -511,10 +513,39 @@ void read_dds(const Ctx& c, const MapReader& m, Scenario& s) {
 }
 
 // The pacing: section.
+// pacing.scheduling: {policy, priority, cpu, lock_memory} (core/fjr/core/scheduling.hpp).
+void read_scheduling(const Ctx& c, const MapReader& pm, SchedulingSpec& sc) {
+  MapReader sm(c, pm.get("scheduling"), "pacing.scheduling",
+               {"policy", "priority", "cpu", "lock_memory"});
+  if (sm.has("policy")) {
+    const std::string v = read_string(c, sm.get("policy"), sm.key("policy"));
+    check_choice(c, v, std::vector<std::string>{"other", "fifo", "rr"}, sm.key("policy"));
+    sc.policy = v == "fifo" ? SchedPolicy::fifo : v == "rr" ? SchedPolicy::rr : SchedPolicy::other;
+  }
+  if (sm.has("priority"))
+    sc.priority = static_cast<int>(
+        read_integer(c, sm.get("priority"), sm.key("priority"), 0, kMaxRtPriority));
+  if (sm.has("cpu")) {
+    const YAML::Node& n = sm.get("cpu");
+    if (n.IsScalar()) {
+      sc.cpus = {static_cast<int>(read_integer(c, n, sm.key("cpu"), 0, kMaxCpuIndex))};
+    } else if (n.IsSequence() && n.size() <= kMaxSchedCpus) {
+      sc.cpus.clear();
+      for (std::size_t i = 0; i < n.size(); ++i)
+        sc.cpus.push_back(static_cast<int>(read_integer(c, n[i], sm.key("cpu"), 0, kMaxCpuIndex)));
+    } else if (!n.IsNull()) {
+      c.fail(sm.key("cpu"), "a list of at most 64 CPU indices", describe(n));
+    }
+  }
+  if (sm.has("lock_memory"))
+    sc.lock_memory = read_bool(c, sm.get("lock_memory"), sm.key("lock_memory"));
+}
+
 void read_pacing(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
   if (m.has("pacing")) {
-    MapReader pm(c, m.get("pacing"), "pacing",
-                 {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque"});
+    MapReader pm(
+        c, m.get("pacing"), "pacing",
+        {"mode", "rtf", "deadline", "on_miss", "watchdog", "safe_torque", "scheduling", "spin_us"});
     PacingSpec& p = ep.pacing;
     if (pm.has("mode")) {
       const std::string v = read_string(c, pm.get("mode"), "pacing.mode");
@@ -535,6 +566,9 @@ void read_pacing(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
     }
     if (pm.has("safe_torque"))
       p.safe_torque = read_number(c, pm.get("safe_torque"), "pacing.safe_torque");
+    if (pm.has("scheduling")) read_scheduling(c, pm, p.scheduling);
+    if (pm.has("spin_us"))
+      p.spin_ns = 1000 * read_integer(c, pm.get("spin_us"), "pacing.spin_us", 0, 100'000);
   }
 }
 

@@ -154,7 +154,16 @@ std::string resolved_yaml(const Scenario& s) {
     << ", rtf: " << num17(pc.rtf) << ", deadline: " << ns_to_s(pc.deadline_ns)
     << ", on_miss: " << to_string(pc.on_miss);
   if (pc.watchdog_ns > 0) y << ", watchdog: " << ns_to_s(pc.watchdog_ns);
-  y << ", safe_torque: " << num17(pc.safe_torque) << "}\n";
+  y << ", safe_torque: " << num17(pc.safe_torque);
+  if (pc.spin_ns > 0) y << ", spin_us: " << pc.spin_ns / 1000;
+  if (pc.scheduling.requested()) {
+    y << ", scheduling: {policy: " << to_string(pc.scheduling.policy)
+      << ", priority: " << pc.scheduling.priority << ", cpu: [";
+    for (std::size_t i = 0; i < pc.scheduling.cpus.size(); ++i)
+      y << (i ? ", " : "") << pc.scheduling.cpus[i];
+    y << "], lock_memory: " << (pc.scheduling.lock_memory ? "true" : "false") << "}";
+  }
+  y << "}\n";
   return y.str();
 }
 

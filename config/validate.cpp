@@ -236,6 +236,20 @@ void check_pacing(const Ctx& c, const Scenario& s) {
            ns_to_s(pc.watchdog_ns));
   if (!std::isfinite(pc.safe_torque))
     c.fail("pacing.safe_torque", "a finite torque in N m", num(pc.safe_torque));
+  const SchedulingSpec& sc = pc.scheduling;
+  if (sc.policy == SchedPolicy::other && sc.priority != 0)
+    c.fail("pacing.scheduling.priority", "0 (or no priority) with policy other",
+           std::to_string(sc.priority));
+  if (sc.policy != SchedPolicy::other &&
+      (sc.priority < kMinRtPriority || sc.priority > kMaxRtPriority))
+    c.fail("pacing.scheduling.priority",
+           std::string("an integer in [1, 99] with policy ") + to_string(sc.policy),
+           sc.priority == 0 ? std::string("none") : std::to_string(sc.priority));
+  if (pc.spin_ns > 0 && pc.spin_ns >= pc.period_ns(s.episode.h_ns))
+    c.fail("pacing.spin_us",
+           "a spin shorter than the wall-clock step h / rtf = " +
+               ns_to_s(pc.period_ns(s.episode.h_ns)) + " s",
+           std::to_string(pc.spin_ns / 1000) + " us");
 }
 
 // The uncertainty: section.
