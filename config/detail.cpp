@@ -22,22 +22,13 @@ std::string one_of(const std::vector<std::string>& v) {
   return "one of " + join(v);
 }
 
-// Shortest text that reads back as the same double (for messages).
+// The shortest text that reads back as the same double.
 std::string num(double v) {
   if (std::isnan(v)) return ".nan";
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   char buf[64];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-// 17 significant digits (for the resolved file).
-std::string num17(double v) {
-  if (std::isnan(v)) return ".nan";
-  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 // Integer nanoseconds as an exact decimal number of seconds: 1000000 -> "0.001".
@@ -101,6 +92,36 @@ std::optional<double> scalar_to_double(const std::string& text) {
   auto r = std::from_chars(t.data(), t.data() + t.size(), v);
   if (r.ec != std::errc() || r.ptr != t.data() + t.size()) return std::nullopt;
   return v;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  const std::size_t n = a.size(), m = b.size();
+  // d[i][j]: distance between the first i characters of a and the first j of b.
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1, 0));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+std::string nearest_word(const std::string& typed, const std::vector<std::string>& allowed) {
+  const std::size_t limit = std::min<std::size_t>(2, (typed.size() + 1) / 3);
+  std::string best;
+  std::size_t best_d = limit + 1;
+  for (const std::string& w : allowed) {
+    const std::size_t d = edit_distance(typed, w);
+    if (d < best_d) {
+      best = w;
+      best_d = d;
+    }
+  }
+  return best;
 }
 
 }  // namespace fjr::config_detail

@@ -20,10 +20,9 @@ inline constexpr int kMaxLanes = 64;
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ");
 std::string one_of(const std::vector<std::string>& v);
-// Shortest text that reads back as the same double (for messages).
+// The shortest text that reads back as the same double (std::to_chars): 3.28, not
+// 3.2799999999999998; .nan, .inf, -.inf as YAML spells them. For messages and the resolved file.
 std::string num(double v);
-// 17 significant digits (for the resolved file).
-std::string num17(double v);
 // Integer nanoseconds as an exact decimal number of seconds: 1000000 -> "0.001".
 std::string ns_to_s(std::int64_t ns);
 // The wall-clock time of a real-time episode, T / rtf, in seconds.
@@ -33,6 +32,13 @@ std::string vec_text(const Vec4& v, std::string (*f)(double));
 // Seconds -> integer ns; nullopt if not finite, out of range, or not a whole number of ns.
 std::optional<std::int64_t> to_ns(double seconds);
 std::optional<double> scalar_to_double(const std::string& text);
+// The edit distance between a and b: insertions, deletions, substitutions and swaps of two
+// neighbouring characters each count 1 (optimal string alignment).
+std::size_t edit_distance(const std::string& a, const std::string& b);
+// The allowed word nearest to `typed`, when it is close: at most 2 edits, and at most one per
+// three characters of `typed` (rounded up from length + 1), so a one-letter key never gets a
+// guess; the first of equally near ones. "" when none is that close.
+std::string nearest_word(const std::string& typed, const std::vector<std::string>& allowed);
 
 // ---------------------------------------------------------------------------------------------
 // Reading YAML nodes with messages that name the file and the dotted key.

@@ -2,7 +2,8 @@
 //
 // Format (YAML; every key is optional and takes the default of the structs in
 // core/fjr/core/spec.hpp, plant/fjr/plant/cvode_solver.hpp and config/fjr/config/scenario.hpp; an
-// unknown key is an error that names the key and lists the allowed ones):
+// unknown key is an error that names its line, the key and the allowed ones, and the nearest
+// allowed key when one is close, "did you mean"):
 //
 //   name: paper_r10          # default: the file name without its extension
 //   T: 7.0                   # s, horizon; a whole number of steps h
@@ -122,6 +123,13 @@ std::string describe(const YAML::Node& n) {
   return "a mapping";
 }
 
+// "FILE:LINE:COLUMN" of a node (yaml-cpp counts both from 0), or FILE for a node without a mark.
+std::string where_at(const std::string& where, const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  if (m.is_null() || m.line < 0 || m.column < 0) return where;
+  return where + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
 // A YAML mapping whose keys are checked against a list of allowed keys.
 class MapReader {
  public:
@@ -137,8 +145,14 @@ class MapReader {
         ctx_.fail(prefix_.empty() ? "(top level)" : prefix_, "scalar key names",
                   describe(it->first));
       const std::string k = it->first.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
-        ctx_.fail(key(k), "one of the keys " + join(allowed), "an unknown key");
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
+        // The only message with the key's line: a typo is found in the file, not in its meaning.
+        const std::string near = nearest_word(k, allowed);
+        throw InputError(
+            where_at(ctx_.where, it->first), key(k), "one of the keys " + join(allowed),
+            "an unknown key" +
+                (near.empty() ? std::string() : " (did you mean '" + key(near) + "'?)"));
+      }
       for (const auto& e : entries_)
         if (e.first == k) ctx_.fail(key(k), "each key at most once", "it twice");
       entries_.emplace_back(k, it->second);

@@ -31,8 +31,8 @@ std::string yaml_quote(const std::string& s) {
 }
 
 std::string plant_text(const PlantParams& p) {
-  return "{k: " + num17(p.k) + ", Mgl: " + num17(p.Mgl) + ", Jm: " + num17(p.Jm) +
-         ", I: " + num17(p.I) + ", gravity_sign: " + num17(p.gravity_sign) + "}";
+  return "{k: " + num(p.k) + ", Mgl: " + num(p.Mgl) + ", Jm: " + num(p.Jm) + ", I: " + num(p.I) +
+         ", gravity_sign: " + num(p.gravity_sign) + "}";
 }
 
 }  // namespace
@@ -47,36 +47,36 @@ std::string resolved_yaml(const Scenario& s) {
   y << "h: " << ns_to_s(ep.h_ns) << "\n";
   y << "hold: " << (ep.hold == Hold::affine ? "affine" : "zoh") << "\n";
   y << "nodes: " << ep.nodes << "\n";
-  y << "max_substep: " << num17(ep.max_substep_s) << "\n";
-  y << "x0: " << vec_text(ep.x0, num17) << "\n";
+  y << "max_substep: " << num(ep.max_substep_s) << "\n";
+  y << "x0: " << vec_text(ep.x0, num) << "\n";
   y << "plant: " << plant_text(ep.plant) << "\n";
   y << "model: " << plant_text(ep.model) << "\n";
 
   const ReferenceSpec& r = ep.reference;
   switch (r.kind) {
     case ReferenceKind::sines: {
-      y << "reference:\n  type: sines\n  offset: " << num17(r.offset)
+      y << "reference:\n  type: sines\n  offset: " << num(r.offset)
         << "\n  terms:" << (r.terms.empty() ? " []\n" : "\n");
       for (const SineTerm& t : r.terms)
-        y << "    - {amplitude: " << num17(t.amplitude) << ", omega: " << num17(t.omega)
-          << ", phase: " << num17(t.phase) << "}\n";
+        y << "    - {amplitude: " << num(t.amplitude) << ", omega: " << num(t.omega)
+          << ", phase: " << num(t.phase) << "}\n";
       break;
     }
     case ReferenceKind::rest_to_rest:
-      y << "reference: {type: rest_to_rest, from: " << num17(r.from) << ", to: " << num17(r.to)
+      y << "reference: {type: rest_to_rest, from: " << num(r.from) << ", to: " << num(r.to)
         << ", start: " << ns_to_s(r.start_ns) << ", duration: " << ns_to_s(r.duration_ns) << "}\n";
       break;
     default:
       y << "reference: {type: paper}\n";
       break;
   }
-  y << "cost: {Q: " << vec_text(ep.Q, num17) << ", R: " << num17(ep.R) << "}\n";
-  y << "metrics: {tube_radius: " << num17(ep.tube_radius)
+  y << "cost: {Q: " << vec_text(ep.Q, num) << ", R: " << num(ep.R) << "}\n";
+  y << "metrics: {tube_radius: " << num(ep.tube_radius)
     << ", settle_time: " << ns_to_s(ep.settle_ns) << "}\n";
 
   y << "members:" << (ep.members.empty() ? " []\n" : "\n");
   for (const MemberSpec& m : ep.members) {
-    y << "  - gains: " << vec_text(m.gains, num17) << "\n";
+    y << "  - gains: " << vec_text(m.gains, num) << "\n";
     y << "    seed: " << m.seed << "\n";
     if (m.plant) y << "    plant: " << plant_text(*m.plant) << "\n";
     if (m.model) y << "    model: " << plant_text(*m.model) << "\n";
@@ -84,23 +84,23 @@ std::string resolved_yaml(const Scenario& s) {
 
   const Disturbances& d = ep.disturbances;
   y << "disturbances:\n";
-  y << "  motor_noise: {sigma: " << num17(d.motor.sigma) << ", hold: " << ns_to_s(d.motor.hold_ns)
+  y << "  motor_noise: {sigma: " << num(d.motor.sigma) << ", hold: " << ns_to_s(d.motor.hold_ns)
     << "}\n";
-  y << "  link_noise: {sigma: " << num17(d.link.sigma) << ", hold: " << ns_to_s(d.link.hold_ns)
+  y << "  link_noise: {sigma: " << num(d.link.sigma) << ", hold: " << ns_to_s(d.link.hold_ns)
     << "}\n";
-  y << "  sensor_noise: " << vec_text(d.sensor_sigma, num17) << "\n";
+  y << "  sensor_noise: " << vec_text(d.sensor_sigma, num) << "\n";
   y << "  step_torque: {enabled: " << (d.step.enabled ? "true" : "false")
     << ", channel: " << (d.step.channel == TorqueChannel::link ? "link" : "motor")
-    << ", value: " << num17(d.step.value) << ", time: " << ns_to_s(d.step.start_ns) << "}\n";
+    << ", value: " << num(d.step.value) << ", time: " << ns_to_s(d.step.start_ns) << "}\n";
 
-  y << "continuous: {rtol: " << num17(s.continuous.rtol) << ", atol: " << num17(s.continuous.atol)
+  y << "continuous: {rtol: " << num(s.continuous.rtol) << ", atol: " << num(s.continuous.atol)
     << ", max_steps: " << s.continuous.max_steps << "}\n";
   const DdsConfig& dds = s.dds;
   y << "dds:\n  domain: " << dds.domain_id << "\n  profile: " << yaml_quote(dds.profile)
     << "\n  transport: " << yaml_quote(dds.transport)
     << "\n  data_sharing: " << (dds.data_sharing ? "true" : "false")
-    << "\n  ready_timeout: " << num17(dds.ready_timeout_s)
-    << "\n  step_timeout: " << num17(dds.step_timeout_s) << "\n  lanes: " << dds.lanes
+    << "\n  ready_timeout: " << num(dds.ready_timeout_s)
+    << "\n  step_timeout: " << num(dds.step_timeout_s) << "\n  lanes: " << dds.lanes
     << "\n  observers: " << dds.observers << "\n";
   if (!dds.security.empty()) y << "  security: " << yaml_quote(dds.security) << "\n";
   auto list = [](const std::vector<std::string>& v) {
@@ -116,22 +116,20 @@ std::string resolved_yaml(const Scenario& s) {
   y << "  external: " << list(dds.external) << "\n";
   const OptimizerConfig& o = s.optimizer;
   y << "optimizer:\n  algorithm: " << yaml_quote(o.algorithm)
-    << "\n  gradient: " << yaml_quote(o.gradient) << "\n  fd_step: " << num17(o.fd_step)
-    << "\n  max_evals: " << o.max_evals << "\n  ftol_rel: " << num17(o.ftol_rel)
-    << "\n  xtol_rel: " << num17(o.xtol_rel) << "\n  restarts: " << o.restarts << "\n";
-  if (o.lower) y << "  lower: " << vec_text(*o.lower, num17) << "\n";
-  if (o.upper) y << "  upper: " << vec_text(*o.upper, num17) << "\n";
-  y << "  hold: " << (o.hold == Hold::affine ? "affine" : "zoh")
-    << "\n  h: " << num17(static_cast<double>(o.h_ns) * 1e-9) << "\n  nodes: " << o.nodes
-    << "\n  max_substep: " << num17(o.max_substep_s) << "\n";
+    << "\n  gradient: " << yaml_quote(o.gradient) << "\n  fd_step: " << num(o.fd_step)
+    << "\n  max_evals: " << o.max_evals << "\n  ftol_rel: " << num(o.ftol_rel)
+    << "\n  xtol_rel: " << num(o.xtol_rel) << "\n  restarts: " << o.restarts << "\n";
+  if (o.lower) y << "  lower: " << vec_text(*o.lower, num) << "\n";
+  if (o.upper) y << "  upper: " << vec_text(*o.upper, num) << "\n";
+  y << "  hold: " << (o.hold == Hold::affine ? "affine" : "zoh") << "\n  h: " << ns_to_s(o.h_ns)
+    << "\n  nodes: " << o.nodes << "\n  max_substep: " << num(o.max_substep_s) << "\n";
   y << "  precondition: " << yaml_quote(o.precondition) << "\n";
-  y << "  finish: " << yaml_quote(o.finish)
-    << "\n  finish_h: " << num17(static_cast<double>(o.finish_h_ns) * 1e-9)
+  y << "  finish: " << yaml_quote(o.finish) << "\n  finish_h: " << ns_to_s(o.finish_h_ns)
     << "\n  finish_nodes: " << o.finish_nodes << "\n";
   y << "  objective: " << yaml_quote(o.objective) << "\n";
   if (const UncertaintySpec& u = s.uncertainty; u.enabled) {
     const auto spread = [&](const char* name, const ParamSpread& p) {
-      y << "  " << name << ": {rel: " << num17(p.rel)
+      y << "  " << name << ": {rel: " << num(p.rel)
         << ", dist: " << (p.dist == SpreadKind::normal ? "normal" : "uniform") << "}\n";
     };
     y << "uncertainty:\n";
@@ -147,10 +145,10 @@ std::string resolved_yaml(const Scenario& s) {
   y << "trace_max_bytes: " << s.trace_max_bytes << "\n";
   const PacingSpec& pc = ep.pacing;
   y << "pacing: {mode: " << (pc.mode == PacingMode::realtime ? "realtime" : "lockstep")
-    << ", rtf: " << num17(pc.rtf) << ", deadline: " << ns_to_s(pc.deadline_ns)
+    << ", rtf: " << num(pc.rtf) << ", deadline: " << ns_to_s(pc.deadline_ns)
     << ", on_miss: " << to_string(pc.on_miss);
   if (pc.watchdog_ns > 0) y << ", watchdog: " << ns_to_s(pc.watchdog_ns);
-  y << ", safe_torque: " << num17(pc.safe_torque) << "}\n";
+  y << ", safe_torque: " << num(pc.safe_torque) << "}\n";
   return y.str();
 }
 

@@ -125,6 +125,12 @@ bad_cases() {
   # ---- unknown / duplicate keys, YAML syntax
   bad_file unknown_key "'plant.kk'" 'plant: {kk: 1}'
   bad_file unknown_top_key "'Tmax'" 'Tmax: 7'
+  # An unknown key names its line and column, and the allowed key it is a typo of.
+  bad_file unknown_key_line ":1:9: key 'plant.kk'" 'plant: {kk: 1}'
+  bad_file unknown_key_guess ":3:3: key 'dds.tarnsport': expected one of the keys domain," \
+    "$(printf 'T: 7\ndds:\n  tarnsport: udp')"
+  bad_file unknown_key_guess_text "got an unknown key (did you mean 'dds.transport'?)" \
+    "$(printf 'T: 7\ndds:\n  tarnsport: udp')"
   bad_file duplicate_key "'plant.k'" 'plant: {k: 31, k: 30}'
   bad_file key_of_other_reference "'reference.offset'" 'reference: {type: paper, offset: 1}'
   bad_file yaml_syntax "YAML syntax error" 'gains: [1, 2'
@@ -323,6 +329,10 @@ EOF
   if ! timeout 30 "$FJR" validate "$out/scenario.resolved.yaml" >"$TMP/revalidated.yaml" \
     2>"$TMP/revalidate.stderr"; then
     fail good "fjr validate rejects scenario.resolved.yaml: $(head -c 400 "$TMP/revalidate.stderr")"
+  fi
+  # Doubles in their shortest exact form: 3.28, not 3.2799999999999998.
+  if ! grep -qxF -- '  - gains: [3.28, -703.66, 1416.4, 25.2]' "$TMP/revalidated.yaml"; then
+    fail good "fjr validate does not print the gains as 3.28, -703.66, 1416.4, 25.2: $(grep gains "$TMP/revalidated.yaml")"
   fi
   # The resolved form of the resolved file is the same scenario (only the header comment,
   # which names the file it came from, differs).

@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
+#include <random>
 #include <string>
 
 #include "fjr/config/overrides.hpp"
@@ -289,12 +294,106 @@ TEST(Scenario, ResolvedYamlRoundTripsRestToRestAndOverrides) {
   EXPECT_EQ(b.episode.reference.duration_ns, 1'500'000'000);
 }
 
-TEST(Scenario, ResolvedYamlPrintsSeventeenDigitsAndSeconds) {
+// The significant digits of a decimal number: "-0.00120e+5" -> "12".
+std::string significant_digits(const std::string& number) {
+  std::string d;
+  for (char ch : number.substr(0, number.find_first_of("eE")))
+    if (std::isdigit(static_cast<unsigned char>(ch))) d += ch;
+  d.erase(0, std::min(d.find_first_not_of('0'), d.size()));
+  while (!d.empty() && d.back() == '0') d.pop_back();
+  return d;
+}
+
+TEST(Scenario, ResolvedYamlPrintsShortestDoublesAndSeconds) {
   const Scenario s = load_scenario(kScenarios + "paper_r10.yaml");
   const std::string y = resolved_yaml(s);
   EXPECT_NE(y.find("T: 7\n"), std::string::npos) << y;
   EXPECT_NE(y.find("h: 0.001\n"), std::string::npos) << y;
-  EXPECT_NE(y.find("3.2799999999999998"), std::string::npos) << y;  // 3.28 to 17 digits
+  EXPECT_NE(y.find("gains: [3.28, -703.66, 1416.4, 25.2]\n"), std::string::npos) << y;
+  EXPECT_EQ(y.find("3.2799999999999998"), std::string::npos) << y;  // 3.28 to 17 digits
+  EXPECT_NE(y.find("ftol_rel: 1e-12\n"), std::string::npos) << y;
+  EXPECT_NE(y.find("  h: 0.01\n"), std::string::npos) << y;  // optimizer.h, exact seconds
+  // Every number in the file is in a shortest round-trip form: it has as few significant digits
+  // as std::to_chars gives the double it reads as (times are exact decimal seconds, 0.0005 for
+  // 5e-04, and integers integers: the same digits).
+  std::size_t numbers = 0;
+  for (std::size_t i = 0; i < y.size();) {
+    const bool starts = (std::isdigit(static_cast<unsigned char>(y[i])) || y[i] == '-') &&
+                        (i == 0 || std::string(" [").find(y[i - 1]) != std::string::npos);
+    if (!starts) {
+      ++i;
+      continue;
+    }
+    const std::size_t end = y.find_first_of(",]}\n", i);
+    const std::string token = y.substr(i, end - i);
+    i = end;
+    double v = 0;
+    const auto r = std::from_chars(token.data(), token.data() + token.size(), v);
+    if (r.ec != std::errc() || r.ptr != token.data() + token.size()) continue;  // not a number
+    char buf[64];
+    const auto w = std::to_chars(buf, buf + sizeof buf, v);
+    EXPECT_EQ(significant_digits(token), significant_digits(std::string(buf, w.ptr)))
+        << token << " is " << std::string(buf, w.ptr) << "\n"
+        << y;
+    ++numbers;
+  }
+  EXPECT_GT(numbers, 20u) << y;
+}
+
+// The shortest form is still exact: random doubles (every bit pattern of a finite double is as
+// likely, so subnormals, huge and tiny magnitudes all occur) and the edge cases read back with
+// the same bits, through the resolved file and the parser.
+TEST(Scenario, ResolvedYamlDoublesRoundTripBitForBit) {
+  auto bits = [](double v) {
+    std::uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  std::vector<double> values{0.0,
+                             -0.0,
+                             0.1,
+                             1.0 / 3,
+                             3.28,
+                             -703.66,
+                             2.0 / 3 * 1e-300,
+                             9007199254740993.0,
+                             std::numeric_limits<double>::max(),
+                             std::numeric_limits<double>::lowest(),
+                             std::numeric_limits<double>::min(),
+                             std::numeric_limits<double>::denorm_min(),
+                             -std::numeric_limits<double>::denorm_min(),
+                             std::nextafter(1.0, 2.0),
+                             std::nextafter(1.0, 0.0),
+                             1e22,
+                             1e23,
+                             5e-324,
+                             123456789012345680.0};
+  std::mt19937_64 rng(20261220);
+  while (values.size() < 64 * 4 * 16) {
+    const std::uint64_t b = rng();
+    double v = 0;
+    std::memcpy(&v, &b, sizeof v);
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  Scenario s = parse_scenario("T: 0.01\n", "rt.yaml");
+  std::size_t checked = 0;
+  for (std::size_t at = 0; at < values.size();) {
+    s.episode.members.assign(64, MemberSpec{});
+    for (std::size_t m = 0; m < 64; ++m) {
+      s.episode.members[m].seed = m;
+      for (std::size_t i = 0; i < 4; ++i, ++at)
+        s.episode.members[m].gains[i] = values[at % values.size()];
+    }
+    const std::string y = resolved_yaml(s);
+    const Scenario back = parse_scenario(y, "rt.resolved.yaml");
+    ASSERT_EQ(back.episode.members.size(), 64u);
+    for (std::size_t m = 0; m < 64; ++m)
+      for (std::size_t i = 0; i < 4; ++i, ++checked) {
+        const double a = s.episode.members[m].gains[i], b = back.episode.members[m].gains[i];
+        ASSERT_EQ(bits(a), bits(b)) << a << " read back as " << b << "\n" << y;
+      }
+  }
+  EXPECT_EQ(checked, values.size());
 }
 
 TEST(Scenario, RelativeProfileIsRelativeToTheScenarioFile) {
@@ -370,6 +469,48 @@ TEST(Scenario, UnknownKeyListsTheAllowedOnes) {
   const std::string m = message_of([&] { load_scenario(path); });
   EXPECT_NE(m.find("key 'plant.kk'"), std::string::npos) << m;
   EXPECT_NE(m.find("k, Mgl, Jm, I, gravity_sign"), std::string::npos) << m;
+}
+
+// An unknown key gives its line and column (FILE:LINE:COLUMN, as a YAML syntax error does) and,
+// when an allowed key is a typo away, that key: "did you mean".
+TEST(Scenario, UnknownKeyNamesItsLineAndTheNearestKey) {
+  const std::string path = write_file("unknown_line.yaml", "name: x\nT: 7\nplant: {kk: 3}\n");
+  EXPECT_EQ(message_of([&] { load_scenario(path); }),
+            path +
+                ":3:9: key 'plant.kk': expected one of the keys k, Mgl, Jm, I, gravity_sign, got "
+                "an unknown key (did you mean 'plant.k'?)");
+  // Nothing near: no guess.
+  const std::string far = write_file("unknown_far.yaml", "T: 7\nTmax: 7\n");
+  const std::string m = message_of([&] { load_scenario(far); });
+  EXPECT_EQ(m.rfind(far + ":2:1: key 'Tmax': expected one of the keys name, T, h,", 0), 0u) << m;
+  EXPECT_EQ(m.size() - m.rfind(", got an unknown key"), std::string(", got an unknown key").size())
+      << m;
+  // Block style, nested, a swap of two letters, a list item, a case slip, a missing letter.
+  struct Typo {
+    std::string yaml, where, guess;
+  };
+  for (const Typo& t : std::vector<Typo>{
+           {"dds:\n  lanes: 2\n  tarnsport: udp\n", ":3:3: key 'dds.tarnsport'", "dds.transport"},
+           {"members:\n  - {seed: 1}\n  - {gain: [1, 2, 3, 4]}\n", ":3:6: key 'members[1].gain'",
+            "members[1].gains"},
+           {"plant: {mgl: 0.8}\n", ":1:9: key 'plant.mgl'", "plant.Mgl"},
+           {"max_substeps: 1.0e-4\n", ":1:1: key 'max_substeps'", "max_substep"},
+           {"optimizer: {algoritm: LD_MMA}\n", ":1:13: key 'optimizer.algoritm'",
+            "optimizer.algorithm"},
+       }) {
+    const std::string p = write_file("typo.yaml", t.yaml);
+    const std::string msg = message_of([&] { parse_scenario(t.yaml, p); });
+    EXPECT_EQ(msg.rfind(p + t.where + ": expected one of the keys ", 0), 0u) << msg;
+    EXPECT_NE(msg.find(", got an unknown key (did you mean '" + t.guess + "'?)"), std::string::npos)
+        << msg;
+  }
+  // Too far for a guess: one letter (x for T, h or I), two edits in four letters, a stranger.
+  for (const std::string yaml : {"x: 1\n", "gian: [1, 2, 3, 4]\n", "dds: {network: {foo: 1}}\n",
+                                 "reference: {type: paper, offset: 1}\n"}) {
+    const std::string msg = message_of([&] { parse_scenario(yaml, "f.yaml"); });
+    EXPECT_EQ(msg.find("did you mean"), std::string::npos) << msg;
+    EXPECT_EQ(msg.rfind("f.yaml:1:", 0), 0u) << msg;
+  }
 }
 
 TEST(Scenario, SyntaxErrorNamesLineAndColumn) {
