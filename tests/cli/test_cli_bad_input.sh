@@ -187,6 +187,10 @@ optimizer: {h: 0.002}'
   bad_file dds_step_timeout "'dds.step_timeout'" 'dds: {step_timeout: 0}'
   bad_file dds_network_interface "'dds.network.interfaces'" 'dds: {network: {interfaces: [eth0]}}'
   bad_file dds_network_unknown_key "'dds.network.foo'" 'dds: {network: {foo: 1}}'
+  # Peers beside a discovery server would be dropped (a client discovers through the server).
+  bad_file dds_network_peers_and_server \
+    "key 'dds.network.peers': expected no peers beside a discovery server (dds.network.discovery_server" \
+    'dds: {network: {interfaces: [10.77.0.2], peers: [10.77.0.1], discovery_server: "10.77.0.1:11811", multicast: false}}'
   bad_file dds_network_peer_unreachable "'dds.network.peers'" 'dds: {network: {peers: [10.77.0.1]}}'
   bad_file dds_network_server "'dds.network.discovery_server'" \
     'dds: {network: {interfaces: [10.77.0.2], discovery_server: "10.77.0.1"}}'
@@ -266,6 +270,8 @@ optimizer: {h: 0.002}'
   bad_flag interface_bad "--interface" --interface 10.77.0.300
   bad_flag peer_without_interface "--peer" --peer 10.77.0.1
   bad_flag discovery_server_no_port "--discovery-server" --interface 10.77.0.2 --discovery-server 10.77.0.1
+  bad_flag peer_and_discovery_server "got [\"10.77.0.1\"] and the discovery server \"10.77.0.1:11811\"" \
+    --interface 10.77.0.2 --peer 10.77.0.1 --discovery-server 10.77.0.1:11811 --no-multicast
   bad_flag external_unknown "--external" --external robot
   bad_flag transport_with_profile "--transport" --profile "$SRC/profiles/fastdds_compose.xml" --transport udp
   bad_flag network_with_profile "--interface" --profile "$SRC/profiles/fastdds_compose.xml" --interface 10.77.0.2

@@ -396,6 +396,18 @@ TEST(Scenario, ResolvedYamlDoublesRoundTripBitForBit) {
   EXPECT_EQ(checked, values.size());
 }
 
+// A discovery server with multicast: false (or interfaces, max_participants_per_host) is fine:
+// a client never multicasts, so the key adds nothing; only peers conflict with a server.
+TEST(Scenario, DiscoveryServerWithoutMulticastIsAccepted) {
+  const Scenario s = parse_scenario(
+      "dds: {network: {interfaces: [10.77.0.2], discovery_server: \"10.77.0.1:11811\", "
+      "multicast: false, max_participants_per_host: 8}}\n",
+      "ds.yaml");
+  EXPECT_EQ(s.dds.network.discovery_server, "10.77.0.1:11811");
+  EXPECT_FALSE(s.dds.network.multicast);
+  EXPECT_TRUE(s.dds.network.peers.empty());
+}
+
 TEST(Scenario, RelativeProfileIsRelativeToTheScenarioFile) {
   write_file("prof_rel.xml", "<profiles/>\n");
   const std::string path = write_file("with_profile.yaml", "dds: {profile: prof_rel.xml}\n");
@@ -636,6 +648,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"lanes_zero", "dds: {lanes: 0}\n", "dds.lanes", "1 to 64"},
         BadFile{"lanes_65", "dds: {lanes: 65}\n", "dds.lanes"},
         BadFile{"unknown_transport", "dds: {transport: tcp}\n", "dds.transport", "shm+udp"},
+        // Peers beside a discovery server: Fast DDS would drop the peers (dds/network.cpp).
+        BadFile{"network_peers_and_server",
+                "dds: {network: {interfaces: [10.77.0.2], peers: [10.77.0.1], discovery_server: "
+                "\"10.77.0.1:11811\", multicast: false}}\n",
+                "dds.network.peers",
+                "expected no peers beside a discovery server (dds.network.discovery_server, "
+                "--discovery-server): a client discovers through the server only, got "
+                "[\"10.77.0.1\"] and the discovery server \"10.77.0.1:11811\""},
         BadFile{"missing_dds_profile", "dds: {profile: /nonexistent/fjr_profile.xml}\n",
                 "dds.profile", "does not exist"},
         BadFile{"data_sharing_not_bool", "dds: {data_sharing: maybe}\n", "dds.data_sharing"},

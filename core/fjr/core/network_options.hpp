@@ -83,6 +83,18 @@ inline std::optional<NetworkProblem> network_problem(const NetworkOptions& n) {
   if (n.max_participants_per_host < 0 || n.max_participants_per_host > 120)
     return NetworkProblem{"max_participants_per_host", "an integer from 0 (default) to 120",
                           std::to_string(n.max_participants_per_host)};
+  // A Discovery Server client discovers through its server only: Fast DDS announces it to no
+  // initial peer (dds/network.cpp sets none), so peers beside a server would vanish, silently.
+  // multicast: false beside a server is allowed and changes nothing (a client never multicasts).
+  if (!n.discovery_server.empty() && !n.peers.empty()) {
+    std::string peers;
+    for (const auto& a : n.peers) peers += (peers.empty() ? "\"" : ", \"") + a + "\"";
+    return NetworkProblem{
+        "peers",
+        "no peers beside a discovery server (dds.network.discovery_server, "
+        "--discovery-server): a client discovers through the server only",
+        "[" + peers + "] and the discovery server \"" + n.discovery_server + "\""};
+  }
   // Nothing leaves loopback unless an interface is named: peers or a server elsewhere would be
   // unreachable, silently.
   auto loopback = [](const std::string& a) { return a.rfind("127.", 0) == 0; };
