@@ -491,7 +491,8 @@ void read_dds(const Ctx& c, const MapReader& m, Scenario& s) {
       d.step_timeout_s = read_number(c, dm.get("step_timeout"), "dds.step_timeout");
     if (dm.has("lanes")) d.lanes = static_cast<int>(read_integer(c, dm.get("lanes"), "dds.lanes"));
     if (dm.has("observers"))
-      d.observers = static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, 16));
+      d.observers =
+          static_cast<int>(read_integer(c, dm.get("observers"), "dds.observers", 0, kMaxObservers));
   }
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "fjr/config/scenario.hpp"
 #include "fjr/core/names.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/dds/shm_cleanup.hpp"
@@ -214,7 +215,8 @@ void Node::on_spec(const wire::EpisodeSpec& w, const dds::SampleInfo& info) {
   timeouts_.step_s = w.step_timeout_s() > 0 ? w.step_timeout_s() : Timeouts{}.step_s;
   trace_members_.assign(w.trace().members().begin(), w.trace().members().end());
   trace_every_ = static_cast<int>(w.trace().every());
-  observers_ = static_cast<int>(std::min<std::uint32_t>(w.observers(), 16));
+  observers_ = static_cast<int>(
+      std::min<std::uint32_t>(w.observers(), static_cast<std::uint32_t>(kMaxObservers)));
   have_episode_ = true;
   ready_sent_ = started_ = finished_ = false;
   pinned_ = false;

@@ -18,6 +18,7 @@
 #include "fjr/config/parse.hpp"
 #include "fjr/config/resolved.hpp"
 #include "fjr/config/validate.hpp"
+#include "fjr/core/names.hpp"
 #include "fjr/core/time_grid.hpp"
 
 namespace fs = std::filesystem;
@@ -406,6 +407,27 @@ TEST(Scenario, DiscoveryServerWithoutMulticastIsAccepted) {
   EXPECT_EQ(s.dds.network.discovery_server, "10.77.0.1:11811");
   EXPECT_FALSE(s.dds.network.multicast);
   EXPECT_TRUE(s.dds.network.peers.empty());
+}
+
+// One cap on dds.observers (config/fjr/config/scenario.hpp), the one lane/node.cpp applies too.
+TEST(Scenario, ObserversCapIsTheSharedConstant) {
+  EXPECT_EQ(parse_scenario("dds: {observers: " + std::to_string(kMaxObservers) + "}\n", "o.yaml")
+                .dds.observers,
+            kMaxObservers);
+  EXPECT_EQ(message_of([] {
+              parse_scenario("dds: {observers: " + std::to_string(kMaxObservers + 1) + "}\n",
+                             "o.yaml");
+            }),
+            "o.yaml: key 'dds.observers': expected an integer from 0 to " +
+                std::to_string(kMaxObservers) + ", got " + std::to_string(kMaxObservers + 1));
+}
+
+// The defaults of dds.transport and optimizer.algorithm are the tables' (core/fjr/core/names.hpp).
+TEST(Scenario, DefaultTransportAndAlgorithmComeFromTheNameTables) {
+  EXPECT_EQ(DdsConfig{}.transport, names::kDefaultTransport);
+  EXPECT_EQ(OptimizerConfig{}.algorithm, names::kDefaultAlgorithm);
+  EXPECT_TRUE(names::contains(names::kTransports, DdsConfig{}.transport));
+  EXPECT_TRUE(names::contains(names::kAlgorithmNames, OptimizerConfig{}.algorithm));
 }
 
 TEST(Scenario, RelativeProfileIsRelativeToTheScenarioFile) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fjr/core/input_error.hpp"
+#include "fjr/core/names.hpp"
 #include "fjr/core/network_options.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/uncertainty.hpp"
@@ -23,12 +24,15 @@ namespace fjr {
 inline constexpr double kMaxWaitS = 86400;
 // The longest wall-clock time of a real-time episode, T / pacing.rtf (about 116 days).
 inline constexpr double kMaxRealtimeWallS = 1e7;
+// The most foreign recorders a lane waits for (dds.observers): the parser refuses more, and a
+// node caps the count an EpisodeSpec asks for (lane/node.cpp) at this.
+inline constexpr int kMaxObservers = 16;
 
 // Settings of the distributed mode (lanes of processes over Fast DDS).
 struct DdsConfig {
   int domain_id = 42;
-  std::string profile;                // Fast DDS XML profile file; empty = built-in loopback-only
-  std::string transport = "shm+udp";  // shm+udp | udp | shm
+  std::string profile;  // Fast DDS XML profile file; empty = built-in loopback-only
+  std::string transport{names::kDefaultTransport};  // names::kTransports
   // Fast DDS 2.9 data-sharing lost a reliable sample now and then on this machine (the lane
   // stalled until its timeout in about 1 of 8 episodes); off, no stall in 48. Opt in per scenario.
   bool data_sharing = false;
@@ -54,9 +58,9 @@ struct DdsConfig {
 
 // Settings of `fjr optimize`.
 struct OptimizerConfig {
-  std::string algorithm = "LD_LBFGS";  // NLopt name
-  std::string gradient = "central";    // forward | central (finite differences)
-  double fd_step = 1e-6;               // relative step
+  std::string algorithm{names::kDefaultAlgorithm};  // NLopt name (names::kAlgorithms)
+  std::string gradient = "central";                 // forward | central (finite differences)
+  double fd_step = 1e-6;                            // relative step
   int max_evals = 2000;
   double ftol_rel = 1e-12;
   double xtol_rel = 1e-10;
