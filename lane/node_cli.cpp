@@ -10,6 +10,7 @@
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/lane/lane.hpp"
+#include "fjr/runtime/network_flags.hpp"
 
 namespace fjr {
 
@@ -32,21 +33,9 @@ void add_dds_flags(CLI::App& app, DdsOptions& dds) {
   app.add_option("--drop-data-percent", dds.drop_data_percent,
                  "fault injection: lossy UDP test transport dropping P % of DATA")
       ->check(CLI::Range(0.0, 100.0));
-  // Network settings (dds/fjr/dds/network.hpp); the default is loopback only.
-  NetworkOptions& n = dds.network;
-  app.add_option("--interface", n.interfaces,
-                 "IPv4 address of a local interface DDS may use besides loopback (repeatable)")
-      ->delimiter(',');
-  app.add_option("--peer", n.peers, "IPv4 address of another host to discover (repeatable)")
-      ->delimiter(',');
-  app.add_option("--discovery-server", n.discovery_server,
-                 "IP:PORT of a Discovery Server to discover through");
-  app.add_flag_callback(
-      "--no-multicast", [&n] { n.multicast = false; },
-      "no multicast discovery: unicast to the peers and loopback only");
-  app.add_option("--max-participants-per-host", n.max_participants_per_host,
-                 "participants per host that initial peers must reach (default 16)")
-      ->check(CLI::Range(1, 120));
+  // Network settings (dds/fjr/dds/network.hpp); the default is loopback only. The same
+  // declaration as `fjr`'s; dds_flags_problem checks the values.
+  declare_network_flags(app, dds.network);
 }
 
 std::string dds_flags_problem(const CLI::App& app, const DdsOptions& dds) {

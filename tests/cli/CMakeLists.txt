@@ -22,6 +22,14 @@ add_test(NAME CliOutputPathsReachNoShell
          COMMAND ${FJR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_paths.sh $<TARGET_FILE:fjr>
                  ${FJR_SOURCE_ROOT})
 set_tests_properties(CliOutputPathsReachNoShell PROPERTIES TIMEOUT 600 LABELS cli)
+# The network flags, declared once: the same help in `fjr run/optimize/profile` and the nodes.
+if(TARGET fjr-plant)
+  add_test(NAME CliNetworkFlagsDeclaredOnce
+           COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_network_flags.py
+                   $<TARGET_FILE:fjr> $<TARGET_FILE:fjr-plant> $<TARGET_FILE:fjr-reference>
+                   $<TARGET_FILE:fjr-controller> $<TARGET_FILE:fjr-listen>)
+  set_tests_properties(CliNetworkFlagsDeclaredOnce PROPERTIES TIMEOUT 60 LABELS cli)
+endif()
 # Rough edges a new user hit (issue 13): one ctest case per behaviour, DDS ones on domains 224-226.
 set(FJR_ROUGH ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_rough_edges.py)
 foreach(case_domain
