@@ -2,7 +2,9 @@
 #include "fjr/config/resolved.hpp"
 
 #include <cstdio>
+#include <ostream>
 #include <sstream>
+#include <vector>
 
 #include "detail.hpp"
 
@@ -35,13 +37,19 @@ std::string plant_text(const PlantParams& p) {
          ", gravity_sign: " + num(p.gravity_sign) + "}";
 }
 
-}  // namespace
+std::string list_text(const std::vector<std::string>& v) {
+  std::string t = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + yaml_quote(v[i]);
+  return t + "]";
+}
 
-std::string resolved_yaml(const Scenario& s) {
+const char* bool_text(bool b) {
+  return b ? "true" : "false";
+}
+
+// name, the grid, x0, plant and model.
+void write_grid(std::ostream& y, const Scenario& s) {
   const EpisodeSpec& ep = s.episode;
-  std::ostringstream y;
-  y << "# The scenario with every default and override filled in (from " << yaml_quote(s.path)
-    << ").\n";
   y << "name: " << yaml_quote(s.name) << "\n";
   y << "T: " << ns_to_s(ep.steps * ep.h_ns) << "\n";
   y << "h: " << ns_to_s(ep.h_ns) << "\n";
@@ -51,7 +59,10 @@ std::string resolved_yaml(const Scenario& s) {
   y << "x0: " << vec_text(ep.x0, num) << "\n";
   y << "plant: " << plant_text(ep.plant) << "\n";
   y << "model: " << plant_text(ep.model) << "\n";
+}
 
+// reference, cost and metrics.
+void write_problem(std::ostream& y, const EpisodeSpec& ep) {
   const ReferenceSpec& r = ep.reference;
   switch (r.kind) {
     case ReferenceKind::sines: {
@@ -73,7 +84,9 @@ std::string resolved_yaml(const Scenario& s) {
   y << "cost: {Q: " << vec_text(ep.Q, num) << ", R: " << num(ep.R) << "}\n";
   y << "metrics: {tube_radius: " << num(ep.tube_radius)
     << ", settle_time: " << ns_to_s(ep.settle_ns) << "}\n";
+}
 
+void write_members(std::ostream& y, const EpisodeSpec& ep) {
   y << "members:" << (ep.members.empty() ? " []\n" : "\n");
   for (const MemberSpec& m : ep.members) {
     y << "  - gains: " << vec_text(m.gains, num) << "\n";
@@ -81,40 +94,44 @@ std::string resolved_yaml(const Scenario& s) {
     if (m.plant) y << "    plant: " << plant_text(*m.plant) << "\n";
     if (m.model) y << "    model: " << plant_text(*m.model) << "\n";
   }
+}
 
-  const Disturbances& d = ep.disturbances;
+void write_disturbances(std::ostream& y, const Disturbances& d) {
   y << "disturbances:\n";
   y << "  motor_noise: {sigma: " << num(d.motor.sigma) << ", hold: " << ns_to_s(d.motor.hold_ns)
     << "}\n";
   y << "  link_noise: {sigma: " << num(d.link.sigma) << ", hold: " << ns_to_s(d.link.hold_ns)
     << "}\n";
   y << "  sensor_noise: " << vec_text(d.sensor_sigma, num) << "\n";
-  y << "  step_torque: {enabled: " << (d.step.enabled ? "true" : "false")
+  y << "  step_torque: {enabled: " << bool_text(d.step.enabled)
     << ", channel: " << (d.step.channel == TorqueChannel::link ? "link" : "motor")
     << ", value: " << num(d.step.value) << ", time: " << ns_to_s(d.step.start_ns) << "}\n";
+}
 
-  y << "continuous: {rtol: " << num(s.continuous.rtol) << ", atol: " << num(s.continuous.atol)
-    << ", max_steps: " << s.continuous.max_steps << "}\n";
-  const DdsConfig& dds = s.dds;
+void write_continuous(std::ostream& y, const CvodeOptions& c) {
+  y << "continuous: {rtol: " << num(c.rtol) << ", atol: " << num(c.atol)
+    << ", max_steps: " << c.max_steps << "}\n";
+}
+
+// dds, with dds.network and dds.external.
+void write_dds(std::ostream& y, const DdsConfig& dds) {
   y << "dds:\n  domain: " << dds.domain_id << "\n  profile: " << yaml_quote(dds.profile)
     << "\n  transport: " << yaml_quote(dds.transport)
-    << "\n  data_sharing: " << (dds.data_sharing ? "true" : "false")
+    << "\n  data_sharing: " << bool_text(dds.data_sharing)
     << "\n  ready_timeout: " << num(dds.ready_timeout_s)
     << "\n  step_timeout: " << num(dds.step_timeout_s) << "\n  lanes: " << dds.lanes
     << "\n  observers: " << dds.observers << "\n";
   if (!dds.security.empty()) y << "  security: " << yaml_quote(dds.security) << "\n";
-  auto list = [](const std::vector<std::string>& v) {
-    std::string t = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + yaml_quote(v[i]);
-    return t + "]";
-  };
   const NetworkOptions& n = dds.network;
-  y << "  network:\n    interfaces: " << list(n.interfaces) << "\n    peers: " << list(n.peers)
+  y << "  network:\n    interfaces: " << list_text(n.interfaces)
+    << "\n    peers: " << list_text(n.peers)
     << "\n    discovery_server: " << yaml_quote(n.discovery_server)
-    << "\n    multicast: " << (n.multicast ? "true" : "false")
+    << "\n    multicast: " << bool_text(n.multicast)
     << "\n    max_participants_per_host: " << n.max_participants_per_host << "\n";
-  y << "  external: " << list(dds.external) << "\n";
-  const OptimizerConfig& o = s.optimizer;
+  y << "  external: " << list_text(dds.external) << "\n";
+}
+
+void write_optimizer(std::ostream& y, const OptimizerConfig& o) {
   y << "optimizer:\n  algorithm: " << yaml_quote(o.algorithm)
     << "\n  gradient: " << yaml_quote(o.gradient) << "\n  fd_step: " << num(o.fd_step)
     << "\n  max_evals: " << o.max_evals << "\n  ftol_rel: " << num(o.ftol_rel)
@@ -127,28 +144,50 @@ std::string resolved_yaml(const Scenario& s) {
   y << "  finish: " << yaml_quote(o.finish) << "\n  finish_h: " << ns_to_s(o.finish_h_ns)
     << "\n  finish_nodes: " << o.finish_nodes << "\n";
   y << "  objective: " << yaml_quote(o.objective) << "\n";
-  if (const UncertaintySpec& u = s.uncertainty; u.enabled) {
-    const auto spread = [&](const char* name, const ParamSpread& p) {
-      y << "  " << name << ": {rel: " << num(p.rel)
-        << ", dist: " << (p.dist == SpreadKind::normal ? "normal" : "uniform") << "}\n";
-    };
-    y << "uncertainty:\n";
-    spread("k", u.k);
-    spread("Mgl", u.Mgl);
-    spread("Jm", u.Jm);
-    spread("I", u.I);
-    y << "  samples: " << u.samples << "\n  seed: " << u.seed
-      << "\n  holdout_seed: " << u.holdout_seed << "\n  holdout_samples: " << u.holdout_samples
-      << "\n  noise_seeds: " << (u.noise_seeds ? "true" : "false") << "\n";
-  }
-  y << "trace_every: " << s.trace_every << "\n";
-  y << "trace_max_bytes: " << s.trace_max_bytes << "\n";
-  const PacingSpec& pc = ep.pacing;
+}
+
+// uncertainty (only when the scenario has the section).
+void write_uncertainty(std::ostream& y, const UncertaintySpec& u) {
+  if (!u.enabled) return;
+  const auto spread = [&](const char* name, const ParamSpread& p) {
+    y << "  " << name << ": {rel: " << num(p.rel)
+      << ", dist: " << (p.dist == SpreadKind::normal ? "normal" : "uniform") << "}\n";
+  };
+  y << "uncertainty:\n";
+  spread("k", u.k);
+  spread("Mgl", u.Mgl);
+  spread("Jm", u.Jm);
+  spread("I", u.I);
+  y << "  samples: " << u.samples << "\n  seed: " << u.seed
+    << "\n  holdout_seed: " << u.holdout_seed << "\n  holdout_samples: " << u.holdout_samples
+    << "\n  noise_seeds: " << bool_text(u.noise_seeds) << "\n";
+}
+
+void write_pacing(std::ostream& y, const PacingSpec& pc) {
   y << "pacing: {mode: " << (pc.mode == PacingMode::realtime ? "realtime" : "lockstep")
     << ", rtf: " << num(pc.rtf) << ", deadline: " << ns_to_s(pc.deadline_ns)
     << ", on_miss: " << to_string(pc.on_miss);
   if (pc.watchdog_ns > 0) y << ", watchdog: " << ns_to_s(pc.watchdog_ns);
   y << ", safe_torque: " << num(pc.safe_torque) << "}\n";
+}
+
+}  // namespace
+
+std::string resolved_yaml(const Scenario& s) {
+  std::ostringstream y;
+  y << "# The scenario with every default and override filled in (from " << yaml_quote(s.path)
+    << ").\n";
+  write_grid(y, s);
+  write_problem(y, s.episode);
+  write_members(y, s.episode);
+  write_disturbances(y, s.episode.disturbances);
+  write_continuous(y, s.continuous);
+  write_dds(y, s.dds);
+  write_optimizer(y, s.optimizer);
+  write_uncertainty(y, s.uncertainty);
+  y << "trace_every: " << s.trace_every << "\n";
+  y << "trace_max_bytes: " << s.trace_max_bytes << "\n";
+  write_pacing(y, s.episode.pacing);
   return y.str();
 }
 
