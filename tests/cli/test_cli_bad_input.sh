@@ -125,6 +125,12 @@ bad_cases() {
   # ---- unknown / duplicate keys, YAML syntax
   bad_file unknown_key "'plant.kk'" 'plant: {kk: 1}'
   bad_file unknown_top_key "'Tmax'" 'Tmax: 7'
+  # An unknown key names its line and column, and the allowed key it is a typo of.
+  bad_file unknown_key_line ":1:9: key 'plant.kk'" 'plant: {kk: 1}'
+  bad_file unknown_key_guess ":3:3: key 'dds.tarnsport': expected one of the keys domain," \
+    "$(printf 'T: 7\ndds:\n  tarnsport: udp')"
+  bad_file unknown_key_guess_text "got an unknown key (did you mean 'dds.transport'?)" \
+    "$(printf 'T: 7\ndds:\n  tarnsport: udp')"
   bad_file duplicate_key "'plant.k'" 'plant: {k: 31, k: 30}'
   bad_file key_of_other_reference "'reference.offset'" 'reference: {type: paper, offset: 1}'
   bad_file yaml_syntax "YAML syntax error" 'gains: [1, 2'
@@ -181,6 +187,10 @@ optimizer: {h: 0.002}'
   bad_file dds_step_timeout "'dds.step_timeout'" 'dds: {step_timeout: 0}'
   bad_file dds_network_interface "'dds.network.interfaces'" 'dds: {network: {interfaces: [eth0]}}'
   bad_file dds_network_unknown_key "'dds.network.foo'" 'dds: {network: {foo: 1}}'
+  # Peers beside a discovery server would be dropped (a client discovers through the server).
+  bad_file dds_network_peers_and_server \
+    "key 'dds.network.peers': expected no peers beside a discovery server (dds.network.discovery_server" \
+    'dds: {network: {interfaces: [10.77.0.2], peers: [10.77.0.1], discovery_server: "10.77.0.1:11811", multicast: false}}'
   bad_file dds_network_peer_unreachable "'dds.network.peers'" 'dds: {network: {peers: [10.77.0.1]}}'
   bad_file dds_network_server "'dds.network.discovery_server'" \
     'dds: {network: {interfaces: [10.77.0.2], discovery_server: "10.77.0.1"}}'
@@ -260,6 +270,8 @@ optimizer: {h: 0.002}'
   bad_flag interface_bad "--interface" --interface 10.77.0.300
   bad_flag peer_without_interface "--peer" --peer 10.77.0.1
   bad_flag discovery_server_no_port "--discovery-server" --interface 10.77.0.2 --discovery-server 10.77.0.1
+  bad_flag peer_and_discovery_server "got [\"10.77.0.1\"] and the discovery server \"10.77.0.1:11811\"" \
+    --interface 10.77.0.2 --peer 10.77.0.1 --discovery-server 10.77.0.1:11811 --no-multicast
   bad_flag external_unknown "--external" --external robot
   bad_flag transport_with_profile "--transport" --profile "$SRC/profiles/fastdds_compose.xml" --transport udp
   bad_flag network_with_profile "--interface" --profile "$SRC/profiles/fastdds_compose.xml" --interface 10.77.0.2
@@ -323,6 +335,10 @@ EOF
   if ! timeout 30 "$FJR" validate "$out/scenario.resolved.yaml" >"$TMP/revalidated.yaml" \
     2>"$TMP/revalidate.stderr"; then
     fail good "fjr validate rejects scenario.resolved.yaml: $(head -c 400 "$TMP/revalidate.stderr")"
+  fi
+  # Doubles in their shortest exact form: 3.28, not 3.2799999999999998.
+  if ! grep -qxF -- '  - gains: [3.28, -703.66, 1416.4, 25.2]' "$TMP/revalidated.yaml"; then
+    fail good "fjr validate does not print the gains as 3.28, -703.66, 1416.4, 25.2: $(grep gains "$TMP/revalidated.yaml")"
   fi
   # The resolved form of the resolved file is the same scenario (only the header comment,
   # which names the file it came from, differs).
