@@ -24,6 +24,7 @@
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
+#include "fjr/runtime/cli_help.hpp"
 #include "fjr/runtime/network_flags.hpp"
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/robust.hpp"
@@ -467,17 +468,6 @@ int cmd_profile(const ProfileArgs& a) {
   return 0;
 }
 #endif
-
-// Every option's default in --help ("--h FLOAT [0.001]"); options without one show none.
-void show_defaults(CLI::App& app) {
-  for (CLI::Option* o : app.get_options()) {
-    // Not an empty list ("[]"), nor over a description that states the default itself.
-    if (o->get_description().find("(default") != std::string::npos) continue;
-    o->capture_default_str();
-    if (o->get_default_str() == "[]") o->default_str("");
-  }
-  for (CLI::App* sub : app.get_subcommands({})) show_defaults(*sub);
-}
 
 }  // namespace
 

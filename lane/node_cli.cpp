@@ -13,6 +13,7 @@
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/lane/lane.hpp"
 #include "fjr/lane/node.hpp"
+#include "fjr/runtime/cli_help.hpp"
 #include "fjr/runtime/network_flags.hpp"
 
 namespace fjr {
@@ -76,19 +77,6 @@ void add_scope_flag(CLI::App& app, std::string& scope) {
           "ID"))
       ->group(kHiddenGroup);
 }
-
-namespace {
-// Every option's default in --help ("--domain INT=42"), not an empty list's "[]".
-void show_defaults(CLI::App& app) {
-  for (CLI::Option* o : app.get_options()) {
-    // Not an empty list ("[]"), nor over a description that states the default itself.
-    if (o->get_description().find("(default") != std::string::npos) continue;
-    o->capture_default_str();
-    if (o->get_default_str() == "[]") o->default_str("");
-  }
-  for (CLI::App* sub : app.get_subcommands({})) show_defaults(*sub);
-}
-}  // namespace
 
 int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& prog) {
   app.set_version_flag("--version", prog + " " + kVersion);

@@ -22,23 +22,12 @@
 #include <string.h>
 #include <time.h>
 
+#include "cyclone_loopback.h"
 #include "dds/dds.h"
 #include "fjr.h"
 
 #define MAX_STEPS 2000000
 #define TAKE_N 64
-
-static int64_t now_ns(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
-}
-
-static const char* kConfig =
-    "<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
-    "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/></Interfaces>"
-    "<AllowMulticast>true</AllowMulticast></General>"
-    "<Internal><SocketReceiveBufferSize min=\"4MB\"/></Internal></Domain></CycloneDDS>";
 
 typedef struct {
   double x[4];
@@ -109,7 +98,7 @@ int main(int argc, char** argv) {
   }
   if (domain < 0 || !out) return usage("--domain and --out are required");
 
-  dds_entity_t dom = dds_create_domain((dds_domainid_t)domain, kConfig);
+  dds_entity_t dom = dds_create_domain((dds_domainid_t)domain, kLoopbackConfig);
   if (dom < 0) return usage("cannot create the Cyclone DDS domain");
   dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   if (pp < 0) return usage("cannot create the participant");

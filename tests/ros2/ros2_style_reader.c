@@ -19,22 +19,11 @@
 #include <string.h>
 #include <time.h>
 
+#include "cyclone_loopback.h"
 #include "dds/dds.h"
 #include "ros2_msgs_cyclone.h"
 
 #define TAKE_N 64
-
-static const char* kConfig =
-    "<CycloneDDS><Domain id=\"any\"><General><Interfaces>"
-    "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/></Interfaces>"
-    "<AllowMulticast>true</AllowMulticast></General>"
-    "<Internal><SocketReceiveBufferSize min=\"4MB\"/></Internal></Domain></CycloneDDS>";
-
-static int64_t now_ns(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (int64_t)ts.tv_sec * 1000000000LL + ts.tv_nsec;
-}
 
 static int usage(const char* msg) {
   fprintf(stderr,
@@ -104,7 +93,7 @@ int main(int argc, char** argv) {
   if (domain < 0 || !out || !ns || expect < 1)
     return usage("--domain, --namespace, --out and --expect are required");
 
-  dds_entity_t dom = dds_create_domain((dds_domainid_t)domain, kConfig);
+  dds_entity_t dom = dds_create_domain((dds_domainid_t)domain, kLoopbackConfig);
   if (dom < 0) return usage("cannot create the Cyclone DDS domain");
   dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   if (pp < 0) return usage("cannot create the participant");
