@@ -74,11 +74,11 @@ if(TARGET fjr)
   fjr_dds_test(test_optimize dds "dds;integration;optimize" 300)
   include(${CMAKE_CURRENT_SOURCE_DIR}/security_tests.cmake)
   # fjr-listen (the rogue of docker/secure.yaml) sees an unsecured lane, and nothing of a
-  # secured one; domain 226.
+  # secured one; domain 196.
   add_test(NAME dds.Listen.SeesAnUnsecuredLaneAndNothingOfASecuredOne
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/private_shm.sh
                    ${CMAKE_CURRENT_SOURCE_DIR}/listen_test.sh $<TARGET_FILE:fjr>
-                   $<TARGET_FILE:fjr-listen> ${FJR_SOURCE_ROOT}/scenarios/paper_r10.yaml 226)
+                   $<TARGET_FILE:fjr-listen> ${FJR_SOURCE_ROOT}/scenarios/paper_r10.yaml 196)
   set_tests_properties(dds.Listen.SeesAnUnsecuredLaneAndNothingOfASecuredOne
                        PROPERTIES TIMEOUT 150 LABELS dds)
 endif()
@@ -118,7 +118,7 @@ if(TARGET fjr)
   fjr_dds_test(test_network network "dds;integration;network" 300)
 endif()
 # Hostile bytes (issue 21): raw malformed samples under every fjr type name on every topic, during
-# `fjr run`, `fjr optimize`, a secured run (plant certificate) and fjr-listen; domains 216..219.
+# `fjr run`, `fjr optimize`, a secured run (plant certificate) and fjr-listen; domains 165..168.
 add_executable(test_hostile_bytes test_hostile_bytes.cpp)
 target_link_libraries(test_hostile_bytes PRIVATE fjr_launch GTest::gtest GTest::gtest_main
                       nlohmann_json::nlohmann_json)

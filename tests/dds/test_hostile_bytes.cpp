@@ -4,7 +4,7 @@
 // (the 4 bytes 01 00 00 00 that used to abort fjr-controller), a boolean byte of 2 in an
 // EpisodeSpec (which used to abort fjr-plant), bodies cut short, lengths of 0xffffffff, strings
 // that are not UTF-8. Every run must end with the bits of a run without it, and the nodes'
-// malformed counters must show the drops. Own DDS domains 216..219; every wait is bounded; only
+// malformed counters must show the drops. Own DDS domains 165..168; every wait is bounded; only
 // our own children are stopped, by pid.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -36,7 +36,7 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr int kDomainBase = 216;
+constexpr int kDomainBase = 165;
 
 fs::path work_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("fjr-hostile-" + std::to_string(getpid())) / name;

@@ -14,10 +14,10 @@ else()
   set(FJR_ROS2_READER_BIN "")
 endif()
 find_program(FJR_PYTHON3_ROS2 python3 REQUIRED)
-# fjr's lane on domain 218, the ROS 2 mirror on 220 (ROS_DOMAIN_ID).
+# fjr's lane on domain 222, the ROS 2 mirror on 220 (ROS_DOMAIN_ID).
 add_test(NAME ros2.MirrorOfAPaperRunIsReadBitForBitAndChangesNoBit
          COMMAND ${FJR_PYTHON3_ROS2} ${CMAKE_CURRENT_SOURCE_DIR}/test_ros2_mirror.py
-                 $<TARGET_FILE:fjr> "${FJR_ROS2_READER_BIN}" ${FJR_SOURCE_ROOT} 218 220)
+                 $<TARGET_FILE:fjr> "${FJR_ROS2_READER_BIN}" ${FJR_SOURCE_ROOT} 222 220)
 set_tests_properties(ros2.MirrorOfAPaperRunIsReadBitForBitAndChangesNoBit PROPERTIES
                      TIMEOUT 300 LABELS "dds;interop;ros2" SKIP_RETURN_CODE 77)
 add_test(NAME ros2.McapRecordingReadByExternalReaders
