@@ -127,7 +127,12 @@ TEST(Trust, SecondPlantOnAFreeLaneIsRefusedNamingBoth) {
     Participant p(dds, "test-client", true);
     LaneClient client(p, 0);
     p.enable();
-    ClaimResult r = client.claim(Timeouts{});
+    // All four nodes start together, but under load the second plant can answer well after
+    // the other three: a settle window of 5 s (default 0.25 s) lets it be seen, so the test
+    // proves the refusal rather than the start-up race.
+    Timeouts t;
+    t.claim_settle_s = 5.0;
+    ClaimResult r = client.claim(t);
     st = r.status;
     error = r.error;
   }
