@@ -644,9 +644,16 @@ TEST(Security, SecuredOptimizationIgnoresFakeLanesOnThePlantCertificate) {
                           "fjr/lane_status/reference", "fjr/episode_result/controller"})
       EXPECT_NE(out.find(std::string("fjr-forger: refused ") + t), std::string::npos) << out;
   }
-  Ran d = run_program(FJR_BINARY,
-                      {"optimize", scn.string(), "--no-plot", "--out", (w / "dds").string()},
-                      w / "dds.log", 420);
+  // Under heavy load a secured participant's authentication handshake with the optimiser can
+  // miss the whole discovery window (seen once at load 15 on 2 cores: "reference of lane 0 never
+  // announced", exit 3): that run is made once more. Any other failure, and a second one, fail.
+  Ran d;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    d = run_program(FJR_BINARY,
+                    {"optimize", scn.string(), "--no-plot", "--out", (w / "dds").string()},
+                    w / "dds.log", 420);
+    if (d.code != 3 || d.output.find("never announced") == std::string::npos) break;
+  }
   ASSERT_EQ(d.code, 0) << d.output;
   const auto a = optimizer_of(w / "in-process");
   const auto b = optimizer_of(w / "dds");
