@@ -1,6 +1,6 @@
-add_executable(fjr fjr_main.cpp paper_command.cpp)
+add_executable(fjr fjr_main.cpp fmu_command.cpp paper_command.cpp)
 target_compile_definitions(fjr PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")  # paper_command.cpp
-target_link_libraries(fjr PRIVATE fjr_runtime fjr_optimizer)
+target_link_libraries(fjr PRIVATE fjr_runtime fjr_optimizer fjr_fmi)
 if(FJR_WITH_DDS AND TARGET fjr_launch AND EXISTS ${FJR_SOURCE_ROOT}/launch/fjr/launch/launcher.hpp)
   target_link_libraries(fjr PRIVATE fjr_launch)
   target_compile_definitions(fjr PRIVATE FJR_WITH_DDS=1)

@@ -29,6 +29,7 @@
 #include "fjr/runtime/output.hpp"
 #include "fjr/runtime/robust.hpp"
 #include "fjr/runtime/runners.hpp"
+#include "fmu_command.hpp"
 #include "paper_command.hpp"
 #ifdef FJR_WITH_DDS
 #include "fjr/dds/network.hpp"
@@ -552,6 +553,8 @@ int main(int argc, char** argv) {
 
   PaperArgs pa;
   auto* paper = add_paper_command(app, pa);
+  FmuArgs fa;
+  const auto [fmu_export, fmu_run] = add_fmu_command(app, fa);
 #ifdef FJR_WITH_DDS
   SecurityInitOptions sec;
   std::string sec_roles;
@@ -595,6 +598,8 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(ra);
     if (*optc) return cmd_optimize(oa);
     if (*paper) return cmd_paper(pa);
+    if (*fmu_export) return cmd_fmu_export(fa);
+    if (*fmu_run) return cmd_fmu_run(fa);
 #ifdef FJR_WITH_DDS
     if (*sec_init) {
       if (!sec_roles.empty()) {

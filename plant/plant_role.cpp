@@ -106,6 +106,7 @@ PlantRole::PlantRole(const EpisodeSpec& spec)
     dist_.emplace_back(spec_.disturbances, spec_.members[m].seed);
   }
   out_.members.resize(B);
+  extra_.resize(B);
 }
 
 void PlantRole::measure(std::size_t m) {
@@ -152,7 +153,10 @@ const PlantStateData& PlantRole::advance(const CommandData& cmd) {
       continue;
     }
     const HeldInput u{spec_.hold, &c, grid_.t(k)};
-    integ_.advance(models_[m], ms.x, u, dist_[m].torque_at(t_ns), k, ms.nodes);
+    ExtraTorque w = dist_[m].torque_at(t_ns);
+    w.motor += extra_[m].motor;
+    w.link += extra_[m].link;
+    integ_.advance(models_[m], ms.x, u, w, k, ms.nodes);
     if (diverged(ms.x)) ms.status = Status::diverged;
   }
   out_.step = k + 1;

@@ -10,6 +10,13 @@ foreach(name ${FJR_UNIT_TESTS})
   fjr_target_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
 endforeach()
+# fmi/: the exported FMUs against the in-process loop (docs/fmi.md).
+add_executable(test_fmi fmi/test_fmi.cpp)
+target_link_libraries(test_fmi PRIVATE fjr_runtime fjr_fmi GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_fmi PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                                            FJR_FMU_LIBRARY="$<TARGET_FILE:fjr_fmu>")
+fjr_target_warnings(test_fmi)
+gtest_discover_tests(test_fmi DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
 if(FJR_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
 endif()

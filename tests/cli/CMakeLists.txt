@@ -92,3 +92,8 @@ foreach(issue22_case
                    ${issue22_case} ${FJR_ISSUE22_NODES})
   set_tests_properties(CliIssue22.${issue22_case} PROPERTIES TIMEOUT 300 LABELS cli)
 endforeach()
+# `fjr fmu export`: modelDescription.xml well formed and under the FMI 2.0 / 3.0 rules.
+add_test(NAME CliFmuModelDescription
+         COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_fmu_description.py
+                 $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT})
+set_tests_properties(CliFmuModelDescription PROPERTIES TIMEOUT 120 LABELS cli)

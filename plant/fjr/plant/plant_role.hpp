@@ -64,6 +64,9 @@ class PlantRole {
   // command is not ok, or whose input is non-finite, is masked (status rejected/diverged).
   const PlantStateData& advance(const CommandData& cmd);
   std::int64_t step() const { return out_.step; }
+  // A torque from outside the scenario (an FMU's inputs tau_motor and tau_link) added to member
+  // m's disturbance torques in every advance from now on.
+  void set_extra_torque(std::size_t m, const ExtraTorque& w) { extra_[m] = w; }
 
  private:
   void measure(std::size_t m);
@@ -72,6 +75,7 @@ class PlantRole {
   FixedStepIntegrator integ_;
   std::vector<PlantModel> models_;
   std::vector<DisturbanceModel> dist_;
+  std::vector<ExtraTorque> extra_;
   PlantStateData out_;
 };
 

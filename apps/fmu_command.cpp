@@ -1,0 +1,107 @@
+#include "fmu_command.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "fjr/config/parse.hpp"
+#include "fjr/core/exit_codes.hpp"
+#include "fjr/core/input_error.hpp"
+#include "fjr/fmi/export.hpp"
+#include "fjr/fmi/master.hpp"
+
+namespace fs = std::filesystem;
+
+namespace fjr {
+
+std::pair<CLI::App*, CLI::App*> add_fmu_command(CLI::App& app, FmuArgs& a) {
+  auto* fmu = app.add_subcommand("fmu", "FMI 2.0 / 3.0 co-simulation FMUs (docs/fmi.md)");
+  fmu->require_subcommand(1);
+  auto* ex = fmu->add_subcommand("export", "write the scenario's controller or plant as an FMU");
+  ex->add_option("scenario", a.scenario, "scenario YAML file")->required();
+  ex->add_option("--role", a.role, "controller | plant")
+      ->required()
+      ->check(CLI::IsMember({"controller", "plant"}));
+  ex->add_option("--fmi", a.fmi, "FMI version: 2 | 3")->check(CLI::IsMember({2, 3}));
+  ex->add_option("--out", a.out, "output directory");
+  auto* run = fmu->add_subcommand("run", "run a controller FMU against a plant FMU (zoh)");
+  run->add_option("controller", a.controller, "controller .fmu")->required();
+  run->add_option("plant", a.plant, "plant .fmu")->required();
+  run->add_option("--step", a.step, "communication step h [s]")->required();
+  run->add_option("--stop", a.stop, "stop time T [s] (a whole number of steps)")->required();
+  run->add_option("--trace", a.trace, "CSV file to write");
+  return {ex, run};
+}
+
+namespace {
+// The FMU library beside the program (build tree: apps/fmu/) or installed (../lib/fjr/fmu/).
+std::string fmu_library() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  for (const fs::path& p : {self / "fmu" / "libfjr_fmu.so",
+                            self.parent_path() / "lib" / "fjr" / "fmu" / "libfjr_fmu.so"})
+    if (fs::is_regular_file(p, ec)) return p.string();
+  throw std::runtime_error("the FMU library libfjr_fmu.so is neither in " +
+                           (self / "fmu").string() + " nor in ../lib/fjr/fmu");
+}
+}  // namespace
+
+int cmd_fmu_export(const FmuArgs& a) {
+  const Scenario s = load_scenario(a.scenario, Use::run);
+  if (const std::string why = fmi::export_problem(s.episode); !why.empty())
+    throw InputError(a.scenario, "fmu export", "a scenario an FMU can hold", why);
+  fmi::ExportRequest r;
+  r.spec = s.episode;
+  r.name = s.name;
+  r.role = a.role == "plant" ? fmi::FmuRole::plant : fmi::FmuRole::controller;
+  r.fmi_version = a.fmi;
+  r.out_dir = a.out;
+  r.binary = fmu_library();
+  std::cout << fmi::export_fmu(r) << "\n";
+  return exit_code::ok;
+}
+
+int cmd_fmu_run(const FmuArgs& a) {
+  const std::int64_t h_ns = std::llround(a.step * 1e9);
+  const std::int64_t T_ns = std::llround(a.stop * 1e9);
+  if (!(a.step > 0.0) || h_ns <= 0)
+    throw InputError("command line", "--step", "a positive step of at least 1 ns",
+                     std::to_string(a.step));
+  if (!(a.stop > 0.0) || T_ns % h_ns != 0)
+    throw InputError("command line", "--stop", "a positive whole number of steps",
+                     std::to_string(a.stop));
+  std::unique_ptr<fmi::Fmu> c, p;
+  try {
+    c = std::make_unique<fmi::Fmu>(a.controller);
+    p = std::make_unique<fmi::Fmu>(a.plant);
+  } catch (const fmi::FmuError& e) {
+    throw InputError("command line", "FMU", "a co-simulation FMU (FMI 2.0 or 3.0)", e.what());
+  }
+  std::error_code ec;
+  if (fs::path(a.trace).has_parent_path())
+    fs::create_directories(fs::path(a.trace).parent_path(), ec);
+  std::ofstream out(a.trace);
+  if (!out) throw InputError("command line", "--trace", "a writable file", a.trace);
+  out << "k,t,x1,x2,x3,x4,u,u_ss,e1,e2,e3,e4\n";
+  char line[512];
+  try {
+    fmi::run_pair(*c, *p, h_ns, T_ns / h_ns, [&](const fmi::PairStep& s) {
+      std::snprintf(line, sizeof line,
+                    "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                    static_cast<long long>(s.k), static_cast<double>(s.k * h_ns) * 1e-9, s.x[0],
+                    s.x[1], s.x[2], s.x[3], s.u, s.u_ss, s.e[0], s.e[1], s.e[2], s.e[3]);
+      out << line;
+    });
+  } catch (const fmi::FmuError& e) {
+    std::cerr << "fjr: fmu run: " << e.what() << "\n";
+    return exit_code::diverged;
+  }
+  std::cout << a.trace << "\n";
+  return exit_code::ok;
+}
+
+}  // namespace fjr
