@@ -38,7 +38,7 @@ std::pair<CLI::App*, CLI::App*> add_fmu_command(CLI::App& app, FmuArgs& a) {
 }
 
 namespace {
-// The FMU library beside the program (build tree: apps/fmu/) or installed (../lib/fjr/fmu/).
+// The FMU library beside the program (in the build tree) or installed (lib/fjr/fmu of the prefix).
 std::string fmu_library() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec).parent_path();

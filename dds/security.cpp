@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "fjr/core/names.hpp"
+#include "fjr/core/text.hpp"
 #include "fjr/dds/dds.hpp"
 
 namespace fjr {
@@ -283,26 +284,6 @@ std::string between(const std::string& text, const std::string& open, const std:
   const auto f = v.find_first_not_of(" \t\r\n");
   const auto l = v.find_last_not_of(" \t\r\n");
   return f == std::string::npos ? "" : v.substr(f, l - f + 1);
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
 }
 
 constexpr const char* kDomains =

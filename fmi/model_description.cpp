@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "fjr/core/text.hpp"
 #include "fjr/core/version.hpp"
 
 namespace fjr::fmi {
@@ -14,29 +15,6 @@ std::string model_identifier(FmuRole role) {
 }
 
 namespace {
-
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
 
 std::string num(double v) {
   char buf[40];

@@ -38,4 +38,7 @@ std::optional<std::string> text_problem(std::string_view in);
 // are shown escaped (\n, \t, \x1b, \xff); valid UTF-8 stays as it is.
 std::string one_line(const std::string& s);
 
+// Text for XML element content or a quoted attribute: & < > " as entities.
+std::string xml_escape(const std::string& s);
+
 }  // namespace fjr
