@@ -116,19 +116,11 @@ FJR_FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
 
 FJR_FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        fmi2Real value[]) {
-  return guarded(c, [&](fjr::fmi::FmuModel& m) {
-    for (size_t i = 0; i < nvr; ++i)
-      if (!m.get(vr[i], value[i])) return false;
-    return true;
-  });
+  return guarded(c, [&](fjr::fmi::FmuModel& m) { return m.get(vr, nvr, value); });
 }
 FJR_FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Real value[]) {
-  return guarded(c, [&](fjr::fmi::FmuModel& m) {
-    for (size_t i = 0; i < nvr; ++i)
-      if (!m.set(vr[i], value[i])) return false;
-    return true;
-  });
+  return guarded(c, [&](fjr::fmi::FmuModel& m) { return m.set(vr, nvr, value); });
 }
 FJR_FMI2_EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference[], size_t n,
                                           fmi2Integer[]) {

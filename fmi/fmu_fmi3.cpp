@@ -119,20 +119,12 @@ FJR_FMI3_EXPORT fmi3Status fmi3Reset(fmi3Instance i) {
 FJR_FMI3_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                           fmi3Float64 values[], size_t nValues) {
   if (nValues != nvr) return unsupported(i, "an array variable");
-  return guarded(i, [&](fjr::fmi::FmuModel& m) {
-    for (size_t k = 0; k < nvr; ++k)
-      if (!m.get(vr[k], values[k])) return false;
-    return true;
-  });
+  return guarded(i, [&](fjr::fmi::FmuModel& m) { return m.get(vr, nvr, values); });
 }
 FJR_FMI3_EXPORT fmi3Status fmi3SetFloat64(fmi3Instance i, const fmi3ValueReference vr[], size_t nvr,
                                           const fmi3Float64 values[], size_t nValues) {
   if (nValues != nvr) return unsupported(i, "an array variable");
-  return guarded(i, [&](fjr::fmi::FmuModel& m) {
-    for (size_t k = 0; k < nvr; ++k)
-      if (!m.set(vr[k], values[k])) return false;
-    return true;
-  });
+  return guarded(i, [&](fjr::fmi::FmuModel& m) { return m.set(vr, nvr, values); });
 }
 
 // The typed get/set of the other types: no variable has them.

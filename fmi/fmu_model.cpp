@@ -103,6 +103,18 @@ bool FmuModel::get(std::uint32_t vr, double& value) {
   return true;
 }
 
+bool FmuModel::get(const std::uint32_t* vr, std::size_t n, double* values) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!get(vr[i], values[i])) return false;
+  return true;
+}
+
+bool FmuModel::set(const std::uint32_t* vr, std::size_t n, const double* values) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!set(vr[i], values[i])) return false;
+  return true;
+}
+
 bool FmuModel::exit_initialization() {
   if (spec_.h_ns <= 0) return fail("parameter h must be positive");
   if (spec_.max_substep_s <= 0.0) return fail("parameter max_substep must be positive");

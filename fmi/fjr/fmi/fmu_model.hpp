@@ -26,6 +26,10 @@ class FmuModel {
   // that may not be set now, or a step that is not the next one on the grid of h.
   bool set(std::uint32_t vr, double value);
   bool get(std::uint32_t vr, double& value);
+  // n values at once (FMI's GetReal / GetFloat64 and SetReal / SetFloat64), stopping at the
+  // first failure.
+  bool get(const std::uint32_t* vr, std::size_t n, double* values);
+  bool set(const std::uint32_t* vr, std::size_t n, const double* values);
   bool exit_initialization();
   // One communication step [t, t + h]: t must be t_k = k h and h the parameter h.
   bool do_step(double t, double h);
