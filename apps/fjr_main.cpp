@@ -23,6 +23,7 @@
 #include "fjr/core/names.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
+#include "fjr/fmi/fmu_plant.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
 #include "fjr/runtime/cli_help.hpp"
 #include "fjr/runtime/network_flags.hpp"
@@ -252,6 +253,14 @@ int cmd_run(const RunArgs& a) {
 #endif
   };
 
+  // plant: {fmu: ...}: the FMU is loaded and its variables checked before anything runs (exit 2).
+  PlantFactory plant_factory;
+  if (s.plant_fmu.enabled()) {
+    if (a.continuous)
+      throw InputError("command line", "--continuous",
+                       "a sampled mode with plant: {fmu: ...} (CVODE integrates eq. (1) only)");
+    plant_factory = fmi::fmu_plant_factory(s.plant_fmu);
+  }
   std::string mode;
   EpisodeOutcome out;
   // SIGINT/SIGTERM end the run with a summary (status timeout, exit 128 + the signal), in
@@ -263,7 +272,7 @@ int cmd_run(const RunArgs& a) {
     out = run_continuous(s.episode, s.continuous, sink, traced, s.trace_every);
   } else if (a.in_process) {
     mode = "in-process";
-    out = run_in_process(s.episode, sink, traced, s.trace_every);
+    out = run_in_process(s.episode, sink, traced, s.trace_every, {}, plant_factory);
   } else {
     mode = "distributed";
 #ifdef FJR_WITH_DDS
@@ -292,8 +301,8 @@ int cmd_run(const RunArgs& a) {
     write_latency_csv((fs::path(a.out) / "latency.csv").string(), *out.timing);
   }
   // A sampled run is an approximation of the paper's continuous-time loop: say by how much.
-  std::vector<double> J_cont;
-  if (!a.continuous) {
+  std::vector<double> J_cont;  // not with an FMU plant: CVODE has only eq. (1)
+  if (!a.continuous && !s.plant_fmu.enabled()) {
     const EpisodeOutcome c = run_continuous(s.episode, s.continuous);
     nlohmann::json jc = nlohmann::json::array(), rd = nlohmann::json::array();
     for (std::size_t m = 0; m < B; ++m) {

@@ -188,9 +188,39 @@ void read_grid(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
   if (m.has("x0")) ep.x0 = read_vec4(c, m.get("x0"), "x0");
 }
 
+bool is_fmu_plant(const YAML::Node& n) {
+  return n.IsMap() && n["fmu"];
+}
+
+// plant: {fmu: FILE.fmu, inputs: {u: NAME}, outputs: {x1: NAME, ..., x4: NAME}}; the file
+// must exist (its variables are checked when it is loaded: fmi/fjr/fmi/fmu_plant.hpp).
+PlantFmuSpec read_plant_fmu(const Ctx& c, const YAML::Node& n) {
+  PlantFmuSpec f;
+  MapReader m(c, n, "plant", {"fmu", "inputs", "outputs"});
+  const std::string given = read_string(c, m.get("fmu"), "plant.fmu");
+  f.path = path_of_scenario(c.where, given);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(f.path, ec))
+    throw InputError(where_at(c.where, m.get("fmu")), "plant.fmu", "an FMU file",
+                     "\"" + given + "\", no such file");
+  if (m.has("inputs")) {
+    MapReader im(c, m.get("inputs"), "plant.inputs", {"u"});
+    if (im.has("u")) f.u = read_string(c, im.get("u"), "plant.inputs.u");
+  }
+  if (m.has("outputs")) {
+    MapReader om(c, m.get("outputs"), "plant.outputs", {"x1", "x2", "x3", "x4"});
+    for (std::size_t i = 0; i < 4; ++i) {
+      const std::string k = "x" + std::to_string(i + 1);
+      if (om.has(k)) f.x[i] = read_string(c, om.get(k), om.key(k));
+    }
+  }
+  return f;
+}
+
 // The sections plant, model, reference, cost and metrics.
 void read_problem(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
-  if (m.has("plant")) ep.plant = read_plant(c, m.get("plant"), "plant", ep.plant);
+  if (m.has("plant") && !is_fmu_plant(m.get("plant")))
+    ep.plant = read_plant(c, m.get("plant"), "plant", ep.plant);
   ep.model = m.has("model") ? read_plant(c, m.get("model"), "model", ep.plant) : ep.plant;
 
   if (m.has("reference")) ep.reference = read_reference(c, m.get("reference"));
@@ -528,6 +558,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
 
     read_grid(c, m, ep);
     read_problem(c, m, ep);
+    if (m.has("plant") && is_fmu_plant(m.get("plant")))
+      s.plant_fmu = read_plant_fmu(c, m.get("plant"));
     read_members(c, m, ep);
     read_disturbances(c, m, ep);
     read_continuous(c, m, s);

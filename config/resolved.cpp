@@ -57,7 +57,14 @@ void write_grid(std::ostream& y, const Scenario& s) {
   y << "nodes: " << ep.nodes << "\n";
   y << "max_substep: " << num(ep.max_substep_s) << "\n";
   y << "x0: " << vec_text(ep.x0, num) << "\n";
-  y << "plant: " << plant_text(ep.plant) << "\n";
+  if (s.plant_fmu.enabled()) {  // the FMU's absolute path and the variables it maps
+    const PlantFmuSpec& f = s.plant_fmu;
+    y << "plant: {fmu: " << yaml_quote(f.path) << ", inputs: {u: " << yaml_quote(f.u)
+      << "}, outputs: {x1: " << yaml_quote(f.x[0]) << ", x2: " << yaml_quote(f.x[1])
+      << ", x3: " << yaml_quote(f.x[2]) << ", x4: " << yaml_quote(f.x[3]) << "}}\n";
+  } else {
+    y << "plant: " << plant_text(ep.plant) << "\n";
+  }
   y << "model: " << plant_text(ep.model) << "\n";
 }
 

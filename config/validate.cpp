@@ -107,6 +107,29 @@ void check_members(const Ctx& c, const Scenario& s) {
   }
 }
 
+// plant: {fmu: ...}: what an FMU plant cannot do is refused (docs/fmi.md, "An FMU as the plant").
+void check_plant_fmu(const Ctx& c, const Scenario& s, Use use) {
+  if (!s.plant_fmu.enabled()) return;
+  const EpisodeSpec& ep = s.episode;
+  const char* why = "with plant: {fmu: ...}";
+  if (ep.hold != Hold::zoh)
+    c.fail("hold", std::string("zoh ") + why + " (an FMU takes u at communication points)",
+           "affine");
+  if (ep.disturbances != Disturbances{})
+    c.fail("disturbances", std::string("none ") + why, "a disturbances: section");
+  for (std::size_t m = 0; m < ep.members.size(); ++m)
+    if (ep.members[m].plant)
+      c.fail("members[" + std::to_string(m) + "].plant",
+             std::string("no plant of a member's own ") + why +
+                 " (every member is an instance of the same FMU)",
+             "one");
+  if (s.uncertainty.enabled)
+    c.fail("uncertainty", std::string("no uncertainty: section ") + why, "one");
+  if (use == Use::optimize)
+    c.fail("plant.fmu", "the built-in plant for fjr optimize (not tuned against an FMU plant)",
+           "an FMU");
+}
+
 // The disturbances: section.
 void check_disturbances(const Ctx& c, const Scenario& s) {
   const EpisodeSpec& ep = s.episode;
@@ -369,6 +392,7 @@ void validate(const Scenario& s, Use use) {
   check_dds(c, s);
   check_pacing(c, s);
   check_uncertainty(c, s);
+  check_plant_fmu(c, s, use);
   c.check_at_least("trace_every", s.trace_every, 1);
   if (s.trace_max_bytes < 1)
     c.fail("trace_max_bytes", "a positive number of bytes", std::to_string(s.trace_max_bytes));

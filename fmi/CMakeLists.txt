@@ -24,7 +24,8 @@ fjr_target_warnings(fjr_fmu)
 install(TARGETS fjr_fmu LIBRARY DESTINATION lib/fjr/fmu)
 
 # The exporter, the importer and the master.
-add_library(fjr_fmi STATIC model_description.cpp zip.cpp export.cpp importer.cpp master.cpp)
+add_library(fjr_fmi STATIC model_description.cpp zip.cpp export.cpp importer.cpp master.cpp
+                           fmu_plant.cpp)
 target_include_directories(fjr_fmi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fjr_fmi PUBLIC fjr_fmi_model PRIVATE tinyxml2::tinyxml2 ZLIB::ZLIB ${CMAKE_DL_LIBS})
 add_dependencies(fjr_fmi fjr_fmu)

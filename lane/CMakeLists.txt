@@ -19,7 +19,7 @@ add_library(fjr_lane STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/lane_client.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/lane_watch.cpp)
 target_include_directories(fjr_lane PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fjr_lane PUBLIC fjr_lane_logic fjr_dds fjr_wire fjr_runtime)
+target_link_libraries(fjr_lane PUBLIC fjr_lane_logic fjr_dds fjr_wire fjr_runtime fjr_fmi)
 fjr_target_warnings(fjr_lane)
 
 # The node programs sit next to `fjr` (apps/), so the launcher finds them beside

@@ -19,6 +19,12 @@
 namespace fjr {
 
 namespace {
+std::string join_names(const std::array<std::string, 4>& x) {
+  return x[0] + "," + x[1] + "," + x[2] + "," + x[3];
+}
+}  // namespace
+
+namespace {
 // Options in no group are left out of --help: test hooks and what only launchers set.
 const std::string kHiddenGroup;
 }  // namespace
@@ -91,6 +97,11 @@ int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& 
   return -1;
 }
 
+std::vector<std::string> plant_fmu_flags(const PlantFmuSpec& f) {
+  if (!f.enabled()) return {};
+  return {"--plant-fmu", f.path, "--plant-fmu-input", f.u, "--plant-fmu-outputs", join_names(f.x)};
+}
+
 int node_main(NodeRole role, int argc, char** argv) {
   const std::string prog = std::string("fjr-") + to_string(role);
   NodeOptions o;
@@ -135,6 +146,15 @@ int node_main(NodeRole role, int argc, char** argv) {
              "--spin-us", [&o](std::int64_t v) { o.spin_ns = v * 1000; },
              "real time: sleep until S us before each step, then spin")
           ->check(CLI::Range(0, 100'000));
+  }
+  if (role == NodeRole::plant) {  // an FMU as the plant (docs/fmi.md)
+    app.add_option("--plant-fmu", o.plant_fmu.path, "a co-simulation FMU is the plant")
+        ->check(CLI::ExistingFile);
+    app.add_option("--plant-fmu-input", o.plant_fmu.u, "the FMU's input for u (default u)");
+    app.add_option("--plant-fmu-outputs", o.plant_fmu.x,
+                   "the FMU's outputs for x1..x4 (default x1,x2,x3,x4)")
+        ->delimiter(',')
+        ->expected(4);
   }
   add_scope_flag(app, o.scope);
   app.add_option(

@@ -1,6 +1,7 @@
 // The plant role as a lane node: PlantState(k) out, ControlCommand(k) in (lane.hpp).
 #include <algorithm>
 
+#include "fjr/fmi/fmu_plant.hpp"
 #include "fjr/lane/node.hpp"
 #include "fjr/lane/realtime_plant.hpp"
 #include "fjr/lane/resend_backoff.hpp"
@@ -24,6 +25,8 @@ class PlantNode final : public Node {
         cmd_r_(
             p_, topics::command, part_, TopicClass::step,
             [this](const wire::ControlCommand& c, const dds::SampleInfo& i) { on_command(c, i); }) {
+    // An FMU plant is loaded and checked once, here: a bad one ends the node with exit 2.
+    if (o.plant_fmu.enabled()) factory_ = fmi::fmu_plant_factory(o.plant_fmu);
   }
 
  private:
@@ -38,7 +41,10 @@ class PlantNode final : public Node {
   }
   void on_new_episode(const wire::EpisodeSpec&) override {
     rt_.stop();
-    plant_ = std::make_unique<PlantRole>(spec_);
+    plant_.reset();
+    // An FMU that cannot serve this episode (its nodes, its setup) throws: Node refuses the
+    // episode with the message (ACK_REFUSED).
+    plant_ = make_plant(factory_, spec_);
   }
   void on_start(std::int64_t now) override {
     if (realtime()) {
@@ -189,7 +195,8 @@ class PlantNode final : public Node {
   wire::PlantState rt_out_;
   PlantStateData last_;
   std::int64_t rt_compute_ns_ = 0;
-  std::unique_ptr<PlantRole> plant_;
+  PlantFactory factory_;  // empty: the built-in PlantRole
+  std::unique_ptr<PlantStepper> plant_;
   wire::PlantState out_;
   std::int64_t last_progress_ = 0;
   ResendBackoff resend_;

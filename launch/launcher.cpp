@@ -218,6 +218,10 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         const auto f = scheduling_flags(s.episode.pacing, names[i] == names::kPlant);
         a.insert(a.end(), f.begin(), f.end());
       }
+      if (names[i] == names::kPlant) {  // plant: {fmu: ...}
+        const auto f = plant_fmu_flags(s.plant_fmu);
+        a.insert(a.end(), f.begin(), f.end());
+      }
       if (names[i] == names::kController) {
         a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
         // The trace writer keeps this episode's whole trace for a late recorder (bounded, as

@@ -165,4 +165,9 @@ const PlantStateData& PlantRole::advance(const CommandData& cmd) {
   return out_;
 }
 
+std::unique_ptr<PlantStepper> make_plant(const PlantFactory& f, const EpisodeSpec& spec) {
+  if (f) return f(spec);
+  return std::make_unique<PlantRole>(spec);
+}
+
 }  // namespace fjr

@@ -43,7 +43,7 @@ bool is_hold_step(const std::vector<std::int64_t>& hold_steps, std::int64_t k) {
 // ControlCommand(k) runs the controller, so a command is late only when the law takes longer
 // than the deadline (or at the test hook's hold steps).
 EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, const ObservedStep& step,
-                                    PlantRole& plant, EpisodeObserver& observer,
+                                    PlantStepper& plant, EpisodeObserver& observer,
                                     const std::vector<std::int64_t>& hold_steps,
                                     std::chrono::steady_clock::time_point t0) {
   const PlantStateData* state = &plant.initial();
@@ -88,10 +88,12 @@ EpisodeOutcome run_paced_in_process(const EpisodeSpec& spec, const ObservedStep&
 
 EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink,
                               const std::vector<std::uint32_t>& trace_members, int trace_every,
-                              const std::vector<std::int64_t>& hold_steps) {
+                              const std::vector<std::int64_t>& hold_steps,
+                              const PlantFactory& plant_factory) {
   const auto t0 = std::chrono::steady_clock::now();
   ReferenceRole reference(spec);
-  PlantRole plant(spec);
+  const std::unique_ptr<PlantStepper> plant_ptr = make_plant(plant_factory, spec);
+  PlantStepper& plant = *plant_ptr;
   ControllerRole controller(spec);
   EpisodeObserver observer(spec);
   if (sink) observer.set_trace(sink, trace_members, trace_every);

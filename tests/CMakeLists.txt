@@ -17,6 +17,15 @@ target_compile_definitions(test_fmi PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                                             FJR_FMU_LIBRARY="$<TARGET_FILE:fjr_fmu>")
 fjr_target_warnings(test_fmi)
 gtest_discover_tests(test_fmi DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
+# plant: {fmu: ...}: the exported plant FMU as the plant of the in-process loop.
+add_executable(test_fmu_plant fmi/test_fmu_plant.cpp)
+target_link_libraries(test_fmu_plant PRIVATE fjr_runtime fjr_fmi fjr_config GTest::gtest
+                                             GTest::gtest_main)
+target_include_directories(test_fmu_plant PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(test_fmu_plant PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                                                  FJR_FMU_LIBRARY="$<TARGET_FILE:fjr_fmu>")
+fjr_target_warnings(test_fmu_plant)
+gtest_discover_tests(test_fmu_plant DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
 if(FJR_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
 endif()

@@ -45,6 +45,15 @@ target_compile_definitions(test_distributed PRIVATE FJR_SOURCE_ROOT="${FJR_SOURC
 add_dependencies(test_distributed fjr-plant fjr-reference fjr-controller)
 fjr_dds_test(test_distributed dds "dds;integration" 240 SANITIZE "*Killing*")
 
+# plant: {fmu: ...}: the exported plant FMU hosted by fjr-plant, against the built-in plant.
+add_executable(test_fmu_plant_dds test_fmu_plant.cpp)
+target_link_libraries(test_fmu_plant_dds PRIVATE fjr_launch fjr_fmi GTest::gtest GTest::gtest_main)
+target_include_directories(test_fmu_plant_dds PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
+target_compile_definitions(test_fmu_plant_dds PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
+                                                      FJR_FMU_LIBRARY="$<TARGET_FILE:fjr_fmu>")
+add_dependencies(test_fmu_plant_dds fjr-plant fjr-reference fjr-controller)
+fjr_dds_test(test_fmu_plant_dds dds.fmu "dds;integration" 240)
+
 # Reliability under faults: packet loss, hostile messages, diverging members, /dev/shm
 # leftovers, killed nodes, soak.
 add_executable(test_reliability test_reliability.cpp)

@@ -11,6 +11,7 @@
 #include "fjr/core/input_error.hpp"
 #include "fjr/core/names.hpp"
 #include "fjr/core/network_options.hpp"
+#include "fjr/core/plant_fmu.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/uncertainty.hpp"
 #include "fjr/plant/cvode_solver.hpp"
@@ -107,7 +108,8 @@ struct OptimizerConfig {
 struct Scenario {
   std::string path;  // the file it came from (for messages)
   std::string name;
-  EpisodeSpec episode;  // members, plant, model, reference, cost, disturbances, h, T, hold
+  EpisodeSpec episode;     // members, plant, model, reference, cost, disturbances, h, T, hold
+  PlantFmuSpec plant_fmu;  // `plant: {fmu: ...}`: an FMU is the plant (episode.plant unused)
   CvodeOptions continuous;
   DdsConfig dds;
   OptimizerConfig optimizer;

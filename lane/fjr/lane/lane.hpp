@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "fjr/core/plant_fmu.hpp"
 #include "fjr/core/scheduling.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/lane_client.hpp"
@@ -56,7 +57,14 @@ struct NodeOptions {
   // threads that deliver ControlCommand (plant) and PlantState (controller).
   SchedulingSpec scheduling;
   std::int64_t spin_ns = 0;
+  // Plant: a co-simulation FMU instead of eq. (1) (--plant-fmu; fjr run passes the scenario's
+  // plant: {fmu: ...}; docs/fmi.md).
+  PlantFmuSpec plant_fmu;
 };
+
+// The fjr-plant flags that carry `f` (none for the built-in plant): --plant-fmu PATH
+// --plant-fmu-input NAME --plant-fmu-outputs N1,N2,N3,N4.
+std::vector<std::string> plant_fmu_flags(const PlantFmuSpec& f);
 
 // The node programs' main loops: serve episode after episode on one participant until
 // Control(shutdown) for the lane (exit code 0), SIGINT, SIGTERM or SIGHUP (128 + the signal).
@@ -78,6 +86,8 @@ int run_node(NodeRole role, const NodeOptions& opt);
 //                            without it the node is free-standing and serves whoever claims it
 //   --sched-policy other|fifo|rr --sched-priority N --sched-cpu C1,C2 --lock-memory
 //   --spin-us S              real time: scheduling of the paced threads (docs/realtime.md)
+//   --plant-fmu FILE.fmu --plant-fmu-input U --plant-fmu-outputs X1,X2,X3,X4
+//                            (plant) a co-simulation FMU is the plant (docs/fmi.md)
 // then runs the node; bad flags: one line on stderr and exit code 2.
 int node_main(NodeRole role, int argc, char** argv);
 

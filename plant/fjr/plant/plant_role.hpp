@@ -10,6 +10,7 @@
 #include "fjr/core/step_data.hpp"
 #include "fjr/core/time_grid.hpp"
 #include "fjr/plant/plant.hpp"
+#include "fjr/plant/plant_stepper.hpp"
 
 namespace fjr {
 
@@ -54,16 +55,16 @@ class FixedStepIntegrator {
   std::array<int, kMaxNodes + 1> pieces_{};  // substeps in each piece
 };
 
-class PlantRole {
+class PlantRole final : public PlantStepper {
  public:
   explicit PlantRole(const EpisodeSpec& spec);
   const EpisodeSpec& spec() const { return spec_; }
   // PlantState(0): x0 and its measurement.
-  const PlantStateData& initial();
+  const PlantStateData& initial() override;
   // Applies ControlCommand(k) over [t_k, t_{k+1}] and returns PlantState(k+1). A member whose
   // command is not ok, or whose input is non-finite, is masked (status rejected/diverged).
-  const PlantStateData& advance(const CommandData& cmd);
-  std::int64_t step() const { return out_.step; }
+  const PlantStateData& advance(const CommandData& cmd) override;
+  std::int64_t step() const override { return out_.step; }
   // A torque from outside the scenario (an FMU's inputs tau_motor and tau_link) added to member
   // m's disturbance torques in every advance from now on.
   void set_extra_torque(std::size_t m, const ExtraTorque& w) { extra_[m] = w; }

@@ -9,6 +9,7 @@
 #include "fjr/core/spec.hpp"
 #include "fjr/core/trace_row.hpp"
 #include "fjr/plant/cvode_solver.hpp"
+#include "fjr/plant/plant_stepper.hpp"
 
 namespace fjr {
 
@@ -27,10 +28,11 @@ EpisodeOutcome failed_outcome(std::size_t B, Status status, const std::string& r
 // spec.pacing.mode realtime the same loop is paced by run_realtime_loop (pacing.hpp), the
 // controller answering inside wait_command; `hold_steps` (sorted; a test hook) are steps at
 // which the plant applies the previous command as after a missed deadline (also lock-step).
+// `plant_factory` makes the plant (empty: the built-in PlantRole; fmi::fmu_plant_factory: an FMU).
 EpisodeOutcome run_in_process(const EpisodeSpec& spec, const TraceSink& sink = {},
                               const std::vector<std::uint32_t>& trace_members = {0},
-                              int trace_every = 1,
-                              const std::vector<std::int64_t>& hold_steps = {});
+                              int trace_every = 1, const std::vector<std::int64_t>& hold_steps = {},
+                              const PlantFactory& plant_factory = {});
 
 // The paper's mathematics: x' = f(x, u(t,x)) with the law evaluated inside the right-hand
 // side, J integrated as two extra states. Output (trace, tube times) every spec.h.

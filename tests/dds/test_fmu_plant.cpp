@@ -1,0 +1,40 @@
+// plant: {fmu: ...} over DDS: fjr-plant hosting the plant FMU exported from the scenario gives,
+// in a distributed `fjr run`, the bits, J and metrics of the built-in plant in-process (every
+// trace row). Domain ids 100 and 101 (CONTRIBUTING.md).
+#include <gtest/gtest.h>
+
+#include "dds_runs.hpp"
+#include "plant_fmu_export.hpp"
+
+using namespace fjr;
+using namespace fjr::testing;
+
+namespace {
+
+void expect_distributed_fmu_plant_is_built_in(Scenario s, int version) {
+  const auto fmu = export_plant(s, version, "dds-fmu-plant");
+  const RunResult built_in = in_process(s);
+  s.plant_fmu.path = fmu->fmu;
+  const RunResult remote = distributed(s);
+  ASSERT_EQ(remote.out.members.size(), s.episode.members.size());
+  for (std::uint32_t m = 0; m < s.episode.members.size(); ++m) {
+    ASSERT_EQ(remote.out.members[m].status, Status::ok) << remote.out.members[m].reason;
+    expect_member_identical(built_in, remote, m, m);
+  }
+  EXPECT_GT(built_in.out.members[0].J, 0.0);
+}
+
+TEST(FmuPlant, Fmi2PlantFmuInFjrPlantGivesTheBuiltInBits) {
+  expect_distributed_fmu_plant_is_built_in(paper(100), 2);
+}
+
+TEST(FmuPlant, Fmi3PlantFmuEnsembleInFjrPlantGivesTheBuiltInBits) {
+  Scenario s = paper(101);
+  s.episode.steps = 2000;
+  s.episode.members.resize(3, s.episode.members[0]);
+  s.episode.members[1].gains[0] *= 1.2;
+  s.episode.members[2].gains[3] *= 0.8;
+  expect_distributed_fmu_plant_is_built_in(s, 3);
+}
+
+}  // namespace
