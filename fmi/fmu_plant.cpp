@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iostream>
 #include <stdexcept>
+#include <utility>
 
 #include "fjr/core/input_error.hpp"
 #include "fjr/fmi/variables.hpp"

@@ -151,8 +151,12 @@ int node_main(NodeRole role, int argc, char** argv) {
     app.add_option("--plant-fmu", o.plant_fmu.path, "a co-simulation FMU is the plant")
         ->check(CLI::ExistingFile);
     app.add_option("--plant-fmu-input", o.plant_fmu.u, "the FMU's input for u (default u)");
-    app.add_option("--plant-fmu-outputs", o.plant_fmu.x,
-                   "the FMU's outputs for x1..x4 (default x1,x2,x3,x4)")
+    app.add_option_function<std::vector<std::string>>(
+           "--plant-fmu-outputs",
+           [&o](const std::vector<std::string>& v) {
+             for (std::size_t i = 0; i < 4 && i < v.size(); ++i) o.plant_fmu.x[i] = v[i];
+           },
+           "the FMU's outputs for x1..x4 (default x1,x2,x3,x4)")
         ->delimiter(',')
         ->expected(4);
   }

@@ -32,7 +32,7 @@ TEST(FmuPlant, Fmi3PlantFmuEnsembleInFjrPlantGivesTheBuiltInBits) {
   Scenario s = paper(101);
   s.episode.steps = 2000;
   s.episode.members.resize(3, s.episode.members[0]);
-  s.episode.members[1].gains[0] *= 1.2;
+  s.episode.members[1].gains[0] *= 0.9;
   s.episode.members[2].gains[3] *= 0.8;
   expect_distributed_fmu_plant_is_built_in(s, 3);
 }

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <fstream>
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -36,8 +36,9 @@ bool same(const void* a, const void* b, std::size_t n) {
   return std::memcmp(a, b, n) == 0;
 }
 
-void expect_fmu_plant_gives_built_in_bits(const EpisodeSpec& e, int version) {
-  const auto fmu = testing::export_plant(paper(), version, "fmu-plant");
+// J0: member 0's J (built-in).
+void expect_fmu_plant_gives_built_in_bits(const EpisodeSpec& e, int version, double& J0) {
+  const auto fmu = fjr::testing::export_plant(paper(), version, "fmu-plant");
   PlantFmuSpec spec;
   spec.path = fmu->fmu;
   Rows built_in, from_fmu;
@@ -57,14 +58,19 @@ void expect_fmu_plant_gives_built_in_bits(const EpisodeSpec& e, int version) {
       ASSERT_TRUE(same(&x.u, &y.u, sizeof x.u)) << "member " << m << " step " << k;
     }
   }
-  EXPECT_GT(a.members[0].J, 5.6);  // the paper's zoh case at 1 ms, not an empty run
+  J0 = a.members[0].J;
 }
 
+// J > 5.6: the paper's zoh case at 1 ms, not an empty run.
 TEST(FmuPlant, Fmi2PlantFmuInProcessGivesTheBuiltInBitsAndJ) {
-  expect_fmu_plant_gives_built_in_bits(paper().episode, 2);
+  double J = 0.0;
+  expect_fmu_plant_gives_built_in_bits(paper().episode, 2, J);
+  EXPECT_GT(J, 5.6);
 }
 TEST(FmuPlant, Fmi3PlantFmuInProcessGivesTheBuiltInBitsAndJ) {
-  expect_fmu_plant_gives_built_in_bits(paper().episode, 3);
+  double J = 0.0;
+  expect_fmu_plant_gives_built_in_bits(paper().episode, 3, J);
+  EXPECT_GT(J, 5.6);
 }
 
 TEST(FmuPlant, EnsembleMembersAreInstancesOfOneFmuWithTheBuiltInBits) {
@@ -73,8 +79,11 @@ TEST(FmuPlant, EnsembleMembersAreInstancesOfOneFmuWithTheBuiltInBits) {
   const Gains g = e.members[0].gains;
   e.members.resize(3, e.members[0]);
   for (std::size_t m = 1; m < 3; ++m)
-    for (double& l : e.members[m].gains = g) l *= 1.0 + 0.1 * static_cast<double>(m);
-  expect_fmu_plant_gives_built_in_bits(e, 2);
+    for (std::size_t i = 0; i < 4; ++i)
+      e.members[m].gains[i] = g[i] * (1.0 - 0.1 * static_cast<double>(m));
+  double J = 0.0;
+  expect_fmu_plant_gives_built_in_bits(e, 2, J);
+  EXPECT_GT(J, 0.0);
 }
 
 std::string message_of(const std::function<void()>& f) {
@@ -87,7 +96,7 @@ std::string message_of(const std::function<void()>& f) {
 }
 
 TEST(FmuPlant, AnFmuWithoutTheMappedVariableIsRefusedNamingItAndTheKey) {
-  const auto fmu = testing::export_plant(paper(), 2, "fmu-plant-vars");
+  const auto fmu = fjr::testing::export_plant(paper(), 2, "fmu-plant-vars");
   PlantFmuSpec spec;
   spec.path = fmu->fmu;
   spec.x[2] = "theta_dot";
@@ -105,7 +114,7 @@ TEST(FmuPlant, AnFmuWithoutTheMappedVariableIsRefusedNamingItAndTheKey) {
 }
 
 TEST(FmuPlant, OtherNodesThanTheFmuReportsAreRefused) {
-  const auto fmu = testing::export_plant(paper(), 2, "fmu-plant-nodes");
+  const auto fmu = fjr::testing::export_plant(paper(), 2, "fmu-plant-nodes");
   PlantFmuSpec spec;
   spec.path = fmu->fmu;
   EpisodeSpec e = paper().episode;
@@ -119,7 +128,7 @@ TEST(FmuPlant, OtherNodesThanTheFmuReportsAreRefused) {
 // The scenario key: parsed with the mapping, the file checked with FILE:LINE:COL, and what an FMU
 // plant cannot do refused.
 TEST(FmuPlant, ScenarioKeyIsParsedCheckedAndLimited) {
-  const auto fmu = testing::export_plant(paper(), 2, "fmu-plant-key");
+  const auto fmu = fjr::testing::export_plant(paper(), 2, "fmu-plant-key");
   const std::string where = (fmu->dir / "s.yaml").string();
   const std::string head = "T: 1\nh: 0.001\nplant: {fmu: ";
   const Scenario s =

@@ -4,6 +4,7 @@
 // every step the member's u_k is set on the FMU's input and DoStep is called from t_k = k h
 // with the scenario's h (zero-order hold); x1..x4 and the Gauss-Legendre node states are the
 // FMU's outputs. An FMU is native code run inside this process: it is trusted code.
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
