@@ -1,6 +1,6 @@
 // plant: {fmu: ...} over DDS: fjr-plant hosting the plant FMU exported from the scenario gives,
 // in a distributed `fjr run`, the bits, J and metrics of the built-in plant in-process (every
-// trace row). Domain ids 100 and 101 (CONTRIBUTING.md).
+// trace row). Domain ids 100 to 102 (CONTRIBUTING.md).
 #include <gtest/gtest.h>
 
 #include "dds_runs.hpp"
@@ -35,6 +35,24 @@ TEST(FmuPlant, Fmi3PlantFmuEnsembleInFjrPlantGivesTheBuiltInBits) {
   s.episode.members[1].gains[0] *= 0.9;
   s.episode.members[2].gains[3] *= 0.8;
   expect_distributed_fmu_plant_is_built_in(s, 3);
+}
+
+// The FMU really is the plant of the remote lane: exported from a stiffer robot (k = 40), it
+// gives the bits of the built-in plant with k = 40, which are not the nominal ones.
+TEST(FmuPlant, FjrPlantStepsTheFmuNotItsOwnPlant) {
+  Scenario stiff = paper(102);
+  stiff.episode.steps = 1000;
+  stiff.episode.plant.k = 40.0;
+  const auto fmu = export_plant(stiff, 2, "dds-fmu-stiff");
+  const RunResult stiff_built_in = in_process(stiff);
+  Scenario s = paper(102);
+  s.episode.steps = 1000;
+  const RunResult nominal = in_process(s);
+  s.plant_fmu.path = fmu->fmu;
+  const RunResult remote = distributed(s);
+  ASSERT_EQ(remote.out.members.at(0).status, Status::ok) << remote.out.members[0].reason;
+  expect_member_identical(stiff_built_in, remote, 0, 0);
+  EXPECT_FALSE(same_bits(nominal.out.members[0].J, remote.out.members[0].J));
 }
 
 }  // namespace
