@@ -107,7 +107,8 @@ void check_members(const Ctx& c, const Scenario& s) {
   }
 }
 
-// plant: {fmu: ...}: what an FMU plant cannot do is refused (docs/fmi.md, "An FMU as the plant").
+// plant: {fmu: ...}: what an FMU plant cannot do is refused (docs/fmi.md, "An FMU as the plant of a
+// lane").
 void check_plant_fmu(const Ctx& c, const Scenario& s, Use use) {
   if (!s.plant_fmu.enabled()) return;
   const EpisodeSpec& ep = s.episode;
