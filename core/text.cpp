@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <sstream>
 
 namespace fjr {
 
@@ -147,6 +148,13 @@ std::string one_line(const std::string& s) {
     }
   }
   return out;
+}
+
+std::string secs(double s) {
+  std::ostringstream o;
+  o.precision(3);
+  o << s;
+  return o.str();
 }
 
 }  // namespace fjr

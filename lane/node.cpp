@@ -65,13 +65,6 @@ std::string host_name() {
   return buf;
 }
 
-std::string secs(double s) {
-  std::ostringstream o;
-  o.precision(3);
-  o << s;
-  return o.str();
-}
-
 namespace {
 constexpr std::int64_t kStatusPeriodNs = 250'000'000;
 constexpr int kTickMs = 5;

@@ -38,4 +38,7 @@ std::optional<std::string> text_problem(std::string_view in);
 // are shown escaped (\n, \t, \x1b, \xff); valid UTF-8 stays as it is.
 std::string one_line(const std::string& s);
 
+// A duration in seconds as messages give it: 3 significant digits ("0.25", "10", "1e+03").
+std::string secs(double s);
+
 }  // namespace fjr

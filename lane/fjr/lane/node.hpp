@@ -22,6 +22,7 @@
 
 #include "fjr.h"
 #include "fjr/core/spec.hpp"
+#include "fjr/core/text.hpp"  // secs
 #include "fjr/dds/dds.hpp"
 #include "fjr/lane/lane.hpp"
 #include "fjr/lane/timeouts.hpp"
@@ -41,7 +42,6 @@ std::string host_name();
 inline std::string status_host(const std::string& host) {
   return safe_text(host, 63);
 }
-std::string secs(double s);  // 3 significant digits
 
 class Node {
  public:
