@@ -5,7 +5,8 @@ find_package(Threads REQUIRED)
 add_library(fjr_lane_logic STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/reference_window.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trace_chunker.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/realtime_plant.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/realtime_plant.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/claim_machine.cpp)
 target_include_directories(fjr_lane_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fjr_lane_logic PUBLIC fjr_core fjr_controller Threads::Threads)
 fjr_target_warnings(fjr_lane_logic)

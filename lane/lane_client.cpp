@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 
+#include "fjr/lane/claim_machine.hpp"
 #include "fjr/lane/node.hpp"
 #include "fjr/lane/resend_pacer.hpp"
 #include "fjr/wire/wire_convert.hpp"
@@ -36,6 +37,11 @@ std::int32_t parse_pid(const std::string& t) {
   std::int32_t v = 0;
   const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
   return ec == std::errc() && end == t.data() + t.size() && v > 0 ? v : 0;
+}
+
+// The index of a node role in kRoles (names::kLaneRoles' order, as ClaimMachine counts roles).
+std::size_t role_index(std::uint8_t role) {
+  return static_cast<std::size_t>(std::find(kRoles.begin(), kRoles.end(), role) - kRoles.begin());
 }
 
 std::int64_t to_ns(double s) {
@@ -89,13 +95,7 @@ struct LaneClient::Impl {
   std::mutex mu;
   std::condition_variable cv;
   EpisodeKey key{};
-  // Ownership: the answers to our claim, per role and participant.
-  struct Answer {
-    std::uint8_t kind = 0;  // ACK_CLAIMED / ACK_BUSY
-    LanePeer peer;
-    std::string detail;
-  };
-  std::map<std::uint8_t, std::map<std::string, Answer>> answers;
+  ClaimMachine* claiming = nullptr;             // the claim under way (claim()), fed by on_ack
   std::map<std::uint8_t, LaneNodeId> expected;  // expect(): the only process of a role
   std::function<void(const std::vector<LanePeer>&)> claimed_cb;
   bool claimed = false;
@@ -156,14 +156,14 @@ struct LaneClient::Impl {
         ignore(ignored.claim_answers, info);  // not the process we started
         return;
       }
-      Answer& an = answers[role][writer_prefix(info)];
-      an.kind = a.kind();
-      an.detail = kv.count("owner") ? kv["owner"] : detail;
-      an.peer.role = role;
-      an.peer.role_name = role_name(role);
-      an.peer.guid_prefix = writer_prefix(info);
-      an.peer.host = host;
-      an.peer.pid = pid;
+      if (claiming) {
+        ClaimNode n;
+        n.busy = a.kind() == wire::ACK_BUSY;
+        n.host = host;
+        n.pid = pid;
+        n.detail = kv.count("owner") ? kv["owner"] : detail;
+        claiming->answer(role_index(role), writer_prefix(info), n);
+      }
       cv.notify_all();
       return;
     }
@@ -280,10 +280,8 @@ struct LaneClient::Impl {
     ctl_w.write(c);
   }
 
-  // Under mu. Sends CONTROL_CLAIM until every role answered, then a little longer so that a
-  // second node of a role shows up; refuses busy nodes and two nodes of one role. The claim
-  // goes out at once and then at most every spec_resend_s (ResendPacer), however often the
-  // answers wake the wait.
+  // Under mu. The claim (ClaimMachine): Control(claim) until every role answered and the
+  // settle window ended; a refusal or a timeout releases whatever answered.
   ClaimResult claim(std::unique_lock<std::mutex>& lk, const Timeouts& t,
                     const std::function<std::string(Status&)>& check) {
     ClaimResult out;
@@ -291,48 +289,24 @@ struct LaneClient::Impl {
       for (auto r : kRoles) out.peers.push_back(peers[r]);
       return out;
     }
-    answers.clear();
-    const std::string lane_s = "lane " + std::to_string(lane);
     const std::string me = format_kv({{"host", host_name()}, {"pid", std::to_string(getpid())}});
-    const auto t0 = std::chrono::steady_clock::now();
-    auto elapsed = [&] {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
-    double all_at = -1;
-    ResendPacer pacer(to_ns(t.spec_resend_s));
+    ClaimMachine m(lane, ClaimTimes{t.claim_settle_s, t.ready_s, t.spec_resend_s}, monotonic_ns());
+    claiming = &m;
+    struct Unset {  // on every way out, exceptions included
+      ClaimMachine*& p;
+      ~Unset() { p = nullptr; }
+    } unset{claiming};
     auto fail = [&](Status st, const std::string& why) {
       send_claim_control(wire::CONTROL_RELEASE, "refused");
-      answers.clear();
       out.status = st;
       out.error = why;
       return out;
     };
     for (;;) {
-      // Two participants answering for one role: refused, both named.
-      for (auto r : kRoles) {
-        auto it = answers.find(r);
-        if (it == answers.end() || it->second.size() < 2) continue;
-        std::string who;
-        for (const auto& [pre, an] : it->second)
-          who += (who.empty() ? "" : "; ") + (an.kind == wire::ACK_CLAIMED
-                                                  ? peer_text(an.peer)
-                                                  : "GUID prefix " + pre + ", " + an.detail);
-        return fail(Status::rejected, std::to_string(it->second.size()) + " " + role_name(r) +
-                                          " nodes answer on " + lane_s + " (" + who +
-                                          "): refused, stop all but one");
-      }
-      for (auto r : kRoles) {
-        auto it = answers.find(r);
-        if (it == answers.end()) continue;
-        for (const auto& [pre, an] : it->second)
-          if (an.kind == wire::ACK_BUSY)
-            return fail(Status::rejected, lane_s + " is busy: its " + role_name(r) +
-                                              " (GUID prefix " + pre + ") is " + an.detail);
-      }
-      const bool all =
-          std::all_of(kRoles.begin(), kRoles.end(), [&](auto r) { return answers.count(r) != 0; });
-      if (all && all_at < 0) all_at = elapsed();
-      if (all && elapsed() - all_at >= t.claim_settle_s) break;
+      const std::int64_t now = monotonic_ns();
+      const ClaimMachine::Action a = m.step(now);
+      if (a.what == ClaimMachine::Do::refuse) return fail(Status::rejected, a.text);
+      if (a.what == ClaimMachine::Do::claimed) break;
       if (check) {
         Status st = Status::peer_lost;
         lk.unlock();
@@ -340,30 +314,22 @@ struct LaneClient::Impl {
         lk.lock();
         if (!r.empty()) return fail(st, r);
       }
-      if (elapsed() > t.ready_s) {
-        std::string missing;
-        for (auto r : kRoles)
-          if (!answers.count(r)) missing += std::string(missing.empty() ? "" : ", ") + role_name(r);
-        return fail(Status::timeout, "no answer to the claim from the " + missing + " of " +
-                                         lane_s + " within " + secs(t.ready_s) + " s");
-      }
-      const std::int64_t now = monotonic_ns();
-      if (pacer.due(now)) {
+      if (a.what == ClaimMachine::Do::timeout) return fail(Status::timeout, a.text);
+      if (a.what == ClaimMachine::Do::send_claim) {
         send_claim_control(wire::CONTROL_CLAIM, me);
-        pacer.sent(now);
         ++sent.claims;
       }
-      // Until the next claim is due, the settle window ends or the timeout, unless an answer
-      // comes first.
-      double wake_s = static_cast<double>(pacer.next_ns(now) - now) * 1e-9;
-      if (all_at >= 0) wake_s = std::min(wake_s, all_at + t.claim_settle_s - elapsed());
-      wake_s = std::min(wake_s, t.ready_s - elapsed() + 1e-3);
-      cv.wait_for(lk, std::chrono::duration<double>(std::max(wake_s, 1e-3)));
+      cv.wait_for(lk, std::chrono::nanoseconds(a.wake_ns - now));
     }
     peers.clear();
-    for (auto r : kRoles) {
-      peers[r] = answers[r].begin()->second.peer;
-      out.peers.push_back(peers[r]);
+    for (std::size_t i = 0; i < kRoles.size(); ++i) {
+      LanePeer& p = peers[kRoles[i]];
+      p.role = kRoles[i];
+      p.role_name = role_name(kRoles[i]);
+      p.guid_prefix = m.prefix(i);
+      p.host = m.node(i).host;
+      p.pid = m.node(i).pid;
+      out.peers.push_back(p);
     }
     seen.clear();
     claimed = true;
@@ -371,26 +337,50 @@ struct LaneClient::Impl {
     return out;
   }
 
+  // One episode's run (run()): what its phases share.
+  struct Episode {
+    const EpisodeSpec& spec;
+    const ClientRunOptions& o;
+    std::size_t B;
+    std::string lane_s;
+    std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+    Status abort_status = Status::peer_lost;
+    double elapsed() const {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  };
+
   EpisodeOutcome run(const EpisodeSpec& spec, const TraceSink& sink, const ClientRunOptions& o,
                      ClientRunStats* stats) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::size_t B = spec.members.size();
-    const std::string lane_s = "lane " + std::to_string(lane);
-    const Timeouts& t = o.timeouts;
-    auto elapsed = [&] {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
+    Episode e{spec, o, spec.members.size(), "lane " + std::to_string(lane)};
     wire::EpisodeSpec w;
     try {
       to_wire(spec, w);
-    } catch (const WireError& e) {
-      return failed_outcome(B, Status::invalid_input, std::string("episode spec: ") + e.what());
+    } catch (const WireError& err) {
+      return failed_outcome(e.B, Status::invalid_input, std::string("episode spec: ") + err.what());
     }
     std::unique_lock<std::mutex> lk(mu);
     if (!claimed) {
-      ClaimResult c = claim(lk, t, o.check);
-      if (!c.ok()) return failed_outcome(B, c.status, c.error);
+      ClaimResult c = claim(lk, o.timeouts, o.check);
+      if (!c.ok()) return failed_outcome(e.B, c.status, c.error);
     }
+    begin_episode(e, sink, w);
+    if (auto failed = ready_barrier(lk, e, w)) return *failed;
+    const double ready_s = e.elapsed();
+    if (o.progress) *o.progress << "fjr: " << e.lane_s << " ready in " << secs(ready_s) << " s\n";
+    if (auto failed = step_until_result(lk, e)) return *failed;
+    if (plant_failed()) return plant_failure(lk, e);
+    return collect(lk, e, sink, stats, ready_s);
+  }
+
+  // A real-time plant that failed (deadline missed, watchdog) ends the episode itself.
+  bool plant_failed() const { return plant_result && plant_result->status() != wire::STATUS_OK; }
+
+  // Under mu: the episode's key and a clean slate, and its spec on the wire.
+  void begin_episode(const Episode& e, const TraceSink& sink, wire::EpisodeSpec& w) {
+    const ClientRunOptions& o = e.o;
+    const Timeouts& t = o.timeouts;
+    const std::size_t B = e.B;
     key = EpisodeKey{lane, nonce, ++episode};
     episode_t0_ns = monotonic_ns();
     ready.clear();
@@ -413,28 +403,38 @@ struct LaneClient::Impl {
     w.trace().every(w.trace().members().empty() ? 0u : static_cast<std::uint32_t>(o.trace_every));
     w.step_timeout_s(t.step_s);
     w.observers(static_cast<std::uint32_t>(std::max(0, o.observers)));
+  }
 
-    Status abort_status = Status::peer_lost;
-    auto check = [&]() -> std::string {
-      if (!rejected.empty()) {
-        abort_status = Status::rejected;
-        return rejected;
-      }
-      if (!stopping.empty()) {
-        abort_status = Status::peer_lost;
-        return stopping;
-      }
-      if (!o.check) return "";
-      lk.unlock();
-      std::string r = o.check(abort_status);
-      lk.lock();
-      return r;
-    };
-    auto abort_with = [&](Status st, const std::string& reason) {
-      send_control(wire::CONTROL_ABORT, reason);
-      return failed_outcome(B, st, reason);
-    };
+  // Under mu: the nodes' rejection or stopping, then the caller's check (lk released meanwhile);
+  // the reason, and e.abort_status, or "".
+  std::string episode_check(std::unique_lock<std::mutex>& lk, Episode& e) {
+    if (!rejected.empty()) {
+      e.abort_status = Status::rejected;
+      return rejected;
+    }
+    if (!stopping.empty()) {
+      e.abort_status = Status::peer_lost;
+      return stopping;
+    }
+    if (!e.o.check) return "";
+    lk.unlock();
+    std::string r = e.o.check(e.abort_status);
+    lk.lock();
+    return r;
+  }
+  EpisodeOutcome abort_with(const Episode& e, Status st, const std::string& reason) {
+    send_control(wire::CONTROL_ABORT, reason);
+    return failed_outcome(e.B, st, reason);
+  }
 
+  // Under mu: the ready barrier. A failed outcome, or nothing when every node is ready.
+  std::optional<EpisodeOutcome> ready_barrier(std::unique_lock<std::mutex>& lk, Episode& e,
+                                              wire::EpisodeSpec& w) {
+    const ClientRunOptions& o = e.o;
+    const Timeouts& t = o.timeouts;
+    const std::size_t B = e.B;
+    const std::string& lane_s = e.lane_s;
+    auto elapsed = [&e] { return e.elapsed(); };
     // The ready barrier: the spec at once, then again every spec_resend_s (100 ms) until all
     // three nodes are ready; the acks that wake the wait do not make it go out sooner.
     const std::size_t observers = static_cast<std::size_t>(std::max(0, o.observers));
@@ -443,7 +443,7 @@ struct LaneClient::Impl {
            !std::all_of(kRoles.begin(), kRoles.end(), [&](auto r) { return ready.count(r); })) {
       if (!refused.empty())
         return failed_outcome(B, Status::invalid_input, "lane refused the episode: " + refused);
-      if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
+      if (std::string r = episode_check(lk, e); !r.empty()) return abort_with(e, e.abort_status, r);
       if (elapsed() > t.ready_s) {
         std::string missing;
         for (auto r : kRoles)
@@ -452,8 +452,9 @@ struct LaneClient::Impl {
           missing += std::string(missing.empty() ? "" : ", ") +
                      std::to_string(observers - observers_ready.size()) + " of " +
                      std::to_string(observers) + " observers (dds.observers)";
-        return abort_with(Status::timeout, "no Ack(ready) from the " + missing + " of " + lane_s +
-                                               " within " + secs(t.ready_s) + " s");
+        return abort_with(e, Status::timeout,
+                          "no Ack(ready) from the " + missing + " of " + lane_s + " within " +
+                              secs(t.ready_s) + " s");
       }
       const std::int64_t now = monotonic_ns();
       if (pacer.due(now)) {
@@ -465,9 +466,16 @@ struct LaneClient::Impl {
                                      t.ready_s - elapsed() + 1e-3);
       cv.wait_for(lk, std::chrono::duration<double>(std::max(wake_s, 1e-3)));
     }
-    const double ready_s = elapsed();
-    if (o.progress) *o.progress << "fjr: " << lane_s << " ready in " << secs(ready_s) << " s\n";
+    return std::nullopt;
+  }
 
+  // Under mu: START, then the steps until the result (or a real-time plant's failure). A failed
+  // outcome, or nothing.
+  std::optional<EpisodeOutcome> step_until_result(std::unique_lock<std::mutex>& lk, Episode& e) {
+    const EpisodeSpec& spec = e.spec;
+    const ClientRunOptions& o = e.o;
+    const Timeouts& t = o.timeouts;
+    const std::string& lane_s = e.lane_s;
     // START names the pinned peers: from now on each node takes per-step samples only from them.
     LanePins pins;
     pins.plant = pin(wire::ROLE_PLANT);
@@ -479,20 +487,17 @@ struct LaneClient::Impl {
     std::int64_t last_step_seen = -1;
     std::int64_t last_change_ns = monotonic_ns();
     std::int64_t next_report = std::max<std::int64_t>(1, spec.steps / 10);
-    const bool realtime = spec.pacing.mode == PacingMode::realtime;
-    // A real-time plant that failed (deadline missed, watchdog) ends the episode itself.
-    auto plant_failed = [&] { return plant_result && plant_result->status() != wire::STATUS_OK; };
     auto resends_now = [&] {
       std::uint64_t n = 0;
-      for (const auto& [r, e] : seen) n += e.counters.resends();
+      for (const auto& [role, sn] : seen) n += sn.counters.resends();
       return n;
     };
     std::uint64_t resends_reported = resends_now();
     while ((!result && !plant_failed()) || !rejected.empty()) {
-      if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
+      if (std::string r = episode_check(lk, e); !r.empty()) return abort_with(e, e.abort_status, r);
       cv.wait_for(lk, std::chrono::milliseconds(10));
       if ((result || plant_failed()) && rejected.empty()) break;
-      if (std::string r = check(); !r.empty()) return abort_with(abort_status, r);
+      if (std::string r = episode_check(lk, e); !r.empty()) return abort_with(e, e.abort_status, r);
       const std::int64_t now = monotonic_ns();
       if (progress_step < 0 && std::chrono::steady_clock::now() - last_start >
                                    std::chrono::duration<double>(t.start_resend_s)) {
@@ -518,31 +523,42 @@ struct LaneClient::Impl {
         auto it = seen.find(r);
         if (it != seen.end() &&
             static_cast<double>(now - it->second.last_ns) * 1e-9 > t.status_loss_s) {
-          return abort_with(Status::peer_lost, std::string(role_name(r)) + " of " + lane_s + " (" +
-                                                   peer_text(peers[r]) +
-                                                   ") lost: no lane status for " +
-                                                   secs(t.status_loss_s) + " s");
+          return abort_with(e, Status::peer_lost,
+                            std::string(role_name(r)) + " of " + lane_s + " (" +
+                                peer_text(peers[r]) + ") lost: no lane status for " +
+                                secs(t.status_loss_s) + " s");
         }
       }
       if (static_cast<double>(now - last_change_ns) * 1e-9 > t.client_step_s()) {
         // The nodes end the episode themselves after dds.step_timeout without progress; the
         // client waits client_step_margin_s longer for their report before it gives up.
-        return abort_with(Status::timeout,
+        return abort_with(e, Status::timeout,
                           "no progress on " + lane_s + " for " + secs(t.client_step_s()) +
                               " s: dds.step_timeout = " + secs(t.step_s) +
                               " s, and no node reported it within " + secs(t.client_step_margin_s) +
                               " s more (last step " + std::to_string(last_step_seen) + ")");
       }
     }
-    if (plant_failed()) {
-      const wire::EpisodeResult pr = *plant_result;
-      send_control(wire::CONTROL_STOP, wire_text(pr.reason()));
-      lk.unlock();
-      EpisodeOutcome out = failed_outcome(B, status_from_wire(pr.status()), wire_text(pr.reason()));
-      out.timing = from_wire(pr.timing());
-      out.wall_s = elapsed();
-      return out;
-    }
+    return std::nullopt;
+  }
+
+  // Under mu: a real-time plant's failure ends the episode (STOP to the others).
+  EpisodeOutcome plant_failure(std::unique_lock<std::mutex>& lk, const Episode& e) {
+    const wire::EpisodeResult pr = *plant_result;
+    send_control(wire::CONTROL_STOP, wire_text(pr.reason()));
+    lk.unlock();
+    EpisodeOutcome out = failed_outcome(e.B, status_from_wire(pr.status()), wire_text(pr.reason()));
+    out.timing = from_wire(pr.timing());
+    out.wall_s = e.elapsed();
+    return out;
+  }
+
+  // Under mu: the trace chunks, the members' results and the episode's numbers.
+  EpisodeOutcome collect(std::unique_lock<std::mutex>& lk, Episode& e, const TraceSink& sink,
+                         ClientRunStats* stats, double ready_s) {
+    const Timeouts& t = e.o.timeouts;
+    const std::string& lane_s = e.lane_s;
+    const bool realtime = e.spec.pacing.mode == PacingMode::realtime;
     // The trace chunks of the episode (reliable; they may arrive just after the result).
     const std::uint32_t want = result->trace_chunks();
     const auto tdead = std::chrono::steady_clock::now() +
@@ -551,7 +567,7 @@ struct LaneClient::Impl {
     while ((chunks.size() < want || (realtime && !plant_result)) && rejected.empty() &&
            std::chrono::steady_clock::now() < tdead)
       cv.wait_for(lk, std::chrono::milliseconds(10));
-    if (!rejected.empty()) return abort_with(Status::rejected, rejected);
+    if (!rejected.empty()) return abort_with(e, Status::rejected, rejected);
     std::optional<TimingSummary> timing;
     if (plant_result) timing = from_wire(plant_result->timing());
     EpisodeOutcome out;
@@ -600,7 +616,7 @@ struct LaneClient::Impl {
           sink(c.first, row);
           ++rows;
         }
-    out.wall_s = elapsed();
+    out.wall_s = e.elapsed();
     if (stats) {
       stats->ready_s = ready_s;
       stats->loop_wall_s = static_cast<double>(r.wall_ns()) * 1e-9;

@@ -85,7 +85,7 @@ endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/realtime_tests.cmake)
 
 # The DDS-free pieces of the lane protocol (labelled unit: no participant is created).
-add_executable(test_lane_logic test_lane_logic.cpp test_malformed_log.cpp)
+add_executable(test_lane_logic test_lane_logic.cpp test_malformed_log.cpp test_claim_machine.cpp)
 target_link_libraries(test_lane_logic PRIVATE fjr_lane_logic fjr_wire fjr_dds fjr_runtime GTest::gtest GTest::gtest_main)
 fjr_target_warnings(test_lane_logic)
 gtest_discover_tests(test_lane_logic DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS unit)
