@@ -312,6 +312,23 @@ struct DistributedEvaluator::Impl {
     return parts;
   }
 
+  // One run of a lane's client: the timing sums.
+  void count_run(const ClientRunStats& cs, const EpisodeOutcome& o, bool rerun) {
+    std::lock_guard<std::mutex> g(lanes_mu);
+    ++runs;
+    if (rerun) ++reruns;
+    sum_ready_s += cs.ready_s;
+    sum_loop_s += cs.loop_wall_s;
+    if (cs.step_median_ns > 0) step_median_ns.push_back(cs.step_median_ns);
+    sum_wall_s += o.wall_s;
+  }
+  void mark_dead(Lane& lane, const std::string& why) {
+    std::lock_guard<std::mutex> g(lanes_mu);
+    lane.dead = true;
+    lane.dead_since_ns = monotonic_ns();
+    lane.dead_reason = why;
+  }
+
   std::vector<EpisodeOutcome> run(const std::vector<EpisodeSpec>& eps) {
     const std::size_t n = eps.size();
     std::vector<EpisodeOutcome> out(n);
@@ -348,15 +365,7 @@ struct DistributedEvaluator::Impl {
               ")");
         ClientRunStats cs;
         EpisodeOutcome o = lane->client->run(parts[i].spec, {}, run_options(lane->id), &cs);
-        {
-          std::lock_guard<std::mutex> g(lanes_mu);
-          ++runs;
-          if (rerun) ++reruns;
-          sum_ready_s += cs.ready_s;
-          sum_loop_s += cs.loop_wall_s;
-          if (cs.step_median_ns > 0) step_median_ns.push_back(cs.step_median_ns);
-          sum_wall_s += o.wall_s;
-        }
+        count_run(cs, o, rerun);
         lk.lock();
         --inflight;
         std::string why;
@@ -377,12 +386,7 @@ struct DistributedEvaluator::Impl {
           continue;
         }
         // The lane failed: it is dead; the work goes back to the queue if it may run again.
-        {
-          std::lock_guard<std::mutex> g(lanes_mu);
-          lane->dead = true;
-          lane->dead_since_ns = monotonic_ns();
-          lane->dead_reason = why;
-        }
+        mark_dead(*lane, why);
         log("lane " + std::to_string(lane->id) + " failed: " + why);
         last_reason[i] = "lane " + std::to_string(lane->id) + ": " + why;
         if (attempts[i] < opt.max_attempts) {

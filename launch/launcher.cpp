@@ -25,6 +25,7 @@
 #include "fjr/lane/lane_watch.hpp"
 #include "fjr/lane/node.hpp"
 #include "fjr/launch/children.hpp"
+#include "fjr/launch/lane_launch.hpp"
 #include "fjr/ros2/mirror.hpp"
 #include "fjr/wire/wire_convert.hpp"
 
@@ -129,6 +130,295 @@ std::vector<std::string> scheduling_flags(const PacingSpec& p, bool plant) {
   return f;
 }
 
+// The lane's numbers after the episode: the client's (ClientRunStats) and summary.json's
+// `transport` entry (hosts, transports, ready and step times, every node's counters).
+void fill_stats(LaunchStats& st_out, const ClientRunStats& cs, LaneWatch& watch,
+                const ClientIgnored& ignored, const LaneRoles& lr, const DdsOptions& dds,
+                std::uint32_t lane, double attach_s, std::uint64_t malformed) {
+  st_out.ready_s = cs.ready_s;
+  st_out.loop_wall_s = cs.loop_wall_s;
+  st_out.steps_done = cs.steps_done;
+  st_out.step_median_ns = cs.step_median_ns;
+  st_out.step_p99_ns = cs.step_p99_ns;
+  st_out.trace_rows = cs.trace_rows;
+  st_out.controller_resends = cs.controller_counters.resends();
+  st_out.controller_stale = cs.controller_counters.stale();
+  st_out.controller_duplicates = cs.controller_counters.duplicate();
+  const StepTimes st = watch.step_times();
+  nlohmann::json nodes = nlohmann::json::array();
+  std::set<std::string> hosts;
+  for (const char* r : kRoles) {
+    nlohmann::json j = {{"role", r}, {"external", lr.is_external(r)}};
+    if (auto n = watch.node(r); n && n->trusted) {
+      j["host"] = n->host;
+      j["pid"] = n->pid;
+      j["version"] = n->version;
+      j["counters_since_start"] = counters_json(n->counters);
+      hosts.insert(n->host);
+    } else {
+      j["host"] = nullptr;
+    }
+    if (r == names::kController && cs.steps_done > 0)
+      j["counters_episode"] = counters_json(cs.controller_counters);
+    nodes.push_back(std::move(j));
+  }
+  st_out.transport = {
+      {"lane", lane},
+      {"hosts", nlohmann::json(std::vector<std::string>(hosts.begin(), hosts.end()))},
+      {"transports", transports_json(dds)},
+      {"network", describe_network(dds)},
+      {"attach_s", attach_s},
+      {"ready_s", cs.ready_s},
+      {"steps", cs.steps_done},
+      {"step_time_us", st.blocks ? nlohmann::json{{"median", st.median_us},
+                                                  {"p99", st.p99_us},
+                                                  {"blocks", st.blocks},
+                                                  {"what",
+                                                   "per step, over blocks of 32 steps between the "
+                                                   "controller's progress acks"}}
+                                 : nlohmann::json(nullptr)},
+      {"nodes", std::move(nodes)},
+      {"ignored", ignored_json(ignored, watch.ignored())},
+      {"malformed", malformed}};
+}
+
+// Resends climbing (loss, a slow peer): a warning once a second while they do.
+class ResendWarning {
+ public:
+  explicit ResendWarning(std::string lane_s)
+      : lane_s_(std::move(lane_s)), next_ns_(monotonic_ns() + 1'000'000'000) {}
+  void check(LaneWatch& watch, std::int64_t now, std::ostream& progress) {
+    if (now < next_ns_) return;
+    next_ns_ = now + 1'000'000'000;
+    std::uint64_t total = 0;
+    std::string who;
+    for (const char* r : kRoles)
+      if (auto n = watch.node(r)) {
+        total += n->counters.resends();
+        if (n->counters.resends() > 0)
+          who += (who.empty() ? "" : ", ") + std::string(r) + " " +
+                 std::to_string(n->counters.resends());
+      }
+    if (known_ && total >= before_ + kResendWarnPerSecond)
+      progress << "fjr: " << lane_s_ << ": warning: " << total - before_
+               << " step messages re-sent in the last second (since start: " << who
+               << "): packet loss or a slow peer\n"
+               << std::flush;
+    before_ = total;
+    known_ = true;
+  }
+
+ private:
+  std::string lane_s_;
+  std::int64_t next_ns_;
+  std::uint64_t before_ = 0;
+  bool known_ = false;
+};
+
+// During the episode: an external node that announced it is stopping, or has been silent for
+// loss_s, ends it (st peer_lost); "" while they are all there.
+std::string external_lost(LaneWatch& watch, const std::vector<std::string>& external,
+                          std::uint32_t lane, std::int64_t now, double loss_s, Status& st) {
+  for (const auto& e : external) {
+    const auto n = watch.node(e);
+    if (!n) continue;
+    st = Status::peer_lost;
+    if (n->state == wire::LANE_STOPPING)
+      return "external " + describe_node(*n, lane) +
+             " announced that it is stopping during the episode";
+    if (static_cast<double>(now - n->last_ns) * 1e-9 > loss_s)
+      return "external " + describe_node(*n, lane) + " lost: no lane status for " + secs(loss_s) +
+             " s";
+  }
+  return "";
+}
+
+// The external roles that are not in `attached`, "plant, controller".
+std::string missing_of(const std::vector<std::string>& external,
+                       const std::map<std::string, SeenNode>& attached) {
+  std::string m;
+  for (const auto& e : external)
+    if (!attached.count(e)) m += (m.empty() ? "" : ", ") + e;
+  return m;
+}
+
+// Ready: every external role announces itself (not stopping, heard within loss_s) before
+// `until`; the client then claims them with the launcher's own nodes (LaneClient::run), and a
+// node that serves another client is refused with that client named. Returns "" when every one
+// did (in `attached`), else the reason and st: own_check's, or a timeout naming the missing.
+std::string attach_external(LaneWatch& watch, const std::vector<std::string>& external,
+                            std::uint32_t lane, const DdsOptions& dds, const DdsConfig& d,
+                            std::chrono::steady_clock::time_point t0,
+                            const std::function<std::string(Status&)>& own_check,
+                            std::map<std::string, SeenNode>& attached, Status& st) {
+  const double loss_s = timeouts_of(d).status_loss_s;
+  const auto until = t0 + std::chrono::duration<double>(d.ready_timeout_s);
+  for (;;) {
+    attached.clear();
+    for (const auto& e : external) {
+      const auto n = watch.node(e);
+      if (n && n->state != wire::LANE_STOPPING &&
+          static_cast<double>(monotonic_ns() - n->last_ns) * 1e-9 < loss_s)
+        attached[e] = *n;
+    }
+    st = Status::peer_lost;
+    if (std::string why = own_check(st); !why.empty()) return why;
+    if (attached.size() == external.size()) return "";
+    if (std::chrono::steady_clock::now() > until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  st = Status::timeout;
+  return "no external " + missing_of(external, attached) + " announced itself on lane " +
+         std::to_string(lane) + " within dds.ready_timeout = " + secs(d.ready_timeout_s) +
+         " s (is it running with --lane " + std::to_string(lane) + " --domain " +
+         std::to_string(dds.domain_id) + " and reachable? " + describe_network(dds) + ")";
+}
+
+// Per node: the scheduling flags, and the controller's extras (test hooks, trace history).
+std::function<std::vector<std::string>(const std::string&)> node_extras(
+    const EpisodeSpec& ep, const LaunchOptions& opt,
+    const std::vector<std::uint32_t>& trace_members, int trace_every) {
+  return [&ep, &opt, trace_every, members = trace_members.size()](const std::string& role) {
+    std::vector<std::string> a = scheduling_flags(ep.pacing, role == names::kPlant);
+    if (role != names::kController) return a;
+    a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
+    // The trace writer keeps this episode's whole trace for a late recorder (bounded, as the
+    // trace itself, by trace_max_bytes).
+    if (trace_every > 0 && members > 0) {
+      const std::int64_t chunks = trace_chunks_of(ep.steps, trace_every, members);
+      if (chunks > kMinTraceHistoryChunks)
+        a.insert(a.end(), {"--trace-history", std::to_string(chunks)});
+    }
+    return a;
+  };
+}
+
+// The first failed member's reason, and the samples ignored from participants that are not
+// the lane's nodes.
+void report_episode(const EpisodeOutcome& out, const ClientIgnored& ig, std::uint64_t watched,
+                    const std::string& lane_s, double elapsed_s, std::ostream& progress) {
+  for (const auto& m : out.members)
+    if (m.status != Status::ok && !m.reason.empty()) {
+      progress << "fjr: " << lane_s << ": " << to_string(m.status) << ": " << m.reason << " (after "
+               << elapsed_s << " s)\n"
+               << std::flush;
+      break;
+    }
+  if (ig.total() + watched > 0)
+    progress << "fjr: " << lane_s
+             << ": ignored samples from participants that are not the lane's nodes ("
+             << ignored_text(ig, watched) << ")\n"
+             << std::flush;
+}
+
+// The lane is the processes started here (and the external nodes that answer the claim): a
+// claim answer or a status from any other process is ignored and counted.
+void expect_children(LaneClient& client, LaneWatch& watch, const std::vector<Child>& children) {
+  const std::string here = host_name();
+  for (const auto& c : children) {
+    const std::uint8_t role = wire_role_of(c.node);
+    client.expect(role, LaneNodeId{here, c.pid});
+    watch.expect(role, here, c.pid);
+  }
+}
+
+// A stop signal (st timeout) or a child that exited (st peer_lost) ends the launch: the reason;
+// "" otherwise.
+std::string children_check(std::vector<Child>& children, std::uint32_t lane, Status& st) {
+  if (stop_requested()) {
+    st = Status::timeout;
+    const int sig = stop_signal();
+    const char* n = sig ? sigabbrev_np(sig) : nullptr;
+    return "interrupted by signal " + std::to_string(sig) +
+           (n ? std::string(" (SIG") + n + ")" : "");
+  }
+  poll_children(children);
+  for (const auto& c : children)
+    if (c.exited) {
+      st = Status::peer_lost;
+      return describe_exit_during_episode(c, lane);
+    }
+  return "";
+}
+
+ClientRunOptions client_options(const DdsConfig& d, const std::vector<std::uint32_t>& trace_members,
+                                int trace_every, std::ostream& progress) {
+  ClientRunOptions co;
+  co.timeouts = timeouts_of(d);
+  co.observers = d.observers;
+  co.trace_members = trace_members;
+  co.trace_every = trace_every;
+  co.progress = &progress;
+  return co;
+}
+
+// The ROS 2 mirror (dds.ros2_mirror, docs/ros2.md), or none. It is fed from the trace sink
+// (mirrored): the rows of member 0 as the lane client hands them over, after the controller
+// computed and sent them. It reads them and nothing else, so the lane's lock-step path and the
+// run's bits are the same with it as without it. Its participant starts now, so that ROS 2
+// tools discover it while the episode runs.
+std::unique_ptr<ros2::Mirror> start_mirror(const Scenario& s, const DdsOptions& dds,
+                                           std::ostream& progress) {
+  if (!s.dds.ros2_mirror) return nullptr;
+  ros2::MirrorOptions mo;
+  mo.dds = dds;
+  mo.dds.domain_id = ros2::domain_id(s.dds.ros2.domain);
+  mo.dds.security.clear();
+  mo.dds.security_role.clear();
+  mo.dds.guid_prefix.clear();
+  mo.ns = s.dds.ros2.ns;
+  mo.h_ns = s.episode.h_ns;
+  mo.subscribers = s.dds.ros2.subscribers;
+  mo.wait_s = s.dds.ready_timeout_s;
+  auto mirror = std::make_unique<ros2::Mirror>(mo);
+  progress << "fjr: ROS 2 mirror: " << mirror->describe() << "\n";
+  return mirror;
+}
+
+TraceSink mirrored(const TraceSink& sink, ros2::Mirror* mirror) {
+  if (!mirror) return sink;
+  return [sink, mirror](std::uint32_t m, const TraceRow& r) {
+    if (sink) sink(m, r);
+    if (m == 0) mirror->publish(r);
+  };
+}
+
+// What the ROS 2 mirror published, one line.
+void report_mirror(const ros2::MirrorStats& ms, std::ostream& progress) {
+  progress << "fjr: ROS 2 mirror: " << ms.rows << " steps published to " << ms.subscribers
+           << " subscriber(s)"
+           << (ms.waited_out ? " (fewer than dds.ros2.subscribers within dds.ready_timeout)" : "")
+           << (ms.ack_timeouts ? ", " + std::to_string(ms.ack_timeouts) +
+                                     " acknowledgment wait(s) of 1 s ran out"
+                               : std::string())
+           << (ms.subscribers > 0 && !ms.last_acknowledged
+                   ? " (the last rows are not acknowledged: a subscriber left?)"
+                   : "")
+           << "\n"
+           << std::flush;
+}
+
+// Every node's counters after the episode: waits (up to 0.6 s) for one more status
+// announcement of each live node (they come every 0.25 s); a node silent for a second already
+// (stopped, hung) is not waited for.
+void wait_last_status(LaneWatch& watch) {
+  std::map<std::string, std::uint64_t> heard_before;
+  for (const char* r : kRoles)
+    if (auto n = watch.node(r)) heard_before[r] = n->heard;
+  const auto cdead = std::chrono::steady_clock::now() + std::chrono::milliseconds(600);
+  for (;;) {
+    bool all = true;
+    for (const char* r : kRoles) {
+      auto n = watch.node(r);
+      if (n && n->state != wire::LANE_STOPPING && n->heard <= heard_before[r] &&
+          monotonic_ns() - n->last_ns < 1'000'000'000)
+        all = false;
+    }
+    if (all || std::chrono::steady_clock::now() > cdead) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
 }  // namespace
 
 EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
@@ -137,45 +427,14 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
                                LaunchStats* stats) {
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
-  // Bad security files stop the run before any node starts (each node checks its own too).
-  if (!dds.security.empty())
-    for (std::string_view role :
-         {names::kPlant, names::kReference, names::kController, names::kLauncher})
-      check_security_files(dds.security, std::string(role));
+  check_lane_security(dds, names::kLauncher);
   clean_stale_shm();  // leftovers of killed processes never break this run
 
-  // The ROS 2 mirror (dds.ros2_mirror, docs/ros2.md) is fed from the trace sink: the rows of
-  // member 0 as the lane client hands them over, after the controller computed and sent them.
-  // It reads them and nothing else, so the lane's lock-step path and the run's bits are the
-  // same with it as without it. Its participant starts now, so that ROS 2 tools discover it
-  // while the episode runs.
-  std::unique_ptr<ros2::Mirror> mirror;
-  if (s.dds.ros2_mirror) {
-    ros2::MirrorOptions mo;
-    mo.dds = dds;
-    mo.dds.domain_id = ros2::domain_id(s.dds.ros2.domain);
-    mo.dds.security.clear();
-    mo.dds.security_role.clear();
-    mo.dds.guid_prefix.clear();
-    mo.ns = s.dds.ros2.ns;
-    mo.h_ns = s.episode.h_ns;
-    mo.subscribers = s.dds.ros2.subscribers;
-    mo.wait_s = s.dds.ready_timeout_s;
-    mirror = std::make_unique<ros2::Mirror>(mo);
-    progress << "fjr: ROS 2 mirror: " << mirror->describe() << "\n";
-  }
-  const TraceSink run_sink = !mirror ? sink : TraceSink([&](std::uint32_t m, const TraceRow& r) {
-    if (sink) sink(m, r);
-    if (m == 0) mirror->publish(r);
-  });
+  std::unique_ptr<ros2::Mirror> mirror = start_mirror(s, dds, progress);
+  const TraceSink run_sink = mirrored(sink, mirror.get());
 
-  auto is_external = [&](const std::string& r) {
-    return std::find(s.dds.external.begin(), s.dds.external.end(), r) != s.dds.external.end();
-  };
-  std::vector<std::string> names, external;
-  for (const char* r : kRoles) (is_external(r) ? external : names).push_back(r);
-  std::vector<std::string> exes;
-  for (const auto& n : names) exes.push_back(find_node("fjr-" + n, opt.node_dir));
+  const LaneRoles lr = lane_roles(s, opt.node_dir);
+  const std::vector<std::string>& external = lr.external;
 
   // The run's own partitions (scope) and the nodes' owner: this launcher's participant, whose
   // GUID Fast DDS fixes before it is enabled (docs/wire.md, "Who a lane obeys"). With an
@@ -188,16 +447,9 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
   // With DDS-Security the plugins adjust the GUID prefix when the participant is enabled, so
   // the nodes are not told an owner: they are free-standing in the run's scope and the client
   // claims them (authentication already keeps other participants out).
-  std::vector<std::string> args = {"--lane", std::to_string(opt.lane)};
-  if (!scope.empty()) {
-    args.push_back("--scope");
-    args.push_back(scope);
-  }
-  if (dds.security.empty()) {
-    args.push_back("--owner");
-    args.push_back(p.prefix_hex());
-  }
-  for (auto& f : node_flags(dds, opt.verbose_nodes)) args.push_back(f);
+  const std::vector<std::string> args =
+      lane_node_args(opt.lane, scope, dds.security.empty() ? p.prefix_hex() : "",
+                     node_flags(dds, opt.verbose_nodes));
 
   SignalScope signals;
   std::vector<Child> children;
@@ -209,263 +461,68 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   try {
-    std::string started;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      Child c;
-      c.node = names[i];
-      std::vector<std::string> a = args;
-      {
-        const auto f = scheduling_flags(s.episode.pacing, names[i] == names::kPlant);
-        a.insert(a.end(), f.begin(), f.end());
-      }
-      if (names[i] == names::kController) {
-        a.insert(a.end(), opt.controller_args.begin(), opt.controller_args.end());
-        // The trace writer keeps this episode's whole trace for a late recorder (bounded, as
-        // the trace itself, by trace_max_bytes).
-        if (trace_every > 0 && !trace_members.empty()) {
-          const std::int64_t chunks =
-              trace_chunks_of(s.episode.steps, trace_every, trace_members.size());
-          if (chunks > kMinTraceHistoryChunks) {
-            a.push_back("--trace-history");
-            a.push_back(std::to_string(chunks));
-          }
-        }
-      }
-      c.pid = spawn_child(exes[i], a, pgid);
-      if (pgid == 0) pgid = c.pid;
-      children.push_back(c);
-      if (opt.on_spawn) opt.on_spawn(c.node, c.pid);
-      started += (i ? ", " : "") + c.node + " " + std::to_string(c.pid);
-    }
-    progress << "fjr: " << lane_s << " on domain " << dds.domain_id << " ("
-             << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
-             << "): started " << (started.empty() ? "nothing" : started);
-    for (const auto& e : external) progress << "; external " << e;
-    progress << "; partitions " << lane_partition(opt.lane, scope) << ", "
-             << status_partition(scope) << "\n";
+    const auto extra = node_extras(s.episode, opt, trace_members, trace_every);
+    const std::string what = spawn_lane(
+        lr, opt.lane, args, extra,
+        [&](const Child& c) {
+          if (opt.on_spawn) opt.on_spawn(c.node, c.pid);
+        },
+        pgid, children);
+    progress << lane_started_text(opt.lane, dds, what, external) << "; partitions "
+             << lane_partition(opt.lane, scope) << ", " << status_partition(scope) << "\n";
     if (dds.network.any() || !external.empty())
       progress << "fjr: DDS: " << describe_network(dds) << "\n";
     {
       LaneClient client(p, opt.lane, scope);
       LaneWatch watch(p, opt.lane, scope);
       watch.track_nonce(client.nonce());
-      // The lane is the processes started here (and the external nodes that answer the claim):
-      // a claim answer or a status from any other process is ignored and counted.
-      const std::string here = host_name();
-      for (const auto& c : children) {
-        const std::uint8_t role = wire_role_of(c.node);
-        client.expect(role, LaneNodeId{here, c.pid});
-        watch.expect(role, here, c.pid);
-      }
+      expect_children(client, watch, children);
       client.on_claimed([&watch](const std::vector<LanePeer>& peers) { watch.pin(peers); });
       p.enable();
-      ClientRunOptions co;
-      co.timeouts = timeouts_of(s.dds);
-      co.observers = s.dds.observers;
-      co.trace_members = trace_members;
-      co.trace_every = trace_every;
-      co.progress = &progress;
+      ClientRunOptions co = client_options(s.dds, trace_members, trace_every, progress);
       // The launcher notices a silent external node a little before the lane client does
       // (status_loss_s), so that the reason names its host.
       const double external_loss_s = co.timeouts.status_loss_s - 0.1;
       std::map<std::string, SeenNode> attached;
-      auto own_check = [&](Status& st) -> std::string {
-        if (stop_requested()) {
-          st = Status::timeout;
-          const int sig = stop_signal();
-          const char* n = sig ? sigabbrev_np(sig) : nullptr;
-          return "interrupted by signal " + std::to_string(sig) +
-                 (n ? std::string(" (SIG") + n + ")" : "");
-        }
-        poll_children(children);
-        for (const auto& c : children)
-          if (c.exited) {
-            st = Status::peer_lost;
-            return describe_exit_during_episode(c, opt.lane);
-          }
-        return "";
+      const std::function<std::string(Status&)> own_check = [&](Status& st) {
+        return children_check(children, opt.lane, st);
       };
-      // Ready: every external role announces itself (not stopping) within dds.ready_timeout.
-      // The client then claims them with the launcher's own nodes (LaneClient::run): a node
-      // that serves another client is refused with that client named.
-      std::string missing;
-      const auto wait_until = t0 + std::chrono::duration<double>(s.dds.ready_timeout_s);
-      for (;;) {
-        missing.clear();
-        for (const auto& e : external) {
-          const auto n = watch.node(e);
-          if (n && n->state != wire::LANE_STOPPING &&
-              static_cast<double>(monotonic_ns() - n->last_ns) * 1e-9 < co.timeouts.status_loss_s)
-            attached[e] = *n;
-          else
-            missing += (missing.empty() ? "" : ", ") + e;
-        }
-        Status st = Status::peer_lost;
-        if (std::string r = own_check(st); !r.empty()) {
-          out = failed_outcome(s.episode.members.size(), st, r);
-          break;
-        }
-        if (missing.empty() || std::chrono::steady_clock::now() > wait_until) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-      if (!missing.empty() && out.members.empty()) {
-        out = failed_outcome(s.episode.members.size(), Status::timeout,
-                             "no external " + missing + " announced itself on " + lane_s +
-                                 " within dds.ready_timeout = " + secs(s.dds.ready_timeout_s) +
-                                 " s (is it running with --lane " + std::to_string(opt.lane) +
-                                 " --domain " + std::to_string(dds.domain_id) + " and reachable? " +
-                                 describe_network(dds) + ")");
-      }
+      Status st = Status::peer_lost;
+      if (std::string why = attach_external(watch, lr.external, opt.lane, dds, s.dds, t0, own_check,
+                                            attached, st);
+          !why.empty())
+        out = failed_outcome(s.episode.members.size(), st, why);
       for (const auto& [role, n] : attached)
         progress << "fjr: " << lane_s << ": using external " << describe_node(n, opt.lane)
                  << ", fjr " << n.version << "\n";
-      // Resends climbing (loss, a slow peer): a warning once a second while they do.
-      std::int64_t next_resend_check = monotonic_ns() + 1'000'000'000;
-      std::uint64_t resends_before = 0;
-      bool resends_known = false;
+      ResendWarning resend_warning(lane_s);
       co.check = [&](Status& st) -> std::string {
         if (std::string r = own_check(st); !r.empty()) return r;
         const std::int64_t now = monotonic_ns();
-        if (now >= next_resend_check) {
-          next_resend_check = now + 1'000'000'000;
-          std::uint64_t total = 0;
-          std::string who;
-          for (const char* r : kRoles)
-            if (auto n = watch.node(r)) {
-              total += n->counters.resends();
-              if (n->counters.resends() > 0)
-                who += (who.empty() ? "" : ", ") + std::string(r) + " " +
-                       std::to_string(n->counters.resends());
-            }
-          if (resends_known && total >= resends_before + kResendWarnPerSecond)
-            progress << "fjr: " << lane_s << ": warning: " << total - resends_before
-                     << " step messages re-sent in the last second (since start: " << who
-                     << "): packet loss or a slow peer\n"
-                     << std::flush;
-          resends_before = total;
-          resends_known = true;
-        }
-        for (const auto& e : external) {
-          const auto n = watch.node(e);
-          if (!n) continue;
-          st = Status::peer_lost;
-          if (n->state == wire::LANE_STOPPING)
-            return "external " + describe_node(*n, opt.lane) +
-                   " announced that it is stopping during the episode";
-          if (static_cast<double>(now - n->last_ns) * 1e-9 > external_loss_s)
-            return "external " + describe_node(*n, opt.lane) + " lost: no lane status for " +
-                   secs(external_loss_s) + " s";
-        }
-        return "";
+        resend_warning.check(watch, now, progress);
+        return external_lost(watch, lr.external, opt.lane, now, external_loss_s, st);
       };
       ClientRunStats cs;
       const double attach_s = elapsed();
       if (out.members.empty()) {
         out = client.run(s.episode, run_sink, co, &cs);
-        if (mirror) {
-          const ros2::MirrorStats ms = mirror->finish();
-          progress << "fjr: ROS 2 mirror: " << ms.rows << " steps published to " << ms.subscribers
-                   << " subscriber(s)"
-                   << (ms.waited_out ? " (fewer than dds.ros2.subscribers within dds.ready_timeout)"
-                                     : "")
-                   << (ms.ack_timeouts ? ", " + std::to_string(ms.ack_timeouts) +
-                                             " acknowledgment wait(s) of 1 s ran out"
-                                       : std::string())
-                   << (ms.subscribers > 0 && !ms.last_acknowledged
-                           ? " (the last rows are not acknowledged: a subscriber left?)"
-                           : "")
-                   << "\n"
-                   << std::flush;
-        }
-        for (const auto& m : out.members)
-          if (m.status != Status::ok && !m.reason.empty()) {
-            progress << "fjr: " << lane_s << ": " << to_string(m.status) << ": " << m.reason
-                     << " (after " << elapsed() << " s)\n"
-                     << std::flush;
-            break;
-          }
-        if (const ClientIgnored ig = client.ignored(); ig.total() + watch.ignored() > 0)
-          progress << "fjr: " << lane_s
-                   << ": ignored samples from participants that are not the lane's nodes ("
-                   << ignored_text(ig, watch.ignored()) << ")\n"
-                   << std::flush;
+        if (mirror) report_mirror(mirror->finish(), progress);
+        report_episode(out, client.ignored(), watch.ignored(), lane_s, elapsed(), progress);
         // Observers (dds.observers) get a second to complete their reliable record (trace
         // chunks still being repaired) before the nodes and their writers go away.
         if (s.dds.observers > 0 && !stop_requested())
           std::this_thread::sleep_for(std::chrono::seconds(1));
       }
-      // Every node's counters after the episode: wait (up to 0.6 s) for one more status
-      // announcement of each live node (they come every 0.25 s); a node silent for a second
-      // already (stopped, hung) is not waited for.
-      std::map<std::string, std::uint64_t> heard_before;
-      for (const char* r : kRoles)
-        if (auto n = watch.node(r)) heard_before[r] = n->heard;
-      const auto cdead = std::chrono::steady_clock::now() + std::chrono::milliseconds(600);
-      for (;;) {
-        bool all = true;
-        for (const char* r : kRoles) {
-          auto n = watch.node(r);
-          if (n && n->state != wire::LANE_STOPPING && n->heard <= heard_before[r] &&
-              monotonic_ns() - n->last_ns < 1'000'000'000)
-            all = false;
-        }
-        if (all || std::chrono::steady_clock::now() > cdead) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
+      wait_last_status(watch);
       // External nodes are never stopped: they are released for the next client, and the
       // launcher's own nodes are stopped by their pids below.
       if (external.empty())
         client.shutdown_lane();
       else
         client.release();
-      if (stats) {
-        stats->ready_s = cs.ready_s;
-        stats->loop_wall_s = cs.loop_wall_s;
-        stats->steps_done = cs.steps_done;
-        stats->step_median_ns = cs.step_median_ns;
-        stats->step_p99_ns = cs.step_p99_ns;
-        stats->trace_rows = cs.trace_rows;
-        stats->controller_resends = cs.controller_counters.resends();
-        stats->controller_stale = cs.controller_counters.stale();
-        stats->controller_duplicates = cs.controller_counters.duplicate();
-        const StepTimes st = watch.step_times();
-        nlohmann::json nodes = nlohmann::json::array();
-        std::set<std::string> hosts;
-        for (const char* r : kRoles) {
-          nlohmann::json j = {{"role", r}, {"external", is_external(r)}};
-          if (auto n = watch.node(r); n && n->trusted) {
-            j["host"] = n->host;
-            j["pid"] = n->pid;
-            j["version"] = n->version;
-            j["counters_since_start"] = counters_json(n->counters);
-            hosts.insert(n->host);
-          } else {
-            j["host"] = nullptr;
-          }
-          if (r == names::kController && cs.steps_done > 0)
-            j["counters_episode"] = counters_json(cs.controller_counters);
-          nodes.push_back(std::move(j));
-        }
-        stats->transport = {
-            {"lane", opt.lane},
-            {"hosts", nlohmann::json(std::vector<std::string>(hosts.begin(), hosts.end()))},
-            {"transports", transports_json(dds)},
-            {"network", describe_network(dds)},
-            {"attach_s", attach_s},
-            {"ready_s", cs.ready_s},
-            {"steps", cs.steps_done},
-            {"step_time_us", st.blocks
-                                 ? nlohmann::json{{"median", st.median_us},
-                                                  {"p99", st.p99_us},
-                                                  {"blocks", st.blocks},
-                                                  {"what",
-                                                   "per step, over blocks of 32 steps between the "
-                                                   "controller's progress acks"}}
-                                 : nlohmann::json(nullptr)},
-            {"nodes", std::move(nodes)},
-            {"ignored", ignored_json(client.ignored(), watch.ignored())},
-            {"malformed", p.malformed()->count()}};
-      }
+      if (stats)
+        fill_stats(*stats, cs, watch, client.ignored(), lr, dds, opt.lane, attach_s,
+                   p.malformed()->count());
       // Own children exit on the shutdown; give them a moment while our participant still lives
       // (so the shutdown sample is delivered), then the participant goes.
       if (external.empty()) wait_all(children, 2.0);

@@ -15,16 +15,22 @@
 #include "fjr/core/exit_codes.hpp"
 #include "fjr/core/names.hpp"
 #include "fjr/dds/network.hpp"
-#include "fjr/dds/security.hpp"
 #include "fjr/lane/timeouts.hpp"
 #include "fjr/launch/children.hpp"
+#include "fjr/launch/lane_exits.hpp"
+#include "fjr/launch/lane_launch.hpp"
 #include "fjr/launch/launcher.hpp"
+#include "fjr/wire/wire_convert.hpp"
 
 namespace fjr {
 
 namespace fs = std::filesystem;
 
 namespace {
+
+// How long a lane node's exit 0 waits for fjr-optimizer to end by itself (lane_exits.hpp): it
+// shuts its lanes down (waiting up to 1 s for their announcements) and then exits.
+constexpr std::int64_t kLaneExitHoldNs = 10'000'000'000;
 
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -56,6 +62,104 @@ class ScenarioFile {
   std::string path_;
 };
 
+// fjr-optimizer's arguments: the resolved scenario, the user's file (--origin), the output and
+// the job's flags, the run's scope and the optimiser's GUID prefix (when not empty), and the
+// nodes started here: for their lane and role the optimiser counts only these pids. With an
+// external node it never stops the lanes (--keep-lanes).
+std::vector<std::string> optimizer_args(const std::string& scenario_file, const std::string& origin,
+                                        const OptimizeJob& job, const OptimizeLaunchOptions& lo,
+                                        const std::string& scope, const std::string& prefix,
+                                        const std::vector<Child>& lane_nodes, bool external) {
+  std::vector<std::string> a = {"--scenario", scenario_file, "--out", job.dir};
+  if (!scope.empty()) a.insert(a.end(), {"--scope", scope});
+  if (!prefix.empty()) a.insert(a.end(), {"--guid-prefix", prefix});
+  if (!origin.empty()) a.insert(a.end(), {"--origin", origin});
+  for (const auto& c : lane_nodes)
+    a.insert(a.end(),
+             {"--lane-node", std::to_string(c.lane) + ":" + c.node + ":" + std::to_string(c.pid)});
+  if (job.resume) a.push_back("--resume");
+  if (external) a.push_back("--keep-lanes");
+  if (!job.plots) a.push_back("--no-plot");
+  if (lo.split) a.push_back("--split");
+  if (lo.max_members > 0) a.insert(a.end(), {"--max-members", std::to_string(lo.max_members)});
+  return a;
+}
+
+// Whether no lane has all of its nodes left (never, when every role is external: the
+// optimiser judges the lanes then). lanes_c: nroles nodes per lane, lane by lane.
+bool every_lane_lost_a_node(const std::vector<Child>& lanes_c, int nlanes, std::size_t nroles) {
+  if (nroles == 0) return false;
+  for (int l = 0; l < nlanes; ++l) {
+    bool whole = true;
+    for (std::size_t r = 0; r < nroles; ++r) whole = whole && !lanes_c[l * nroles + r].exited;
+    if (whole) return false;
+  }
+  return true;
+}
+
+// Supervision until fjr-optimizer exits: the optimiser decides; lane nodes may die (it re-runs
+// their episodes on the other lanes) and their abnormal exits are reported, decided from exit
+// codes (lane_exits.hpp: an exit 0 is held until the optimiser's own exit says whether it was
+// its shutdown); a stop signal is forwarded to the optimiser, which stops its episodes and
+// writes its files; an optimiser that does not stop by itself is stopped (15 s after a
+// forwarded signal, all_dead_grace after every lane lost a node). Returns whether a signal was
+// forwarded.
+bool supervise(std::vector<Child>& opt_c, std::vector<Child>& lanes_c, int nlanes,
+               std::size_t nroles, double all_dead_grace, std::ostream& progress) {
+  std::vector<bool> reported(lanes_c.size(), false);
+  LaneExitJudge judge(lanes_c.size(), kLaneExitHoldNs);
+  const auto report = [&](std::size_t i, bool exit0) {
+    progress << "\nfjr: " << describe_exit(lanes_c[i])
+             << (exit0 ? " before the optimisation ended (a lane node exits 0 only when its "
+                         "owner shuts it down)"
+                       : "")
+             << (nlanes > 1 ? " (the optimiser re-runs its episodes on the other lanes)" : "")
+             << "\n"
+             << std::flush;
+  };
+  bool forwarded = false, all_lanes_dead = false, term_sent = false, kill_sent = false;
+  auto forwarded_at = std::chrono::steady_clock::now(), lanes_dead_at = forwarded_at;
+  for (;;) {
+    poll_children(opt_c);
+    poll_children(lanes_c);
+    if (opt_c[0].exited) break;
+    const std::int64_t now = monotonic_ns();
+    for (std::size_t i = 0; i < lanes_c.size(); ++i)
+      if (lanes_c[i].exited && !reported[i]) {
+        reported[i] = true;
+        if (judge.lane_exited(i, lanes_c[i].status, now)) report(i, false);
+      }
+    for (std::size_t i : judge.overdue(now)) report(i, true);
+    if (!all_lanes_dead && every_lane_lost_a_node(lanes_c, nlanes, nroles)) {
+      all_lanes_dead = true;
+      lanes_dead_at = std::chrono::steady_clock::now();
+      if (judge.abnormal() > 0) progress << "fjr: every lane has lost a node\n" << std::flush;
+    }
+    if (stop_requested() && !forwarded) {
+      forwarded = true;
+      forwarded_at = std::chrono::steady_clock::now();
+      kill(opt_c[0].pid, stop_signal() ? stop_signal() : SIGINT);
+    }
+    // The optimiser should stop by itself; if it does not, it is stopped.
+    const bool overdue = (forwarded && since(forwarded_at) > 15.0) ||
+                         (all_lanes_dead && since(lanes_dead_at) > all_dead_grace);
+    if (overdue && !term_sent) {
+      term_sent = true;
+      progress << "fjr: fjr-optimizer (pid " << opt_c[0].pid
+               << ") does not stop: sending SIGTERM\n";
+      kill(opt_c[0].pid, SIGTERM);
+    } else if (overdue && term_sent && !kill_sent &&
+               since(forwarded ? forwarded_at : lanes_dead_at) >
+                   (forwarded ? 20.0 : all_dead_grace + 5.0)) {
+      kill_sent = true;
+      kill(opt_c[0].pid, SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  for (std::size_t i : judge.optimizer_exited(opt_c[0].status)) report(i, true);
+  return forwarded;
+}
+
 }  // namespace
 
 int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
@@ -68,10 +172,7 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
     net.max_participants_per_host = std::min(120, participants_for_lanes(s.dds.lanes));
   // Bad input first, before any process starts (exit code 2 for the caller).
   const DdsOptions dds = dds_options_of(s);
-  if (!dds.security.empty())
-    for (std::string_view role :
-         {names::kPlant, names::kReference, names::kController, names::kOptimizer})
-      check_security_files(dds.security, std::string(role));
+  check_lane_security(dds, names::kOptimizer);
   const int nlanes = s.dds.lanes;
   if (nlanes < 1 || nlanes > 64)
     throw InputError(s.path.empty() ? "scenario" : s.path, "dds.lanes", "an integer in [1, 64]",
@@ -79,13 +180,9 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
   // External roles (dds.external) run elsewhere: only the others are started, the optimiser
   // finds the lanes once the external nodes announce themselves, and nobody stops them
   // (fjr-optimizer --keep-lanes; the launcher stops its own children by signal).
-  std::vector<std::string> roles, external;
-  for (std::string_view r : names::kLaneRoles)
-    (std::find(s.dds.external.begin(), s.dds.external.end(), r) != s.dds.external.end() ? external
-                                                                                        : roles)
-        .push_back(std::string(r));
-  std::vector<std::string> exes;
-  for (const auto& r : roles) exes.push_back(find_node("fjr-" + r));
+  const LaneRoles lr = lane_roles(s);
+  const std::vector<std::string>& roles = lr.started;
+  const std::vector<std::string>& external = lr.external;
   const std::string opt_exe = find_node("fjr-optimizer");
   const ScenarioFile scenario_file(s, job.dir);
   const std::vector<std::string> flags = node_flags(dds, false);
@@ -108,60 +205,16 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
   int code = exit_code::internal_error;
   try {
     for (int l = 0; l < nlanes; ++l) {
-      std::vector<std::string> args = {"--lane", std::to_string(l)};
-      if (!scope.empty()) {
-        args.push_back("--scope");
-        args.push_back(scope);
-      }
-      if (!opt_prefix.empty()) {
-        args.push_back("--owner");
-        args.push_back(opt_prefix);
-      }
-      args.insert(args.end(), flags.begin(), flags.end());
-      std::string pids;
-      for (std::size_t r = 0; r < roles.size(); ++r) {
-        Child c;
-        c.node = roles[r];
-        c.lane = l;
-        c.pid = spawn_child(exes[r], args, lane_pgid);
-        if (lane_pgid == 0) lane_pgid = c.pid;
-        lanes_c.push_back(c);
-        pids += (r ? ", " : "") + roles[r] + " " + std::to_string(c.pid);
-      }
-      progress << "fjr: lane " << l << " on domain " << dds.domain_id << " ("
-               << to_string(dds.transport) << (dds.data_sharing ? "" : ", no data-sharing")
-               << "): started " << (pids.empty() ? "nothing" : pids);
-      for (const auto& e : external) progress << "; external " << e;
-      progress << "; partition " << lane_partition(l, scope) << "\n";
+      const auto lane = static_cast<std::uint32_t>(l);
+      const std::string what = spawn_lane(lr, lane, lane_node_args(lane, scope, opt_prefix, flags),
+                                          nullptr, nullptr, lane_pgid, lanes_c);
+      progress << lane_started_text(lane, dds, what, external) << "; partition "
+               << lane_partition(l, scope) << "\n";
     }
     if (dds.network.any() || !external.empty())
       progress << "fjr: DDS: " << describe_network(dds) << "\n";
-    std::vector<std::string> oargs = {"--scenario", scenario_file.path(), "--out", job.dir};
-    if (!scope.empty()) {
-      oargs.push_back("--scope");
-      oargs.push_back(scope);
-    }
-    if (!opt_prefix.empty()) {
-      oargs.push_back("--guid-prefix");
-      oargs.push_back(opt_prefix);
-    }
-    if (!s.path.empty()) {
-      oargs.push_back("--origin");
-      oargs.push_back(s.path);
-    }
-    // The nodes started here: for their lane and role the optimiser counts only these pids.
-    for (const auto& c : lanes_c) {
-      oargs.push_back("--lane-node");
-      oargs.push_back(std::to_string(c.lane) + ":" + c.node + ":" + std::to_string(c.pid));
-    }
-    if (job.resume) oargs.push_back("--resume");
-    if (!external.empty()) oargs.push_back("--keep-lanes");  // never stop external nodes
-    if (!job.plots) oargs.push_back("--no-plot");
-    if (lo.split) oargs.push_back("--split");
-    if (lo.max_members > 0) {
-      oargs.push_back("--max-members");
-      oargs.push_back(std::to_string(lo.max_members));
-    }
+    const std::vector<std::string> oargs = optimizer_args(
+        scenario_file.path(), s.path, job, lo, scope, opt_prefix, lanes_c, !external.empty());
     Child oc;
     oc.node = names::kOptimizer;
     oc.pid = spawn_child(opt_exe, oargs, 0);
@@ -169,79 +222,8 @@ int run_optimize_distributed(const Scenario& scenario, const OptimizeJob& job,
     progress << "fjr: started fjr-optimizer " << oc.pid << " (" << nlanes << " lane(s) expected)\n"
              << std::flush;
 
-    // Supervision: the optimiser decides; lane nodes may die (it re-runs their episodes on the
-    // other lanes) unless every lane is gone; a signal is forwarded to the optimiser, which
-    // stops its episodes and writes its files.
-    std::vector<bool> reported(lanes_c.size(), false);
-    // The optimiser writes summary.json and then shuts its lanes down (Control(shutdown)),
-    // the one thing after which a lane node exits with code 0.
-    const auto opt_started = fs::file_time_type::clock::now();
-    const auto summary_written = [&] {
-      std::error_code ec;
-      const auto t = fs::last_write_time(fs::path(job.dir) / "summary.json", ec);
-      return !ec && t >= opt_started;
-    };
-    int abnormal = 0;
-    bool forwarded = false, all_lanes_dead = false, term_sent = false, kill_sent = false;
-    auto forwarded_at = t0, lanes_dead_at = t0;
-    const double all_dead_grace = timeouts_of(s.dds).all_lanes_dead_grace_s();
-    for (;;) {
-      poll_children(opt_c);
-      poll_children(lanes_c);
-      if (opt_c[0].exited) break;
-      // A lane node that exits with code 0 once the results are written was shut down by the
-      // optimiser; any other exit, code 0 before the end included, is reported once.
-      for (std::size_t i = 0; i < lanes_c.size(); ++i)
-        if (lanes_c[i].exited && !reported[i]) {
-          reported[i] = true;
-          const int st = lanes_c[i].status;
-          const bool clean = WIFEXITED(st) && WEXITSTATUS(st) == 0;
-          if (clean && summary_written()) continue;
-          ++abnormal;
-          progress << "\nfjr: " << describe_exit(lanes_c[i])
-                   << (clean ? " before the optimisation ended (a lane node exits 0 only when its "
-                               "owner shuts it down)"
-                             : "")
-                   << (nlanes > 1 ? " (the optimiser re-runs its episodes on the other lanes)" : "")
-                   << "\n"
-                   << std::flush;
-        }
-      if (!all_lanes_dead) {
-        bool any = false;
-        for (int l = 0; l < nlanes && !any; ++l) {
-          bool whole = true;
-          for (std::size_t r = 0; r < roles.size(); ++r)
-            whole = whole && !lanes_c[l * roles.size() + r].exited;
-          any = whole;
-        }
-        if (roles.empty()) any = true;  // every role external: the optimiser judges the lanes
-        if (!any) {
-          all_lanes_dead = true;
-          lanes_dead_at = std::chrono::steady_clock::now();
-          if (abnormal > 0) progress << "fjr: every lane has lost a node\n" << std::flush;
-        }
-      }
-      if (stop_requested() && !forwarded) {
-        forwarded = true;
-        forwarded_at = std::chrono::steady_clock::now();
-        kill(opt_c[0].pid, stop_signal() ? stop_signal() : SIGINT);
-      }
-      // The optimiser should stop by itself; if it does not, it is stopped.
-      const bool overdue = (forwarded && since(forwarded_at) > 15.0) ||
-                           (all_lanes_dead && since(lanes_dead_at) > all_dead_grace);
-      if (overdue && !term_sent) {
-        term_sent = true;
-        progress << "fjr: fjr-optimizer (pid " << opt_c[0].pid
-                 << ") does not stop: sending SIGTERM\n";
-        kill(opt_c[0].pid, SIGTERM);
-      } else if (overdue && term_sent && !kill_sent &&
-                 since(forwarded ? forwarded_at : lanes_dead_at) >
-                     (forwarded ? 20.0 : all_dead_grace + 5.0)) {
-        kill_sent = true;
-        kill(opt_c[0].pid, SIGKILL);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    const bool forwarded = supervise(opt_c, lanes_c, nlanes, roles.size(),
+                                     timeouts_of(s.dds).all_lanes_dead_grace_s(), progress);
     // The optimiser's exit code is the run's (one table: fjr/core/exit_codes.hpp); killed by a
     // signal it is a lost peer, and a code outside the table is an internal error.
     const Child& o = opt_c[0];

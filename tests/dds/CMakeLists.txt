@@ -72,6 +72,12 @@ if(TARGET fjr)
   add_dependencies(test_optimize fjr fjr-optimizer fjr-plant fjr-reference fjr-controller
                    fjr-forger)
   fjr_dds_test(test_optimize dds "dds;integration;optimize" 300)
+  # How `fjr optimize` judges its children's exits (exit codes, not files), with node programs
+  # that are shell scripts; domain 232.
+  add_executable(test_optimize_exits test_optimize_exits.cpp)
+  target_link_libraries(test_optimize_exits PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_optimize_exits PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
+  fjr_dds_test(test_optimize_exits dds "dds" 120)
   include(${CMAKE_CURRENT_SOURCE_DIR}/security_tests.cmake)
   # fjr-listen (the rogue of docker/secure.yaml) sees an unsecured lane, and nothing of a
   # secured one; domain 196.
@@ -89,6 +95,11 @@ add_executable(test_lane_logic test_lane_logic.cpp test_malformed_log.cpp test_c
 target_link_libraries(test_lane_logic PRIVATE fjr_lane_logic fjr_wire fjr_dds fjr_runtime GTest::gtest GTest::gtest_main)
 fjr_target_warnings(test_lane_logic)
 gtest_discover_tests(test_lane_logic DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS unit)
+# The launchers' DDS-free decisions (no participant is created).
+add_executable(test_launch_logic test_launch_logic.cpp)
+target_link_libraries(test_launch_logic PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
+fjr_target_warnings(test_launch_logic)
+gtest_discover_tests(test_launch_logic DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS unit)
 
 # The trust boundary (lane ownership, pinned peers) against a hostile participant.
 add_executable(fjr-forger fjr_forger.cpp)
