@@ -71,7 +71,7 @@ void apply_overrides(Scenario& s, const Overrides& o, Use use) {
   }
   if (o.realtime_rtf) {
     if (!(std::isfinite(*o.realtime_rtf) && *o.realtime_rtf > 0 && *o.realtime_rtf <= 1000))
-      c.fail("--realtime", "a real-time factor in (0, 1000]", num(*o.realtime_rtf));
+      c.fail("--rtf", "a real-time factor in (0, 1000]", num(*o.realtime_rtf));
     ep.pacing.mode = PacingMode::realtime;
     ep.pacing.rtf = *o.realtime_rtf;
   }
@@ -84,7 +84,7 @@ void apply_overrides(Scenario& s, const Overrides& o, Use use) {
     t.trace_every = *o.trace_every;
   }
   if (o.realtime_rtf && !(realtime_wall_s(t.episode, *o.realtime_rtf) <= kMaxRealtimeWallS))
-    c.fail("--realtime", kRealtimeWallBound,
+    c.fail("--rtf", kRealtimeWallBound,
            rtf_text(*o.realtime_rtf, realtime_wall_s(t.episode, *o.realtime_rtf)));
   validate(t, use);
   s = std::move(t);

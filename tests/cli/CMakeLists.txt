@@ -74,7 +74,8 @@ foreach(refs_case "DocsReferencesExist:repository" "DocsReferencesCheckerSelfTes
   set_tests_properties(${refs_name} PROPERTIES TIMEOUT 60 LABELS unit)
 endforeach()
 # CLI defects of issue 22 (items 7 and 8): --realtime and --rtf, --version, what --help shows,
-# the exit codes, optimising a real-time scenario, the default output folder. No DDS traffic
+# the exit codes, optimising a real-time scenario, the default output folder, plot_run.py
+# without matplotlib, the flag a too slow rtf names. No DDS traffic
 # (the optimiser case is refused before anything starts).
 set(FJR_ISSUE22 ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_issue22.py)
 set(FJR_ISSUE22_NODES "")
@@ -86,7 +87,8 @@ endif()
 foreach(issue22_case
         realtime_is_a_flag_and_rtf_its_factor version_on_every_program
         help_hides_test_hooks_and_launcher_flags help_shows_types_and_defaults
-        exit_codes_are_distinct optimize_refuses_realtime_pacing default_out_is_out_slash_command)
+        exit_codes_are_distinct optimize_refuses_realtime_pacing default_out_is_out_slash_command
+        plot_without_matplotlib_exits_3 rtf_too_slow_names_rtf)
   add_test(NAME CliIssue22.${issue22_case}
            COMMAND ${FJR_PYTHON3} ${FJR_ISSUE22} $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT}
                    ${issue22_case} ${FJR_ISSUE22_NODES})

@@ -129,7 +129,7 @@ def case_waits(fjr, src, tmp, fails):
     expect_refused(fails, "run --realtime --rtf 1e-9",
                    [fjr, "run", scn, "--realtime", "--rtf", "1e-9", "--no-plot", "--out",
                     os.path.join(tmp, "r")],
-                   "--realtime", "(T / rtf = 5e+08 s)")
+                   "--rtf", "(T / rtf = 5e+08 s)")
 
 
 def case_name(fjr, src, tmp, fails):

@@ -14,7 +14,11 @@
   optimize_refuses_realtime_pacing   `fjr optimize` of a `pacing: {mode: realtime}` scenario:
       exit 2, one line naming key 'pacing.mode', nothing written;
   default_out_is_out_slash_command   without --out, `fjr run` writes out/run/ and `fjr
-      optimize` out/optimize/ (as `fjr paper` writes out/paper/).
+      optimize` out/optimize/ (as `fjr paper` writes out/paper/);
+  plot_without_matplotlib_exits_3   scripts/plot_run.py where `import matplotlib` fails: exit 3
+      (docs/outputs.md), one line on stderr naming the package, no plot written;
+  rtf_too_slow_names_rtf   `--realtime --rtf 1e-9` (an episode of years): refused naming --rtf,
+      the flag that gave the factor.
 
 usage: test_cli_issue22.py FJR SOURCE_ROOT CASE [NODE_PROGRAM ...]
 """
@@ -198,10 +202,41 @@ def default_out_is_out_slash_command(fjr, src, tmp, nodes, fails):
         fails.append("fjr optimize still wrote out-optimize/")
 
 
+def plot_without_matplotlib_exits_3(fjr, src, tmp, nodes, fails):
+    fake = os.path.join(tmp, "fake", "matplotlib")
+    os.makedirs(fake)
+    with open(os.path.join(fake, "__init__.py"), "w") as f:
+        f.write('raise ImportError("no matplotlib here")\n')
+    run_dir = os.path.join(tmp, "run")
+    os.makedirs(run_dir)
+    # FJR_PLOT_REEXEC: no second try with /usr/bin/python3, which has the real package.
+    env = dict(os.environ, PYTHONPATH=os.path.join(tmp, "fake"), FJR_PLOT_REEXEC="1")
+    p = subprocess.run([sys.executable, os.path.join(src, "scripts", "plot_run.py"), run_dir],
+                       capture_output=True, text=True, env=env, timeout=60)
+    lines = p.stderr.strip().splitlines()
+    if p.returncode != 3 or len(lines) != 1 or "python3-matplotlib" not in lines[0]:
+        fails.append(f"plot_run.py without matplotlib: exit {p.returncode}, stderr "
+                     f"{p.stderr[-300:]!r} (want exit 3, one line naming python3-matplotlib)")
+    if os.listdir(run_dir):
+        fails.append(f"plot_run.py without matplotlib wrote {os.listdir(run_dir)}")
+
+
+def rtf_too_slow_names_rtf(fjr, src, tmp, nodes, fails):
+    scn = short_scenario(src, tmp)
+    out = os.path.join(tmp, "o")
+    rc, so, se = call([fjr, "run", scn, "--in-process", "--realtime", "--rtf", "1e-9", "--no-plot",
+                       "--out", out])
+    lines = se.strip().splitlines()
+    if rc != 2 or len(lines) != 1 or "key '--rtf'" not in lines[0] or "T / rtf" not in lines[0]:
+        fails.append(f"--realtime --rtf 1e-9: exit {rc}, stderr {se[-300:]!r} (want exit 2, one "
+                     "line naming key '--rtf')")
+
+
 CASES = {f.__name__: f for f in (
     realtime_is_a_flag_and_rtf_its_factor, version_on_every_program,
     help_hides_test_hooks_and_launcher_flags, help_shows_types_and_defaults,
-    exit_codes_are_distinct, optimize_refuses_realtime_pacing, default_out_is_out_slash_command)}
+    exit_codes_are_distinct, optimize_refuses_realtime_pacing, default_out_is_out_slash_command,
+    plot_without_matplotlib_exits_3, rtf_too_slow_names_rtf)}
 
 
 def main():

@@ -810,7 +810,7 @@ TEST(ScenarioWaits, AreBoundedByADayAndTheRealTimeEpisodeByItsWallClock) {
   slow.realtime_rtf = 1e-9;
   Scenario paced = parse_scenario("T: 7\n", "t.yaml");
   EXPECT_EQ(message_of([&] { apply_overrides(paced, slow); }),
-            "command line: key '--realtime': expected a real-time factor for which the episode "
+            "command line: key '--rtf': expected a real-time factor for which the episode "
             "lasts at most 1e7 s of wall-clock time (T / rtf), got 1e-09 (T / rtf = 7e+09 s)");
   // --realtime on a scenario whose step timeout is too long: refused before anything runs.
   Scenario s = parse_scenario("T: 7\n", "t.yaml");

@@ -18,7 +18,7 @@ struct Overrides {
   std::optional<int> nodes;            // --nodes
   std::optional<int> domain_id;        // --domain
   std::optional<int> lanes;            // --lanes
-  std::optional<double> realtime_rtf;  // --realtime [RTF]: pacing.mode realtime at this rtf
+  std::optional<double> realtime_rtf;  // --realtime: pacing.mode realtime at the rtf of --rtf
   std::optional<int> trace_every;      // --trace-every
 };
 // Applies and re-validates; a bad value throws InputError naming the flag as the key.
