@@ -102,7 +102,7 @@ TEST(ClaimMachine, TimesOutNamingTheRolesThatDidNotAnswer) {
   m.step(kT0);
   m.answer(1, "0f0b", claimed_by("h", 12));
   const auto w = m.step(kT0 + 1950 * kMs);
-  EXPECT_EQ(w.wake_ns, kT0 + 2001 * kMs);  // wakes for the timeout
+  EXPECT_EQ(w.wake_ns, kT0 + 2001 * kMs);                 // wakes for the timeout
   EXPECT_NE(m.step(kT0 + 2000 * kMs).what, Do::timeout);  // exactly ready_s: not yet
   const auto a = m.step(kT0 + 2000 * kMs + 1);
   EXPECT_EQ(a.what, Do::timeout);
