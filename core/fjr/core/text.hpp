@@ -40,5 +40,7 @@ std::string one_line(const std::string& s);
 
 // Text for XML element content or a quoted attribute: & < > " as entities.
 std::string xml_escape(const std::string& s);
+// A duration in seconds as messages give it: 3 significant digits ("0.25", "10", "1e+03").
+std::string secs(double s);
 
 }  // namespace fjr
