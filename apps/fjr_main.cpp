@@ -21,6 +21,7 @@
 #include "fjr/config/validate.hpp"
 #include "fjr/core/exit_codes.hpp"
 #include "fjr/core/names.hpp"
+#include "fjr/core/ros2_namespace.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
@@ -34,10 +35,12 @@
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/dds/security.hpp"
+#include "fjr/lane/ros2_robot.hpp"
 #include "fjr/launch/children.hpp"
 #include "fjr/launch/launcher.hpp"
 #include "fjr/launch/optimize_launcher.hpp"
 #include "fjr/ros2/mcap.hpp"
+#include "fjr/ros2/ros2.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -122,6 +125,7 @@ struct RunArgs {
   // ROS 2 (docs/ros2.md): --ros2-mirror (dds.ros2_mirror), --record FILE.mcap
   bool ros2_mirror = false;
   std::string record;
+  std::optional<std::string> ros2_robot;  // --ros2-robot [NS]: drive a ROS 2 robot
   // ---- issue 24: pacing.scheduling / pacing.spin_us from the command line (docs/realtime.md)
   std::optional<std::string> sched_policy;
   std::optional<int> sched_priority, spin_us;
@@ -183,6 +187,37 @@ Overrides overrides_of(const RunArgs& a) {
   return o;
 }
 
+// ---- ROS 2 (docs/ros2.md): --ros2-robot [NS] ----
+// What `fjr run --ros2-robot` cannot do, as input errors; the hold becomes zoh (a ROS 2
+// effort command is one value per step, held by the robot).
+void check_ros2_robot(Scenario& s, const RunArgs& a) {
+  const std::string ns = a.ros2_robot->empty() ? "/fjr" : *a.ros2_robot;
+  if (const std::string p = ros2::namespace_problem(ns); !p.empty())
+    throw InputError("command line", "--ros2-robot", "a ROS 2 namespace (" + p + ")", ns);
+  if (a.continuous || a.in_process || s.dds.ros2_mirror || !a.record.empty())
+    throw InputError("command line", "--ros2-robot",
+                     "no --continuous, --in-process, --ros2-mirror or --record with it (the "
+                     "robot is the plant; its topics are ROS 2 topics already)");
+  if (s.episode.members.size() != 1 || s.uncertainty.enabled || a.trace_all)
+    throw InputError("command line", "--ros2-robot",
+                     "a scenario with one member and no uncertainty (one robot)");
+  if (!s.dds.security.empty())
+    throw InputError("command line", "--ros2-robot", "no dds.security (ROS 2 topics are plain)");
+  if (s.episode.hold != Hold::zoh)
+    std::cerr << "fjr: --ros2-robot: hold zoh (the robot holds one effort value per step)\n";
+  s.episode.hold = Hold::zoh;
+}
+
+#ifdef FJR_WITH_DDS
+Ros2RobotOptions ros2_robot_options(const Scenario& s, const std::string& ns) {
+  Ros2RobotOptions o;
+  o.dds = dds_options_of(s);
+  o.dds.domain_id = ros2::domain_id(s.dds.ros2.domain);
+  o.ns = ns.empty() ? "/fjr" : ns;
+  return o;
+}
+#endif
+
 int cmd_run(const RunArgs& a) {
   // `fjr run` runs its episode (all members) on one lane; lanes are for `fjr optimize`.
   if (!a.lanes.empty())
@@ -207,6 +242,7 @@ int cmd_run(const RunArgs& a) {
                      a.ros2_mirror ? "--ros2-mirror" : "dds.ros2_mirror",
                      "the distributed mode (the mirror is of the lanes' run; --record writes an "
                      "MCAP file in every mode)");
+  if (a.ros2_robot) check_ros2_robot(s, a);
   // ---- end ROS 2 ----
   std::error_code ec;
   fs::create_directories(a.out, ec);
@@ -263,6 +299,12 @@ int cmd_run(const RunArgs& a) {
   } else if (a.in_process) {
     mode = "in-process";
     out = run_in_process(s.episode, sink, traced, s.trace_every);
+#ifdef FJR_WITH_DDS
+  } else if (a.ros2_robot) {  // ROS 2 (docs/ros2.md): member 0 against a ROS 2 robot
+    mode = "ros2-robot";
+    out = run_ros2_robot(s.episode, ros2_robot_options(s, *a.ros2_robot), sink, s.trace_every,
+                         std::cerr);
+#endif
   } else {
     mode = "distributed";
 #ifdef FJR_WITH_DDS
@@ -286,6 +328,10 @@ int cmd_run(const RunArgs& a) {
   info.scenario = s.name;
   info.specs = s.episode.members;
   info.results = out.members;
+  if (mode == "ros2-robot")
+    info.about =
+        "member 0 driven against a ROS 2 robot (zoh hold at h_s, the robot's clock); J, the tube "
+        "times and max |e| from the measured JointState samples by the trapezoid rule";
   if (out.timing && !a.continuous) {
     info.timing = out.timing;
     write_latency_csv((fs::path(a.out) / "latency.csv").string(), *out.timing);
@@ -512,6 +558,10 @@ int main(int argc, char** argv) {
   run->add_flag("--ros2-mirror", ra.ros2_mirror,
                 "publish every step of member 0 on ROS 2 topics (dds.ros2_mirror)");
   run->add_option("--record", ra.record, "also write the episode as an MCAP file (ROS 2)");
+  run->add_option("--ros2-robot", ra.ros2_robot,
+                  "drive a ROS 2 robot under namespace NS (default /fjr) in real time: "
+                  "JointState in, effort commands out")
+      ->expected(0, 1);
 
   OptArgs oa;
   auto* optc = app.add_subcommand("optimize", "tune the gains by minimising J (NLopt)");

@@ -17,9 +17,12 @@ add_library(fjr_lane STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/reference_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/controller_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/lane_client.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/lane_watch.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/lane_watch.cpp
+  # ROS 2 robots (docs/ros2.md): fjr's controller against one, fjr's plant as one
+  ${CMAKE_CURRENT_SOURCE_DIR}/ros2_robot.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/ros2_plant.cpp)
 target_include_directories(fjr_lane PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fjr_lane PUBLIC fjr_lane_logic fjr_dds fjr_wire fjr_runtime)
+target_link_libraries(fjr_lane PUBLIC fjr_lane_logic fjr_dds fjr_wire fjr_runtime fjr_ros2)
 fjr_target_warnings(fjr_lane)
 
 # The node programs sit next to `fjr` (apps/), so the launcher finds them beside

@@ -4,15 +4,20 @@
 
 #include <iostream>
 
+#include "fjr/config/parse.hpp"
 #include "fjr/config/scenario.hpp"
 #include "fjr/core/exit_codes.hpp"
 #include "fjr/core/names.hpp"
+#include "fjr/core/ros2_namespace.hpp"
+#include "fjr/core/stop.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/lane/lane.hpp"
 #include "fjr/lane/node.hpp"
+#include "fjr/lane/ros2_plant.hpp"
+#include "fjr/ros2/ros2.hpp"
 #include "fjr/runtime/cli_help.hpp"
 #include "fjr/runtime/network_flags.hpp"
 
@@ -91,6 +96,41 @@ int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& 
   return -1;
 }
 
+namespace {
+
+// fjr-plant --ros2: the scenario's plant as a ROS 2 robot (lane/fjr/lane/ros2_plant.hpp).
+int ros2_plant_main(const CLI::App& app, const NodeOptions& node, std::string ns,
+                    const std::string& scenario) {
+  const char* prog = "fjr-plant";
+  try {
+    if (ns.empty()) ns = "/fjr";
+    if (const std::string p = ros2::namespace_problem(ns); !p.empty())
+      throw InputError("command line", "--ros2", "a ROS 2 namespace (" + p + ")", ns);
+    if (scenario.empty())
+      throw InputError("command line", "--scenario", "a scenario file with --ros2 (its plant)");
+    if (app.count("--lane") > 0 || app.count("--owner") > 0)
+      throw InputError("command line", "--ros2", "no --lane or --owner (a ROS 2 robot is no lane)");
+    const Scenario s = load_scenario(scenario, Use::run);
+    Ros2PlantOptions o;
+    o.dds = node.dds;
+    o.dds.domain_id = ros2::domain_id(s.dds.ros2.domain);
+    o.ns = ns;
+    install_stop_handlers();
+    EpisodeSpec spec = s.episode;
+    spec.pacing.scheduling = node.scheduling;
+    spec.pacing.spin_ns = node.spin_ns;
+    return run_ros2_plant(spec, o, std::cerr);
+  } catch (const InputError& e) {
+    std::cerr << prog << ": " << e.what() << "\n";
+    return exit_code::usage;
+  } catch (const DdsError& e) {
+    std::cerr << prog << ": " << e.what() << "\n";
+    return exit_code::usage;
+  }
+}
+
+}  // namespace
+
 int node_main(NodeRole role, int argc, char** argv) {
   const std::string prog = std::string("fjr-") + to_string(role);
   NodeOptions o;
@@ -136,6 +176,15 @@ int node_main(NodeRole role, int argc, char** argv) {
              "real time: sleep until S us before each step, then spin")
           ->check(CLI::Range(0, 100'000));
   }
+  // fjr's plant as a ROS 2 robot (docs/ros2.md): --ros2 [NS] --scenario FILE
+  std::string ros2_ns, scenario;
+  if (role == NodeRole::plant) {
+    app.add_option("--ros2", ros2_ns,
+                   "be a ROS 2 robot under namespace NS (default /fjr) instead of a lane: "
+                   "JointState out, effort commands in, paced in wall-clock time")
+        ->expected(0, 1);
+    app.add_option("--scenario", scenario, "with --ros2: the scenario whose plant is run");
+  }
   add_scope_flag(app, o.scope);
   app.add_option(
          "--owner", o.owner,
@@ -151,6 +200,7 @@ int node_main(NodeRole role, int argc, char** argv) {
     std::cerr << prog << ": command line: --sched-" << p << "\n";
     return exit_code::usage;
   }
+  if (app.count("--ros2") > 0) return ros2_plant_main(app, o, ros2_ns, scenario);
   if (o.verbose || o.dds.network.any())
     std::cerr << prog << "[lane " << o.lane << "]: pid " << getpid() << " on host " << host_name()
               << ": " << describe_network(o.dds) << "\n";

@@ -1,6 +1,8 @@
 #include "fjr/ros2/ros2.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 
@@ -144,4 +146,48 @@ Float64MultiArray errors_of(const TraceRow& r) {
   return m;
 }
 
+std::optional<Vec4> flexible_joint_state(const JointState& m, std::string* why) {
+  Vec4 x{};
+  for (const auto& [joint, at] : {std::pair{kLinkJoint, 0}, std::pair{kMotorJoint, 2}}) {
+    const auto& names = m.name();
+    const auto it = std::find(names.begin(), names.end(), joint);
+    const auto i = static_cast<std::size_t>(it - names.begin());
+    if (it == names.end()) {
+      if (why) *why = std::string("no joint \"") + joint + "\"";
+      return std::nullopt;
+    }
+    if (i >= m.position().size() || i >= m.velocity().size() || !std::isfinite(m.position()[i]) ||
+        !std::isfinite(m.velocity()[i])) {
+      if (why) *why = std::string("joint \"") + joint + "\" has no finite position and velocity";
+      return std::nullopt;
+    }
+    x[static_cast<std::size_t>(at)] = m.position()[i];
+    x[static_cast<std::size_t>(at) + 1] = m.velocity()[i];
+  }
+  return x;
+}
+
+std::int64_t ns_of(const builtin_interfaces::msg::dds_::Time_& t) {
+  return std::int64_t{t.sec()} * 1'000'000'000 + std::int64_t{t.nanosec()};
+}
+
 }  // namespace fjr::ros2
+
+namespace sensor_msgs::msg::dds_ {
+const char* sample_defect(const JointState_& m) {
+  const std::size_t n = m.name().size();
+  if (!m.position().empty() && m.position().size() != n)
+    return "position and name differ in length";
+  if (!m.velocity().empty() && m.velocity().size() != n)
+    return "velocity and name differ in length";
+  if (m.header().stamp().nanosec() >= 1'000'000'000u) return "stamp nanosec not below 10^9";
+  return nullptr;
+}
+}  // namespace sensor_msgs::msg::dds_
+
+namespace std_msgs::msg::dds_ {
+const char* sample_defect(const Float64MultiArray_& m) {
+  if (m.layout().data_offset() > m.data().size()) return "data_offset past the data";
+  return nullptr;
+}
+}  // namespace std_msgs::msg::dds_

@@ -73,4 +73,22 @@ Float64MultiArray command_of(const TraceRow& r);
 JointState reference_of(const TraceRow& r, std::int64_t ns);
 Float64MultiArray errors_of(const TraceRow& r);
 
+// ---- A ROS 2 robot (fjr run --ros2-robot, fjr-plant --ros2; docs/ros2.md) ----
+// The state x = (x1, x2, x3, x4) of a JointState: the position and velocity of the joint named
+// kLinkJoint (x1, x2) and of kMotorJoint (x3, x4), wherever they are in the message; other
+// joints are ignored. nullopt with `why` set when a joint, a position or a velocity is missing
+// or not finite.
+std::optional<Vec4> flexible_joint_state(const JointState& m, std::string* why);
+// The time of a stamp in integer nanoseconds: sec 10^9 + nanosec.
+std::int64_t ns_of(const builtin_interfaces::msg::dds_::Time_& t);
+
 }  // namespace fjr::ros2
+
+// The wire rules of the ROS 2 messages fjr reads (found by the Reader of dds/fjr/dds/dds.hpp by
+// argument-dependent lookup): nullptr when the sample is well formed, else what is wrong.
+namespace sensor_msgs::msg::dds_ {
+const char* sample_defect(const JointState_& m);  // name and position/velocity lengths agree
+}
+namespace std_msgs::msg::dds_ {
+const char* sample_defect(const Float64MultiArray_& m);  // data_offset inside the data
+}

@@ -1,0 +1,204 @@
+#!/usr/bin/env python3
+"""ROS 2 robots (docs/ros2.md): fjr's controller against a robot that speaks ROS 2, and fjr's
+plant as such a robot. Every participant on loopback, the ROS 2 domain of the case.
+
+  robot        fjr run --ros2-robot drives tests/ros2/ros2_test_robot.cpp (Cyclone DDS, fjr's
+               plant library); J within TOL_J of `fjr run --in-process` of the same scenario
+  peer_lost    the robot goes silent after step 1000: the run ends peer_lost (exit 3) within
+               the watchdog, naming the topic
+  plant_pd     fjr-plant --ros2 driven by tests/ros2/ros2_pd_controller.c (Cyclone DDS): every
+               JointState reaches it, the link settles at the set point
+  closed_loop  fjr run --ros2-robot drives fjr-plant --ros2; J within TOL_J of --in-process
+
+Why TOL_J and not bits: the robot owns the clock, so a command that misses the robot's deadline
+(the machine is shared and not a real-time system) is not applied at its step: the robot holds
+the one before, and the trajectory differs from the lock-step one from there on. With no hold
+the two runs differ only by J's quadrature (trapezoid on the samples against Gauss-Legendre
+inside each step: about 1e-6 relative on this scenario).
+
+usage: test_ros2_robot.py WHAT FJR FJR_PLANT ROBOT PD SOURCE_ROOT DOMAIN
+(ROBOT / PD empty: Cyclone DDS is not installed; the case is skipped.)
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+SKIP = 77
+NS = "/fjr_rt"
+T = 3.0  # s: the paper scenario, shortened
+TOL_J = 0.02  # relative; see above
+TARGET = 0.5  # rad, the PD controller's set point
+# s: the watchdog of both sides. The default 10 h fired on this shared 2-core machine (load
+# average 16-20) when a JointState came 10 ms late; a lost robot is still found in 0.2 s.
+WATCHDOG = 0.2
+
+
+def scenario(src, tmp, domain):
+    with open(os.path.join(src, "scenarios", "paper_r10.yaml")) as f:
+        text = f.read().replace("T: 7.0", f"T: {T}")
+    path = os.path.join(tmp, "scn.yaml")
+    with open(path, "w") as f:
+        f.write(text.rstrip() + f"\ndds: {{ros2: {{namespace: {NS}, domain: {domain}}}}}\n"
+                f"pacing: {{watchdog: {WATCHDOG}}}\n")
+    return path
+
+
+def summary(out):
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)
+
+
+def fjr_run(fjr, scn, out, *extra, timeout=60):
+    return subprocess.run([fjr, "run", scn, "--no-plot", "--out", out, *extra],
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          timeout=timeout)
+
+
+def in_process_J(fjr, scn, tmp):
+    r = fjr_run(fjr, scn, os.path.join(tmp, "ip"), "--in-process")
+    assert r.returncode == 0, r.stderr
+    return summary(os.path.join(tmp, "ip"))["members"][0]["J"]
+
+
+def start(cmd):
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish(p, timeout=30):
+    try:
+        so, se = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        so, se = p.communicate()
+        return -9, so, se
+    return p.returncode, so, se
+
+
+def compare_J(fails, fjr, scn, tmp, r, out):
+    print(r.stdout.strip())
+    print(r.stderr.strip())
+    if r.returncode != 0:
+        fails.append(f"fjr run --ros2-robot exit {r.returncode}: {r.stderr.strip()[-300:]}")
+        return
+    s = summary(out)
+    J, Jip = s["members"][0]["J"], in_process_J(fjr, scn, tmp)
+    rel = (J - Jip) / abs(Jip)
+    t = s["timing"]
+    lat = t["latency_us"]
+    print(f"J ros2-robot {J:.10g}, in-process {Jip:.10g}, relative {rel:+.3e} (tolerance "
+          f"{TOL_J}); misses {t['misses']} of {t['steps']}; response median {lat['median']} us, "
+          f"p99 {lat['p99']} us, max {lat['max']} us")
+    if s["mode"] != "ros2-robot" or s["status"] != "ok":
+        fails.append(f"summary mode {s['mode']} status {s['status']}")
+    if not abs(rel) <= TOL_J:
+        fails.append(f"J relative difference {rel:+.3e} above {TOL_J}")
+    with open(os.path.join(out, "trace.csv")) as f:
+        rows = sum(1 for _ in f) - 1
+    steps = round(T / 0.001)
+    if not (0.9 * (steps + 1) <= rows <= steps + 1):  # a row per JointState answered
+        fails.append(f"trace.csv has {rows} rows for {steps + 1} steps")
+    if not os.path.exists(os.path.join(out, "latency.csv")):
+        fails.append("no latency.csv")
+
+
+def case_robot(a, tmp, fails, stop_after=None):
+    scn = scenario(a["src"], tmp, a["dom"])
+    cmd = [a["robot"], "--scenario", scn, "--domain", a["dom"], "--namespace", NS,
+           "--deadline-us", "900", "--timeout", "30"]
+    if stop_after is not None:
+        cmd += ["--stop-after", str(stop_after)]
+    robot = start(cmd)
+    out = os.path.join(tmp, "rr")
+    t0 = time.monotonic()
+    r = fjr_run(a["fjr"], scn, out, "--ros2-robot", NS)
+    wall = time.monotonic() - t0
+    rc, so, se = finish(robot)
+    print(so.strip(), se.strip())
+    if rc != 0:
+        fails.append(f"the robot exited {rc}: {se.strip()[-300:]}")
+    if stop_after is None:
+        compare_J(fails, a["fjr"], scn, tmp, r, out)
+        return
+    print(r.stderr.strip())
+    s = summary(out)
+    reason = s["members"][0].get("reason", "")
+    print(f"exit {r.returncode}, status {s['status']}, {wall:.2f} s: {reason}")
+    if r.returncode != 3 or s["status"] != "peer_lost":
+        fails.append(f"exit {r.returncode}, status {s['status']} (expected 3, peer_lost)")
+    if "rt" + NS + "/joint_states" not in reason or "watchdog" not in reason:
+        fails.append(f"the reason does not name the topic and the watchdog: {reason}")
+    wd = s["timing"]["watchdog"]
+    if not wd.get("fired") or wd.get("step") != stop_after + 1:
+        fails.append(f"watchdog {wd}, expected fired at step {stop_after + 1}")
+
+
+def plant_cmd(a, scn):
+    return [a["plant"], "--ros2", NS, "--scenario", scn]
+
+
+def case_plant_pd(a, tmp, fails):
+    scn = scenario(a["src"], tmp, a["dom"])
+    plant = start(plant_cmd(a, scn))
+    steps = round(T / 0.001)
+    pd = subprocess.run([a["pd"], "--domain", a["dom"], "--namespace", NS, "--target",
+                         str(TARGET), "--mgl", "0.8", "--k", "31", "--kp", "2", "--kd", "0.3",
+                         "--expect", str(steps + 1), "--timeout", "40"],
+                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
+    rc, so, se = finish(plant)
+    print(pd.stdout.strip(), pd.stderr.strip())
+    print(se.strip())
+    if rc != 0 or pd.returncode != 0:
+        fails.append(f"fjr-plant --ros2 exit {rc}, controller exit {pd.returncode}")
+        return
+    f = dict(zip(["states", "commands", "stamps_ok"],
+                 [int(w.rstrip(",")) for w in pd.stdout.split()[2:7:2]]))
+    x1 = float(pd.stdout.split("final x1 ")[1].split(",")[0])
+    if f["states"] != steps + 1 or f["stamps_ok"] != steps:
+        fails.append(f"the controller got {f}, expected {steps + 1} states on the k h grid")
+    if not abs(x1 - TARGET) < 0.01:
+        fails.append(f"the link ended at {x1}, not within 0.01 rad of {TARGET}")
+
+
+def case_closed_loop(a, tmp, fails):
+    scn = scenario(a["src"], tmp, a["dom"])
+    plant = start(plant_cmd(a, scn))
+    out = os.path.join(tmp, "rr")
+    r = fjr_run(a["fjr"], scn, out, "--ros2-robot", NS)
+    rc, so, se = finish(plant)
+    print(se.strip())
+    if rc != 0:
+        fails.append(f"fjr-plant --ros2 exit {rc}")
+    compare_J(fails, a["fjr"], scn, tmp, r, out)
+
+
+def main():
+    what, fjr, plant, robot, pd, src, dom = sys.argv[1:8]
+    if not robot or not os.path.exists(robot):
+        print("SKIPPED: Cyclone DDS (cyclonedds-dev) is not installed; scripts/setup installs it")
+        return SKIP
+    a = dict(fjr=fjr, plant=plant, robot=robot, pd=pd, src=src, dom=dom)
+    fails = []
+    with tempfile.TemporaryDirectory(prefix="fjr_ros2_robot.") as tmp:
+        if what == "robot":
+            case_robot(a, tmp, fails)
+        elif what == "peer_lost":
+            case_robot(a, tmp, fails, stop_after=1000)
+        elif what == "plant_pd":
+            case_plant_pd(a, tmp, fails)
+        elif what == "closed_loop":
+            case_closed_loop(a, tmp, fails)
+        else:
+            fails.append("unknown case " + what)
+    for f in fails:
+        print("FAIL:", f)
+    if not fails:
+        print("ok")
+    return 1 if fails else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
