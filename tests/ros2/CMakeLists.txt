@@ -60,7 +60,8 @@ foreach(case_domain
         "RobotDrivenByFjrRunTracksLikeTheInProcessRun:robot:100"
         "RobotThatStopsPublishingEndsTheRunPeerLostNamingTheTopic:peer_lost:101"
         "FjrPlantAsRos2RobotIsDrivenByARos2StyleController:plant_pd:102"
-        "FjrRunDrivesFjrPlantOverRos2LikeTheInProcessRun:closed_loop:103")
+        "FjrRunDrivesFjrPlantOverRos2LikeTheInProcessRun:closed_loop:103"
+        "Ros2RobotInputErrorsAreOneLineAndExit2:usage:103")
   string(REPLACE ":" ";" case_domain "${case_domain}")
   list(GET case_domain 0 case)
   list(GET case_domain 1 what)
@@ -72,3 +73,10 @@ foreach(case_domain
   set_tests_properties(ros2.${case} PROPERTIES TIMEOUT 120 LABELS "dds;interop;ros2"
                        SKIP_RETURN_CODE 77)
 endforeach()
+# No participant in it: the refusals come before any.
+set_tests_properties(ros2.Ros2RobotInputErrorsAreOneLineAndExit2 PROPERTIES LABELS "cli;ros2")
+add_executable(test_ros2_robot_unit test_ros2_robot_unit.cpp)
+target_link_libraries(test_ros2_robot_unit PRIVATE fjr_lane GTest::gtest GTest::gtest_main)
+fjr_target_warnings(test_ros2_robot_unit)
+gtest_discover_tests(test_ros2_robot_unit DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 60 LABELS "unit;ros2")

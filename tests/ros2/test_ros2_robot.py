@@ -9,6 +9,7 @@ plant as such a robot. Every participant on loopback, the ROS 2 domain of the ca
   plant_pd     fjr-plant --ros2 driven by tests/ros2/ros2_pd_controller.c (Cyclone DDS): every
                JointState reaches it, the link settles at the set point
   closed_loop  fjr run --ros2-robot drives fjr-plant --ros2; J within TOL_J of --in-process
+  usage        what the two commands refuse: one line on stderr, exit code 2 (no DDS)
 
 Why TOL_J and not bits: the robot owns the clock, so a command that misses the robot's deadline
 (the machine is shared and not a real-time system) is not applied at its step: the robot holds
@@ -175,8 +176,37 @@ def case_closed_loop(a, tmp, fails):
     compare_J(fails, a["fjr"], scn, tmp, r, out)
 
 
+def case_usage(a, tmp, fails):
+    scn = scenario(a["src"], tmp, a["dom"])
+    out = os.path.join(tmp, "u")
+    cases = [
+        ([a["fjr"], "run", scn, "--ros2-robot", "--in-process", "--out", out], "--ros2-robot"),
+        ([a["fjr"], "run", scn, "--ros2-robot", "/a//b", "--out", out], "--ros2-robot"),
+        ([a["fjr"], "run", scn, "--ros2-robot", "--ros2-mirror", "--out", out], "--ros2-robot"),
+        ([a["plant"], "--ros2"], "--scenario"),
+        ([a["plant"], "--ros2", NS, "--scenario", scn, "--lane", "1"], "--lane"),
+        ([a["plant"], "--ros2", "no_slash", "--scenario", scn], "--ros2"),
+        ([a["plant"], "--ros2", NS, "--scenario", os.path.join(tmp, "none.yaml")], "none.yaml"),
+    ]
+    for cmd, names in cases:
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           timeout=30)
+        lines = r.stderr.strip().splitlines()
+        print(" ".join(cmd[1:]), "->", r.returncode, lines)
+        if r.returncode != 2 or len(lines) != 1 or names not in lines[0]:
+            fails.append(f"{cmd[1:]}: exit {r.returncode}, stderr {lines} (expected 2, one line "
+                         f"naming {names})")
+
+
 def main():
     what, fjr, plant, robot, pd, src, dom = sys.argv[1:8]
+    if what == "usage":
+        fails = []
+        with tempfile.TemporaryDirectory(prefix="fjr_ros2_robot.") as tmp:
+            case_usage(dict(fjr=fjr, plant=plant, src=src, dom=dom), tmp, fails)
+        for f in fails:
+            print("FAIL:", f)
+        return 1 if fails else 0
     if not robot or not os.path.exists(robot):
         print("SKIPPED: Cyclone DDS (cyclonedds-dev) is not installed; scripts/setup installs it")
         return SKIP
