@@ -98,6 +98,14 @@ int parse_command_line(CLI::App& app, int argc, char** argv, const std::string& 
 
 namespace {
 
+void add_ros2_plant_flags(CLI::App& app, std::string& ns, std::string& scenario) {
+  app.add_option("--ros2", ns,
+                 "be a ROS 2 robot under namespace NS (default /fjr) instead of a lane: "
+                 "JointState out, effort commands in, paced in wall-clock time")
+      ->expected(0, 1);
+  app.add_option("--scenario", scenario, "with --ros2: the scenario whose plant is run");
+}
+
 // fjr-plant --ros2: the scenario's plant as a ROS 2 robot (lane/fjr/lane/ros2_plant.hpp).
 int ros2_plant_main(const CLI::App& app, const NodeOptions& node, std::string ns,
                     const std::string& scenario) {
@@ -178,13 +186,7 @@ int node_main(NodeRole role, int argc, char** argv) {
   }
   // fjr's plant as a ROS 2 robot (docs/ros2.md): --ros2 [NS] --scenario FILE
   std::string ros2_ns, scenario;
-  if (role == NodeRole::plant) {
-    app.add_option("--ros2", ros2_ns,
-                   "be a ROS 2 robot under namespace NS (default /fjr) instead of a lane: "
-                   "JointState out, effort commands in, paced in wall-clock time")
-        ->expected(0, 1);
-    app.add_option("--scenario", scenario, "with --ros2: the scenario whose plant is run");
-  }
+  if (role == NodeRole::plant) add_ros2_plant_flags(app, ros2_ns, scenario);
   add_scope_flag(app, o.scope);
   app.add_option(
          "--owner", o.owner,

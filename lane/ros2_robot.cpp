@@ -128,6 +128,62 @@ EpisodeOutcome ended(Status s, const std::string& reason, DeadlineMonitor& mon, 
   return out;
 }
 
+// The answer to the JointState of step k: the law at its measured state, the command, fjr's
+// own two topics, the cost, the timing and the trace row.
+class RobotStepper {
+ public:
+  RobotStepper(const EpisodeSpec& spec, RobotLink& link, DeadlineMonitor& mon)
+      : spec_(spec),
+        link_(link),
+        mon_(mon),
+        reference_(spec),
+        controller_(spec),
+        cost_(spec),
+        nu_(Nu::of(spec.model_of(0))),
+        grid_(spec.h_ns, spec.nodes) {
+    ps_.members.resize(1);
+  }
+  // False when the run is over (step N answered, or the law failed).
+  bool answer(std::int64_t k, const LatestJointState::Sample& s, const TraceSink& sink, int every) {
+    const std::int64_t N = spec_.steps;
+    ps_.step = k;
+    ps_.members[0].x = ps_.members[0].y = s.x;
+    const ReferenceData ref = reference_.sample(k);
+    const CommandData& cmd = controller_.on_state(ps_, ref);
+    const double u = cmd.members[0].u;
+    link_.command(k == N ? spec_.pacing.safe_torque : u);  // after the last step: safe torque
+    const std::int64_t lat = monotonic_now_ns() - s.arrival_ns;
+    if (k == 0) {
+      mon_.on_start(lat);
+    } else {
+      mon_.on_time(k, lat);
+      if (lat > spec_.pacing.deadline_ns) mon_.on_miss(k);
+    }
+    const Vec4 e = controller_.errors()[0];
+    const double uss = u_ss(nu_, ref.at_step);
+    cost_.add(grid_.t(k), e, u, uss);
+    const TraceRow row{k, grid_.t(k), s.x, ref.at_step[0], e, u, uss};
+    auto rm = ros2::reference_of(row, k * spec_.h_ns);
+    auto em = ros2::errors_of(row);
+    link_.reference.write(rm);
+    link_.errors.write(em);
+    if (sink && k % std::max(every, 1) == 0) sink(0, row);
+    return k < N && cmd.members[0].status == Status::ok;
+  }
+  MemberResult result() const { return cost_.result(); }
+
+ private:
+  const EpisodeSpec& spec_;
+  RobotLink& link_;
+  DeadlineMonitor& mon_;
+  ReferenceRole reference_;
+  ControllerRole controller_;
+  MeasuredCost cost_;
+  Nu nu_;
+  TimeGrid grid_;
+  PlantStateData ps_;
+};
+
 }  // namespace
 
 EpisodeOutcome run_ros2_robot(const EpisodeSpec& spec_in, const Ros2RobotOptions& o,
@@ -154,13 +210,7 @@ EpisodeOutcome run_ros2_robot(const EpisodeSpec& spec_in, const Ros2RobotOptions
     return ended(stop_requested() ? Status::timeout : Status::peer_lost, why, mon, 0, 0);
   }
   const std::int64_t stamp0 = s->stamp_ns, t0 = s->arrival_ns;
-  ReferenceRole reference(spec);
-  ControllerRole controller(spec);
-  MeasuredCost cost(spec);
-  const Nu nu = Nu::of(spec.model_of(0));
-  const TimeGrid grid(h, spec.nodes);
-  PlantStateData ps;
-  ps.members.resize(1);
+  RobotStepper stepper(spec, link, mon);
   std::int64_t last = -1, ignored = 0;
   for (;;) {
     const std::int64_t k = std::min(step_of(s->stamp_ns, stamp0, h), N);
@@ -168,30 +218,9 @@ EpisodeOutcome run_ros2_robot(const EpisodeSpec& spec_in, const Ros2RobotOptions
       ++ignored;  // a stamp of a step already answered (or before the first)
     } else {
       for (std::int64_t j = last + 1; j < k; ++j) mon.on_miss(j);  // never came: the robot held
-      ps.step = k;
-      ps.members[0].x = ps.members[0].y = s->x;
-      const ReferenceData ref = reference.sample(k);
-      const CommandData& cmd = controller.on_state(ps, ref);
-      const double u = cmd.members[0].u;
-      link.command(k == N ? safe : u);  // after the last step: the safe torque
-      const std::int64_t lat = monotonic_now_ns() - s->arrival_ns;
-      if (k == 0) {
-        mon.on_start(lat);
-      } else {
-        mon.on_time(k, lat);
-        if (lat > spec.pacing.deadline_ns) mon.on_miss(k);
-      }
-      const Vec4 e = controller.errors()[0];
-      const double uss = u_ss(nu, ref.at_step);
-      cost.add(grid.t(k), e, u, uss);
-      const TraceRow row{k, grid.t(k), s->x, ref.at_step[0], e, u, uss};
-      auto rm = ros2::reference_of(row, k * h);
-      auto em = ros2::errors_of(row);
-      link.reference.write(rm);
-      link.errors.write(em);
-      if (sink && k % std::max(trace_every, 1) == 0) sink(0, row);
+      const bool more = stepper.answer(k, *s, sink, trace_every);
       last = k;
-      if (k == N || cmd.members[0].status != Status::ok) break;
+      if (!more) break;
     }
     const std::uint64_t seq = s->seq;
     s = link.latest.wait_newer(seq, monotonic_now_ns() + watchdog);
@@ -214,7 +243,7 @@ EpisodeOutcome run_ros2_robot(const EpisodeSpec& spec_in, const Ros2RobotOptions
   if (ignored > 0)
     log << "fjr: ROS 2 robot: " << ignored << " JointState(s) of a step already answered\n";
   EpisodeOutcome out;
-  MemberResult r = cost.result();
+  MemberResult r = stepper.result();
   if (last < N) r.fail(Status::diverged, "control law not finite at step " + std::to_string(last));
   out.members = {r};
   out.timing = mon.finish(last, monotonic_now_ns() - t0);

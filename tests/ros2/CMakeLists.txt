@@ -55,12 +55,13 @@ fjr_target_warnings(test_ros2_unit)
 gtest_discover_tests(test_ros2_unit DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 LABELS "unit;ros2")
 # ROS 2 robots (docs/ros2.md): fjr run --ros2-robot driving the Cyclone robot (ROS 2 domain
 # 100) and losing it (101); fjr-plant --ros2 driven by the Cyclone PD controller (102) and by
-# fjr run --ros2-robot (103). Not 240-249: a DDS domain id above 232 has no UDP ports.
+# fjr run --ros2-robot (103); the robot across a veth (104). Not 240-249: a DDS domain id above 232 has no UDP ports.
 foreach(case_domain
         "RobotDrivenByFjrRunTracksLikeTheInProcessRun:robot:100"
         "RobotThatStopsPublishingEndsTheRunPeerLostNamingTheTopic:peer_lost:101"
         "FjrPlantAsRos2RobotIsDrivenByARos2StyleController:plant_pd:102"
         "FjrRunDrivesFjrPlantOverRos2LikeTheInProcessRun:closed_loop:103"
+        "RobotInAnotherNetworkNamespaceIsDrivenAcrossAVeth:veth:104"
         "Ros2RobotInputErrorsAreOneLineAndExit2:usage:103")
   string(REPLACE ":" ";" case_domain "${case_domain}")
   list(GET case_domain 0 case)

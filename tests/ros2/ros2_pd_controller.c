@@ -47,36 +47,47 @@ static int joint(const sensor_msgs_msg_dds__JointState_* m, const char* name) {
   return -1;
 }
 
-int main(int argc, char** argv) {
-  long domain = -1, expect = -1;
-  double q = NAN, mgl = NAN, k = NAN, kp = NAN, kd = NAN, timeout_s = 30;
-  const char* ns = "/fjr";
+struct args {
+  long domain, expect;
+  double q, mgl, k, kp, kd, timeout_s;
+  const char* ns;
+};
+
+static int parse(int argc, char** argv, struct args* a) {
+  *a = (struct args){-1, -1, NAN, NAN, NAN, NAN, NAN, 30, "/fjr"};
   for (int i = 1; i + 1 < argc; i += 2) {
     const char *f = argv[i], *v = argv[i + 1];
     if (!strcmp(f, "--domain"))
-      domain = strtol(v, NULL, 10);
+      a->domain = strtol(v, NULL, 10);
     else if (!strcmp(f, "--namespace"))
-      ns = v;
+      a->ns = v;
     else if (!strcmp(f, "--target"))
-      q = strtod(v, NULL);
+      a->q = strtod(v, NULL);
     else if (!strcmp(f, "--mgl"))
-      mgl = strtod(v, NULL);
+      a->mgl = strtod(v, NULL);
     else if (!strcmp(f, "--k"))
-      k = strtod(v, NULL);
+      a->k = strtod(v, NULL);
     else if (!strcmp(f, "--kp"))
-      kp = strtod(v, NULL);
+      a->kp = strtod(v, NULL);
     else if (!strcmp(f, "--kd"))
-      kd = strtod(v, NULL);
+      a->kd = strtod(v, NULL);
     else if (!strcmp(f, "--expect"))
-      expect = strtol(v, NULL, 10);
+      a->expect = strtol(v, NULL, 10);
     else if (!strcmp(f, "--timeout"))
-      timeout_s = strtod(v, NULL);
+      a->timeout_s = strtod(v, NULL);
     else
-      return usage("unknown flag");
+      return 0;
   }
-  if (argc % 2 == 0 || domain < 0 || domain > 232 || expect < 1 || isnan(q) || isnan(mgl) ||
-      isnan(k) || isnan(kp) || isnan(kd))
-    return usage("bad arguments");
+  return argc % 2 == 1 && a->domain >= 0 && a->domain <= 232 && a->expect >= 1 && !isnan(a->q) &&
+         !isnan(a->mgl) && !isnan(a->k) && !isnan(a->kp) && !isnan(a->kd);
+}
+
+int main(int argc, char** argv) {
+  struct args a;
+  if (!parse(argc, argv, &a)) return usage("bad arguments");
+  const long domain = a.domain, expect = a.expect;
+  const double q = a.q, mgl = a.mgl, k = a.k, kp = a.kp, kd = a.kd, timeout_s = a.timeout_s;
+  const char* ns = a.ns;
   char t_js[512], t_cmd[512];
   const char* pre = strcmp(ns, "/") == 0 ? "" : ns;
   snprintf(t_js, sizeof t_js, "rt%s/joint_states", pre);

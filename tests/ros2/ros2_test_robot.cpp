@@ -8,8 +8,10 @@
 // within --deadline-us of it is applied over [t_k, t_k+1]; none: the last one is held.
 //
 //   fjr-ros2-test-robot --scenario FILE --domain D --namespace NS [--deadline-us D]
-//                       [--stop-after K] [--timeout S]
+//                       [--stop-after K] [--timeout S] [--interface IP]
 //
+// --interface IP: that interface instead of loopback (the test across a veth between two
+// network namespaces).
 // --stop-after K: publish JointState(0..K), then go silent (a robot that died). Prints one
 // line "robot: steps N, fresh F, held H, stopped_after K" and exits 0; 1 when no controller
 // came within --timeout (default 20 s); 2 on bad arguments.
@@ -30,7 +32,7 @@
 namespace {
 
 struct Args {
-  std::string scenario, ns = "/fjr";
+  std::string scenario, ns = "/fjr", interface;
   long domain = -1, stop_after = -1;
   double deadline_us = 500, timeout_s = 20;
 };
@@ -38,7 +40,7 @@ struct Args {
 int usage(const char* msg) {
   std::fprintf(stderr,
                "fjr-ros2-test-robot: %s\nusage: fjr-ros2-test-robot --scenario FILE --domain D "
-               "--namespace NS [--deadline-us D] [--stop-after K] [--timeout S]\n",
+               "--namespace NS [--deadline-us D] [--stop-after K] [--timeout S] [--interface IP]\n",
                msg);
   return 2;
 }
@@ -58,6 +60,8 @@ bool parse(int argc, char** argv, Args& a) {
       a.deadline_us = std::strtod(v.c_str(), nullptr);
     else if (f == "--timeout")
       a.timeout_s = std::strtod(v.c_str(), nullptr);
+    else if (f == "--interface")
+      a.interface = v;
     else
       return false;
   }
@@ -86,7 +90,10 @@ void sleep_until(std::int64_t t) {
 struct Link {
   dds_entity_t pp = -1, w = -1, r = -1, ws = -1;
   bool open(const Args& a) {
-    if (dds_create_domain(static_cast<dds_domainid_t>(a.domain), kLoopbackConfig) < 0) return false;
+    std::string config = kLoopbackConfig;
+    if (!a.interface.empty())  // the same configuration on that interface
+      config.replace(config.find("127.0.0.1"), 9, a.interface);
+    if (dds_create_domain(static_cast<dds_domainid_t>(a.domain), config.c_str()) < 0) return false;
     pp = dds_create_participant(static_cast<dds_domainid_t>(a.domain), nullptr, nullptr);
     if (pp < 0) return false;
     dds_qos_t* q = reliable_qos();

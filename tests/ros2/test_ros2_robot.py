@@ -9,6 +9,8 @@ plant as such a robot. Every participant on loopback, the ROS 2 domain of the ca
   plant_pd     fjr-plant --ros2 driven by tests/ros2/ros2_pd_controller.c (Cyclone DDS): every
                JointState reaches it, the link settles at the set point
   closed_loop  fjr run --ros2-robot drives fjr-plant --ros2; J within TOL_J of --in-process
+  veth         the robot in one network namespace, fjr run --ros2-robot in another, joined
+               by a veth (10.79.0.1/30, 10.79.0.2/30; each side on its interface); J as robot
   usage        what the two commands refuse: one line on stderr, exit code 2 (no DDS)
 
 Why TOL_J and not bits: the robot owns the clock, so a command that misses the robot's deadline
@@ -137,6 +139,51 @@ def case_robot(a, tmp, fails, stop_after=None):
         fails.append(f"watchdog {wd}, expected fired at step {stop_after + 1}")
 
 
+def sh(*cmd):
+    return subprocess.run(list(cmd), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                          text=True, timeout=30).returncode
+
+
+def case_veth(a, tmp, fails):
+    tag = str(os.getpid())
+    rb, ws = "fjrr2rb" + tag, "fjrr2ws" + tag
+    made = []
+    try:
+        for ns in (rb, ws):
+            if sh("ip", "netns", "add", ns) != 0:
+                print("SKIPPED: network namespaces are not permitted here (run as root)")
+                return SKIP
+            made.append(ns)
+        if sh("ip", "link", "add", "r2a" + tag, "netns", rb, "type", "veth", "peer", "name",
+              "r2b" + tag, "netns", ws) != 0:
+            print("SKIPPED: cannot create a veth pair here")
+            return SKIP
+        for ns, dev, ip in ((rb, "r2a" + tag, "10.79.0.1"), (ws, "r2b" + tag, "10.79.0.2")):
+            sh("ip", "-n", ns, "link", "set", "lo", "up")
+            sh("ip", "-n", ns, "addr", "add", ip + "/30", "dev", dev)
+            sh("ip", "-n", ns, "link", "set", dev, "up", "multicast", "on")
+            # multicast (discovery) leaves through the veth, as a host's default route lets it
+            sh("ip", "-n", ns, "route", "add", "224.0.0.0/4", "dev", dev)
+        scn = scenario(a["src"], tmp, a["dom"])
+        robot = start(["ip", "netns", "exec", rb, a["robot"], "--scenario", scn, "--domain",
+                       a["dom"], "--namespace", NS, "--deadline-us", "900", "--timeout", "30",
+                       "--interface", "10.79.0.1"])
+        out = os.path.join(tmp, "rr")
+        r = subprocess.run(["ip", "netns", "exec", ws, a["fjr"], "run", scn, "--no-plot",
+                            "--out", out, "--ros2-robot", NS, "--interface", "10.79.0.2"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           timeout=60)
+        rc, so, se = finish(robot)
+        print(so.strip(), se.strip())
+        if rc != 0:
+            fails.append(f"the robot exited {rc}")
+        compare_J(fails, a["fjr"], scn, tmp, r, out)
+    finally:
+        for ns in reversed(made):
+            sh("ip", "netns", "del", ns)
+    return 0
+
+
 def plant_cmd(a, scn):
     return [a["plant"], "--ros2", NS, "--scenario", scn]
 
@@ -221,6 +268,9 @@ def main():
             case_plant_pd(a, tmp, fails)
         elif what == "closed_loop":
             case_closed_loop(a, tmp, fails)
+        elif what == "veth":
+            if case_veth(a, tmp, fails) == SKIP:
+                return SKIP
         else:
             fails.append("unknown case " + what)
     for f in fails:
