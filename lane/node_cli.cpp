@@ -202,7 +202,8 @@ int node_main(NodeRole role, int argc, char** argv) {
     std::cerr << prog << ": command line: --sched-" << p << "\n";
     return exit_code::usage;
   }
-  if (app.count("--ros2") > 0) return ros2_plant_main(app, o, ros2_ns, scenario);
+  if (role == NodeRole::plant && app.count("--ros2") > 0)
+    return ros2_plant_main(app, o, ros2_ns, scenario);
   if (o.verbose || o.dds.network.any())
     std::cerr << prog << "[lane " << o.lane << "]: pid " << getpid() << " on host " << host_name()
               << ": " << describe_network(o.dds) << "\n";
