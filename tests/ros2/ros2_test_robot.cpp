@@ -8,8 +8,9 @@
 // within --deadline-us of it is applied over [t_k, t_k+1]; none: the last one is held.
 //
 //   fjr-ros2-test-robot --scenario FILE --domain D --namespace NS [--deadline-us D]
-//                       [--stop-after K] [--timeout S] [--interface IP]
+//                       [--stop-after K] [--timeout S] [--interface IP] [--rtf R]
 //
+// --rtf R: step k at t_0 + k h / R of wall clock (the stamps stay k h).
 // --interface IP: that interface instead of loopback (the test across a veth between two
 // network namespaces).
 // --stop-after K: publish JointState(0..K), then go silent (a robot that died). Prints one
@@ -34,13 +35,14 @@ namespace {
 struct Args {
   std::string scenario, ns = "/fjr", interface;
   long domain = -1, stop_after = -1;
-  double deadline_us = 500, timeout_s = 20;
+  double deadline_us = 500, timeout_s = 20, rtf = 1;
 };
 
 int usage(const char* msg) {
   std::fprintf(stderr,
                "fjr-ros2-test-robot: %s\nusage: fjr-ros2-test-robot --scenario FILE --domain D "
-               "--namespace NS [--deadline-us D] [--stop-after K] [--timeout S] [--interface IP]\n",
+               "--namespace NS [--deadline-us D] [--stop-after K] [--timeout S] [--interface IP] "
+               "[--rtf R]\n",
                msg);
   return 2;
 }
@@ -62,10 +64,12 @@ bool parse(int argc, char** argv, Args& a) {
       a.timeout_s = std::strtod(v.c_str(), nullptr);
     else if (f == "--interface")
       a.interface = v;
+    else if (f == "--rtf")
+      a.rtf = std::strtod(v.c_str(), nullptr);
     else
       return false;
   }
-  return argc % 2 == 1 && !a.scenario.empty() && a.domain >= 0 && a.domain <= 232;
+  return argc % 2 == 1 && !a.scenario.empty() && a.domain >= 0 && a.domain <= 232 && a.rtf > 0;
 }
 
 std::string topic(const std::string& ns, const char* name) {
@@ -188,6 +192,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::int64_t t0 = now_ns(), h = spec.h_ns;
+  const auto period = static_cast<std::int64_t>(static_cast<double>(h) / a.rtf);  // wall clock
   const auto deadline = static_cast<std::int64_t>(a.deadline_us * 1e3);
   long fresh = 1, held = 0, k = 0;
   for (;; ++k) {
@@ -195,7 +200,7 @@ int main(int argc, char** argv) {
     cmd.members[0].u = u;
     s = &plant.advance(cmd);
     if (k + 1 > spec.steps || (a.stop_after >= 0 && k + 1 > a.stop_after)) break;
-    sleep_until(t0 + (k + 1) * h);
+    sleep_until(t0 + (k + 1) * period);
     link.take(ignored);  // late answers to earlier states are not this step's
     link.publish((k + 1) * h, s->members[0].y, u);
     if (k + 1 == spec.steps) break;

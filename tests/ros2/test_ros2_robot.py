@@ -13,16 +13,22 @@ plant as such a robot. Every participant on loopback, the ROS 2 domain of the ca
                by a veth (10.79.0.1/30, 10.79.0.2/30; each side on its interface); J as robot
   usage        what the two commands refuse: one line on stderr, exit code 2 (no DDS)
 
-Why TOL_J and not bits: the robot owns the clock, so a command that misses the robot's deadline
-(the machine is shared and not a real-time system) is not applied at its step: the robot holds
-the one before, and the trajectory differs from the lock-step one from there on. With no hold
-the two runs differ only by J's quadrature (trapezoid on the samples against Gauss-Legendre
-inside each step: about 1e-6 relative on this scenario).
+Why a tolerance and not bits: the robot owns the clock, so a command that misses the robot's
+deadline (the machine is shared and not a real-time system) is not applied at its step: the
+robot holds the one before, and the trajectory differs from the lock-step one from there on.
+With no hold the two runs differ only by J's quadrature (trapezoid on the samples against
+Gauss-Legendre inside each step: 4.9e-6 relative on this scenario). The tolerance is TOL_J plus
+the fraction of steps the robot held: measured +1.5e-4 with 0.4 % held, +6.0e-2 with 7.6 %
+held (tests running two at a time beside other builds), so each 1 % of held steps moved J by
+about 0.8 %. Above MAX_HELD of the steps held (load average about 20 here: 12 % held, and a
+128 ms stall let the upright link fall, J +500 %) the run says nothing about fjr: the case is
+then skipped with the figures, not passed.
 
 usage: test_ros2_robot.py WHAT FJR FJR_PLANT ROBOT PD SOURCE_ROOT DOMAIN
 (ROBOT / PD empty: Cyclone DDS is not installed; the case is skipped.)
 """
 import json
+import re
 import math
 import os
 import subprocess
@@ -33,11 +39,17 @@ import time
 SKIP = 77
 NS = "/fjr_rt"
 T = 3.0  # s: the paper scenario, shortened
-TOL_J = 0.02  # relative; see above
+TOL_J = 0.02  # relative, plus the fraction of steps held; see above
+MAX_HELD = 0.05  # fraction of the steps; above it the case is skipped (see above)
 TARGET = 0.5  # rad, the PD controller's set point
 # s: the watchdog of both sides. The default 10 h fired on this shared 2-core machine (load
 # average 16-20) when a JointState came 10 ms late; a lost robot is still found in 0.2 s.
 WATCHDOG = 0.2
+# Both robots run at a quarter of real time (a 4 ms wall-clock period per 1 ms step, the stamps
+# stay k h) with a 3.5 ms deadline: at rtf 1 and 0.9 ms the robot held 7-12 % of the steps
+# whenever this machine's load average was about 20.
+RTF = 0.25
+DEADLINE_US = 3500
 
 
 def scenario(src, tmp, domain):
@@ -46,7 +58,7 @@ def scenario(src, tmp, domain):
     path = os.path.join(tmp, "scn.yaml")
     with open(path, "w") as f:
         f.write(text.rstrip() + f"\ndds: {{ros2: {{namespace: {NS}, domain: {domain}}}}}\n"
-                f"pacing: {{watchdog: {WATCHDOG}}}\n")
+                f"pacing: {{watchdog: {WATCHDOG}, rtf: {RTF}, deadline: {DEADLINE_US * 1e-6}}}\n")
     return path
 
 
@@ -67,6 +79,12 @@ def in_process_J(fjr, scn, tmp):
     return summary(os.path.join(tmp, "ip"))["members"][0]["J"]
 
 
+def held_of(text, pattern):
+    """Steps the robot held, from its last line (-1: not said)."""
+    m = re.search(pattern, text)
+    return int(m.group(1)) if m else -1
+
+
 def start(cmd):
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
@@ -81,24 +99,32 @@ def finish(p, timeout=30):
     return p.returncode, so, se
 
 
-def compare_J(fails, fjr, scn, tmp, r, out):
+def compare_J(fails, fjr, scn, tmp, r, out, held=0):
+    """Checks the run against --in-process; SKIP when the robot held too many steps."""
     print(r.stdout.strip())
     print(r.stderr.strip())
+    if held > MAX_HELD * round(T / 0.001):
+        print(f"SKIPPED: the robot held {held} of {round(T / 0.001)} steps (more than "
+              f"{MAX_HELD:.0%}): this machine is too loaded to judge the loop")
+        return SKIP
     if r.returncode != 0:
         fails.append(f"fjr run --ros2-robot exit {r.returncode}: {r.stderr.strip()[-300:]}")
         return
     s = summary(out)
     J, Jip = s["members"][0]["J"], in_process_J(fjr, scn, tmp)
     rel = (J - Jip) / abs(Jip)
+    tol = TOL_J + held / round(T / 0.001)
     t = s["timing"]
+    if held < 0:
+        fails.append("the robot did not say how many steps it held")
     lat = t["latency_us"]
     print(f"J ros2-robot {J:.10g}, in-process {Jip:.10g}, relative {rel:+.3e} (tolerance "
-          f"{TOL_J}); misses {t['misses']} of {t['steps']}; response median {lat['median']} us, "
+          f"{tol:.4f}: {held} steps held); misses {t['misses']} of {t['steps']}; response median {lat['median']} us, "
           f"p99 {lat['p99']} us, max {lat['max']} us")
     if s["mode"] != "ros2-robot" or s["status"] != "ok":
         fails.append(f"summary mode {s['mode']} status {s['status']}")
-    if not abs(rel) <= TOL_J:
-        fails.append(f"J relative difference {rel:+.3e} above {TOL_J}")
+    if not abs(rel) <= tol:
+        fails.append(f"J relative difference {rel:+.3e} above {tol:.4f}")
     with open(os.path.join(out, "trace.csv")) as f:
         rows = sum(1 for _ in f) - 1
     steps = round(T / 0.001)
@@ -111,7 +137,7 @@ def compare_J(fails, fjr, scn, tmp, r, out):
 def case_robot(a, tmp, fails, stop_after=None):
     scn = scenario(a["src"], tmp, a["dom"])
     cmd = [a["robot"], "--scenario", scn, "--domain", a["dom"], "--namespace", NS,
-           "--deadline-us", "900", "--timeout", "30"]
+           "--deadline-us", str(DEADLINE_US), "--timeout", "30", "--rtf", str(RTF)]
     if stop_after is not None:
         cmd += ["--stop-after", str(stop_after)]
     robot = start(cmd)
@@ -124,8 +150,7 @@ def case_robot(a, tmp, fails, stop_after=None):
     if rc != 0:
         fails.append(f"the robot exited {rc}: {se.strip()[-300:]}")
     if stop_after is None:
-        compare_J(fails, a["fjr"], scn, tmp, r, out)
-        return
+        return compare_J(fails, a["fjr"], scn, tmp, r, out, held_of(so, r"held (\d+)"))
     print(r.stderr.strip())
     s = summary(out)
     reason = s["members"][0].get("reason", "")
@@ -166,8 +191,8 @@ def case_veth(a, tmp, fails):
             sh("ip", "-n", ns, "route", "add", "224.0.0.0/4", "dev", dev)
         scn = scenario(a["src"], tmp, a["dom"])
         robot = start(["ip", "netns", "exec", rb, a["robot"], "--scenario", scn, "--domain",
-                       a["dom"], "--namespace", NS, "--deadline-us", "900", "--timeout", "30",
-                       "--interface", "10.79.0.1"])
+                       a["dom"], "--namespace", NS, "--deadline-us", str(DEADLINE_US), "--timeout",
+                       "30", "--rtf", str(RTF), "--interface", "10.79.0.1"])
         out = os.path.join(tmp, "rr")
         r = subprocess.run(["ip", "netns", "exec", ws, a["fjr"], "run", scn, "--no-plot",
                             "--out", out, "--ros2-robot", NS, "--interface", "10.79.0.2"],
@@ -177,7 +202,7 @@ def case_veth(a, tmp, fails):
         print(so.strip(), se.strip())
         if rc != 0:
             fails.append(f"the robot exited {rc}")
-        compare_J(fails, a["fjr"], scn, tmp, r, out)
+        return compare_J(fails, a["fjr"], scn, tmp, r, out, held_of(so, r"held (\d+)"))
     finally:
         for ns in reversed(made):
             sh("ip", "netns", "del", ns)
@@ -220,7 +245,7 @@ def case_closed_loop(a, tmp, fails):
     print(se.strip())
     if rc != 0:
         fails.append(f"fjr-plant --ros2 exit {rc}")
-    compare_J(fails, a["fjr"], scn, tmp, r, out)
+    return compare_J(fails, a["fjr"], scn, tmp, r, out, held_of(se, r"(\d+) held"))
 
 
 def case_usage(a, tmp, fails):
@@ -260,19 +285,15 @@ def main():
     a = dict(fjr=fjr, plant=plant, robot=robot, pd=pd, src=src, dom=dom)
     fails = []
     with tempfile.TemporaryDirectory(prefix="fjr_ros2_robot.") as tmp:
-        if what == "robot":
-            case_robot(a, tmp, fails)
-        elif what == "peer_lost":
-            case_robot(a, tmp, fails, stop_after=1000)
-        elif what == "plant_pd":
-            case_plant_pd(a, tmp, fails)
-        elif what == "closed_loop":
-            case_closed_loop(a, tmp, fails)
-        elif what == "veth":
-            if case_veth(a, tmp, fails) == SKIP:
-                return SKIP
-        else:
+        cases = {"robot": lambda: case_robot(a, tmp, fails),
+                 "peer_lost": lambda: case_robot(a, tmp, fails, stop_after=1000),
+                 "plant_pd": lambda: case_plant_pd(a, tmp, fails),
+                 "closed_loop": lambda: case_closed_loop(a, tmp, fails),
+                 "veth": lambda: case_veth(a, tmp, fails)}
+        if what not in cases:
             fails.append("unknown case " + what)
+        elif cases[what]() == SKIP and not fails:
+            return SKIP
     for f in fails:
         print("FAIL:", f)
     if not fails:
