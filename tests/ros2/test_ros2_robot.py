@@ -52,13 +52,13 @@ RTF = 0.25
 DEADLINE_US = 3500
 
 
-def scenario(src, tmp, domain):
+def scenario(src, tmp, domain, watchdog=None):
     with open(os.path.join(src, "scenarios", "paper_r10.yaml")) as f:
         text = f.read().replace("T: 7.0", f"T: {T}")
     path = os.path.join(tmp, "scn.yaml")
     with open(path, "w") as f:
         f.write(text.rstrip() + f"\ndds: {{ros2: {{namespace: {NS}, domain: {domain}}}}}\n"
-                f"pacing: {{watchdog: {WATCHDOG}, rtf: {RTF}, deadline: {DEADLINE_US * 1e-6}}}\n")
+                f"pacing: {{watchdog: {watchdog or WATCHDOG}, rtf: {RTF}, deadline: {DEADLINE_US * 1e-6}}}\n")
     return path
 
 
@@ -214,7 +214,9 @@ def plant_cmd(a, scn):
 
 
 def case_plant_pd(a, tmp, fails):
-    scn = scenario(a["src"], tmp, a["dom"])
+    # This case judges no timing: a 2 s watchdog, as a 0.2 s stall once ended the plant (and
+    # left the controller waiting for the states it expected) in a full `ctest -L dds -j2`.
+    scn = scenario(a["src"], tmp, a["dom"], watchdog=2.0)
     plant = start(plant_cmd(a, scn))
     steps = round(T / 0.001)
     pd = subprocess.run([a["pd"], "--domain", a["dom"], "--namespace", NS, "--target",
