@@ -32,6 +32,11 @@
 //     step_torque: {channel: motor, value: 0.5, time: 2.0}   # motor | link; time in s, a whole
 //                                              # number of steps; `enabled` defaults to true
 //                                              # when the key is present
+//     delay: {steps: 0}                        # network effects (docs/studies.md): steps of h
+//     jitter: {max_steps: 0, p: 0}
+//     command_loss: {p: 0}
+//   actuator: {saturation: 0, rate_limit: 0, deadzone: 0}   # N m, N m/s, N m; 0: off
+//   sensor: {quantization: [0, 0, 0, 0], delay_steps: 0}
 //   continuous: {rtol: 1.0e-10, atol: 1.0e-12, max_steps: 1000000}
 //   dds: {domain: 42, profile: "", transport: shm+udp, data_sharing: false, ready_timeout: 10,
 //         step_timeout: 3, lanes: 1, observers: 0}
@@ -73,6 +78,7 @@
 #include <utility>
 
 #include "detail.hpp"
+#include "effects_read.hpp"
 #include "fjr/config/validate.hpp"
 #include "fjr/core/ros2_namespace.hpp"
 #include "fjr/core/text.hpp"
@@ -233,8 +239,10 @@ void read_members(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
 // The disturbances: section.
 void read_disturbances(const Ctx& c, const MapReader& m, EpisodeSpec& ep) {
   if (m.has("disturbances")) {
-    MapReader dm(c, m.get("disturbances"), "disturbances",
-                 {"motor_noise", "link_noise", "sensor_noise", "step_torque"});
+    std::vector<std::string> keys{"motor_noise", "link_noise", "sensor_noise", "step_torque"};
+    keys.insert(keys.end(), kCommandEffectKeys.begin(), kCommandEffectKeys.end());
+    MapReader dm(c, m.get("disturbances"), "disturbances", keys);
+    read_command_effects(c, dm, ep.effects.command);
     Disturbances& d = ep.disturbances;
     if (dm.has("motor_noise"))
       d.motor = read_noise(c, dm.get("motor_noise"), "disturbances.motor_noise");
@@ -509,18 +517,19 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
   s.path = where;
   EpisodeSpec& ep = s.episode;
   try {
-    MapReader m(c, root, "", {"name",       "T",
-                              "h",          "hold",
-                              "nodes",      "max_substep",
-                              "x0",         "plant",
-                              "model",      "reference",
-                              "cost",       "metrics",
-                              "gains",      "members",
-                              "seed",       "disturbances",
-                              "continuous", "dds",
-                              "optimizer",  "trace_every",
-                              "pacing",     "trace_max_bytes",
-                              "uncertainty"});
+    MapReader m(c, root, "", {"name",        "T",
+                              "h",           "hold",
+                              "nodes",       "max_substep",
+                              "x0",          "plant",
+                              "model",       "reference",
+                              "cost",        "metrics",
+                              "gains",       "members",
+                              "seed",        "disturbances",
+                              "continuous",  "dds",
+                              "optimizer",   "trace_every",
+                              "pacing",      "trace_max_bytes",
+                              "uncertainty", "actuator",
+                              "sensor"});
 
     // Without `name:`, the file's name, made safe text (validate() checks a given name).
     s.name = m.has("name") ? read_string(c, m.get("name"), "name")
@@ -530,6 +539,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& where, 
     read_problem(c, m, ep);
     read_members(c, m, ep);
     read_disturbances(c, m, ep);
+    read_io_effects(c, m, ep.effects);
     read_continuous(c, m, s);
     read_dds(c, m, s);
     read_pacing(c, m, ep);

@@ -96,7 +96,7 @@ void write_members(std::ostream& y, const EpisodeSpec& ep) {
   }
 }
 
-void write_disturbances(std::ostream& y, const Disturbances& d) {
+void write_disturbances(std::ostream& y, const Disturbances& d, const CommandEffects& e) {
   y << "disturbances:\n";
   y << "  motor_noise: {sigma: " << num(d.motor.sigma) << ", hold: " << ns_to_s(d.motor.hold_ns)
     << "}\n";
@@ -106,6 +106,18 @@ void write_disturbances(std::ostream& y, const Disturbances& d) {
   y << "  step_torque: {enabled: " << bool_text(d.step.enabled)
     << ", channel: " << (d.step.channel == TorqueChannel::link ? "link" : "motor")
     << ", value: " << num(d.step.value) << ", time: " << ns_to_s(d.step.start_ns) << "}\n";
+  // The modelled effects (docs/studies.md): steps of h, 0 = off.
+  y << "  delay: {steps: " << e.delay_steps << "}\n";
+  y << "  jitter: {max_steps: " << e.jitter_max_steps << ", p: " << num(e.jitter_p) << "}\n";
+  y << "  command_loss: {p: " << num(e.loss_p) << "}\n";
+}
+
+void write_io_effects(std::ostream& y, const EffectsSpec& e) {
+  y << "actuator: {saturation: " << num(e.actuator.saturation)
+    << ", rate_limit: " << num(e.actuator.rate_limit) << ", deadzone: " << num(e.actuator.deadzone)
+    << "}\n";
+  y << "sensor: {quantization: " << vec_text(e.sensor.quantization, num)
+    << ", delay_steps: " << e.sensor.delay_steps << "}\n";
 }
 
 void write_continuous(std::ostream& y, const CvodeOptions& c) {
@@ -193,7 +205,8 @@ std::string resolved_yaml(const Scenario& s) {
   write_grid(y, s);
   write_problem(y, s.episode);
   write_members(y, s.episode);
-  write_disturbances(y, s.episode.disturbances);
+  write_disturbances(y, s.episode.disturbances, s.episode.effects.command);
+  write_io_effects(y, s.episode.effects);
   write_continuous(y, s.continuous);
   write_dds(y, s.dds);
   write_optimizer(y, s.optimizer);

@@ -10,6 +10,7 @@
 
 #include "detail.hpp"
 #include "fjr/config/objective.hpp"
+#include "fjr/core/effects.hpp"
 #include "fjr/core/names.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/core/time_grid.hpp"
@@ -127,6 +128,15 @@ void check_disturbances(const Ctx& c, const Scenario& s) {
              "a non-negative whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
              ns_to_s(d.step.start_ns));
   }
+  // The modelled effects (core/fjr/core/effects.hpp): ranges, and the actuator needs the
+  // zero-order hold (it acts on the held value u_k).
+  if (const auto bad = effects_problem(ep.effects)) c.fail(bad->key, bad->expected, bad->got);
+  const ActuatorSpec& a = ep.effects.actuator;
+  if (ep.hold == Hold::affine && (a.saturation > 0 || a.rate_limit > 0 || a.deadzone > 0))
+    c.fail("actuator",
+           "no actuator effects with hold: affine (they act on the value u_k of a "
+           "zero-order hold)",
+           "saturation/rate_limit/deadzone with hold: affine");
 }
 
 // The reference: section.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace fjr {
 namespace {
@@ -97,6 +98,16 @@ std::string regrid_problem(const EpisodeSpec& e, std::int64_t h_ns) {
     return "a step that divides disturbances.link_noise.hold = " + ns_text(d.link.hold_ns) + " s";
   if (d.step.enabled && d.step.start_ns % h_ns != 0)
     return "a step that divides disturbances.step_torque.time = " + ns_text(d.step.start_ns) + " s";
+  // The effects counted in steps keep their time K h = K' h' (core/effects.hpp).
+  const EffectsSpec& f = e.effects;
+  const std::pair<const char*, std::int64_t> counted[] = {
+      {"disturbances.delay.steps", f.command.delay_steps},
+      {"disturbances.jitter.max_steps", f.command.jitter_max_steps},
+      {"sensor.delay_steps", f.sensor.delay_steps}};
+  for (const auto& [key, K] : counted)
+    if ((K * e.h_ns) % h_ns != 0)
+      return std::string("a step that divides ") + key + " = " + std::to_string(K) +
+             " steps = " + ns_text(K * e.h_ns) + " s";
   return "";
 }
 
@@ -107,6 +118,9 @@ EpisodeSpec regridded(const EpisodeSpec& e, std::int64_t h_ns) {
   EpisodeSpec r = e;
   r.steps = e.steps * e.h_ns / h_ns;  // T = N h = N' h'
   r.h_ns = h_ns;
+  r.effects.command.delay_steps = e.effects.command.delay_steps * e.h_ns / h_ns;
+  r.effects.command.jitter_max_steps = e.effects.command.jitter_max_steps * e.h_ns / h_ns;
+  r.effects.sensor.delay_steps = e.effects.sensor.delay_steps * e.h_ns / h_ns;
   return r;
 }
 

@@ -97,7 +97,7 @@ void FixedStepIntegrator::advance(const PlantModel& p, Vec4& x, const HeldInput&
 }
 
 PlantRole::PlantRole(const EpisodeSpec& spec)
-    : spec_(spec), grid_(spec.h_ns, spec.nodes), integ_(grid_, spec.max_substep_s) {
+    : spec_(spec), grid_(spec.h_ns, spec.nodes), integ_(grid_, spec.max_substep_s), path_(spec) {
   const std::size_t B = spec_.members.size();
   models_.reserve(B);
   dist_.reserve(B);
@@ -115,10 +115,15 @@ void PlantRole::measure(std::size_t m) {
     const Vec4 n = dist_[m].sensor_noise(out_.step);
     for (std::size_t i = 0; i < 4; ++i) ms.y[i] += n[i];
   }
+  if (!sensors_.empty()) ms.y = sensors_[m].measure(ms.y);
 }
 
 const PlantStateData& PlantRole::initial() {
   out_.step = 0;
+  path_ = CommandPath(spec_);
+  sensors_.clear();
+  if (spec_.effects.any_sensor())
+    sensors_.assign(out_.members.size(), Sensor(spec_.effects.sensor));
   for (std::size_t m = 0; m < out_.members.size(); ++m) {
     MemberState& ms = out_.members[m];
     ms = MemberState{};
@@ -136,8 +141,9 @@ bool finite_command(const MemberCommand& c) {
 }
 }  // namespace
 
-const PlantStateData& PlantRole::advance(const CommandData& cmd) {
+const PlantStateData& PlantRole::advance(const CommandData& sent) {
   const std::int64_t k = out_.step;
+  const CommandData& cmd = path_.apply(sent);
   const std::int64_t t_ns = k * spec_.h_ns;
   for (std::size_t m = 0; m < out_.members.size(); ++m) {
     MemberState& ms = out_.members[m];

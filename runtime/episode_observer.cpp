@@ -50,7 +50,7 @@ MemberResult MetricsAccumulator::result() const {
 }
 
 EpisodeObserver::EpisodeObserver(const EpisodeSpec& spec)
-    : spec_(spec), grid_(spec.h_ns, spec.nodes) {
+    : spec_(spec), grid_(spec.h_ns, spec.nodes), path_(spec) {
   const std::size_t B = spec_.members.size();
   for (std::size_t m = 0; m < B; ++m) {
     nu_.push_back(Nu::of(spec_.model_of(m)));
@@ -73,8 +73,9 @@ void EpisodeObserver::set_trace(TraceSink sink, const std::vector<std::uint32_t>
 }
 
 void EpisodeObserver::on_step(const PlantStateData& s, const ReferenceData& ref_k,
-                              const CommandData& cmd, const std::vector<Vec4>& e_measured) {
+                              const CommandData& sent, const std::vector<Vec4>& e_measured) {
   const std::int64_t k = s.step;
+  const CommandData& cmd = path_.apply(sent);
   const auto& rule = grid_.rule();
   for (std::size_t m = 0; m < acc_.size(); ++m) {
     if (status_[m] != Status::ok) continue;

@@ -10,6 +10,7 @@
 
 #include "fjr/controller/controller_role.hpp"
 #include "fjr/core/command_hold.hpp"
+#include "fjr/core/input_error.hpp"
 #include "fjr/core/pacing.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/plant/plant_role.hpp"
@@ -215,6 +216,12 @@ void run_continuous_member(const EpisodeSpec& spec, std::size_t m, const CvodeOp
 EpisodeOutcome run_continuous(const EpisodeSpec& spec, const CvodeOptions& opt,
                               const TraceSink& sink,
                               const std::vector<std::uint32_t>& trace_members, int trace_every) {
+  // The modelled effects are sampled-data effects of the plant's steps (core/effects.hpp).
+  if (spec.effects.any())
+    throw InputError(
+        "--continuous: the law inside CVODE has no sampled steps for the modelled "
+        "delay, loss, actuator and sensor effects (disturbances.delay, jitter, "
+        "command_loss, actuator:, sensor:); run it sampled (--in-process or over DDS)");
   const auto t0 = std::chrono::steady_clock::now();
   const auto traj = make_trajectory(spec.reference);
   EpisodeObserver observer(spec);

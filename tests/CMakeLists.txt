@@ -1,6 +1,6 @@
 include(GoogleTest)
 # Every unit test file is its own executable over the pure-logic libraries.
-set(FJR_UNIT_TESTS test_controller test_core test_ensemble test_episode_observer test_optimizer
+set(FJR_UNIT_TESTS test_controller test_core test_effects test_ensemble test_episode_observer test_optimizer
                    test_output test_pacing test_paper test_plant test_reference test_scenario
                    test_text)
 foreach(name ${FJR_UNIT_TESTS})

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <ctime>
 
+#include "fjr/core/effects.hpp"
+
 namespace fjr {
 
 std::int64_t monotonic_ns() {
@@ -127,6 +129,18 @@ void to_wire(const EpisodeSpec& in, wire::EpisodeSpec& out) {
   d.step().value(in.disturbances.step.value);
   d.step().start_ns(in.disturbances.step.start_ns);
 
+  auto& fx = out.effects();
+  const EffectsSpec& ef = in.effects;
+  fx.delay_steps(ef.command.delay_steps);
+  fx.jitter_max_steps(ef.command.jitter_max_steps);
+  fx.jitter_p(ef.command.jitter_p);
+  fx.loss_p(ef.command.loss_p);
+  fx.saturation(ef.actuator.saturation);
+  fx.rate_limit(ef.actuator.rate_limit);
+  fx.deadzone(ef.actuator.deadzone);
+  fx.quantization(ef.sensor.quantization);
+  fx.sensor_delay_steps(ef.sensor.delay_steps);
+
   auto& pc = out.pacing();
   const bool rt = in.pacing.mode == PacingMode::realtime;
   pc.mode(rt ? wire::PACING_REAL_TIME : wire::PACING_LOCK_STEP);
@@ -203,6 +217,12 @@ EpisodeSpec from_wire(const wire::EpisodeSpec& in) {
       (!(s.pacing.rtf > 0) || !std::isfinite(s.pacing.rtf) || s.pacing.deadline_ns <= 0 ||
        s.pacing.watchdog_ns < 0 || !std::isfinite(s.pacing.safe_torque)))
     throw WireError("pacing: rtf, deadline, watchdog or safe torque out of range");
+
+  const auto& fx = in.effects();
+  s.effects.command = {fx.delay_steps(), fx.jitter_max_steps(), fx.jitter_p(), fx.loss_p()};
+  s.effects.actuator = {fx.saturation(), fx.rate_limit(), fx.deadzone()};
+  s.effects.sensor = {fx.quantization(), fx.sensor_delay_steps()};
+  if (const auto bad = effects_problem(s.effects)) throw WireError("effects: " + bad->text());
 
   s.members.clear();
   for (const auto& w : in.members()) {

@@ -60,6 +60,47 @@ struct Disturbances {
   bool operator==(const Disturbances&) const = default;
 };
 
+// Modelled network, actuator and sensor effects (docs/studies.md, with their equations). Steps
+// are steps of h; 0 switches an effect off. The plant applies all of them (core/effects.hpp).
+struct CommandEffects {
+  std::int64_t delay_steps = 0;       // disturbances.delay.steps: c_k applied from step k + K
+  std::int64_t jitter_max_steps = 0;  // disturbances.jitter.max_steps
+  double jitter_p = 0.0;              // disturbances.jitter.p: a command is late with this p
+  double loss_p = 0.0;                // disturbances.command_loss.p
+  bool operator==(const CommandEffects&) const = default;
+};
+
+struct ActuatorSpec {
+  double saturation = 0.0;  // U [N m]: |u| <= U (0: none)
+  double rate_limit = 0.0;  // R [N m/s]: |u_k - u_{k-1}| <= R h (0: none)
+  double deadzone = 0.0;    // D [N m]: |u| <= D gives 0, else u - D sign(u)
+  bool operator==(const ActuatorSpec&) const = default;
+};
+
+struct SensorSpec {
+  Vec4 quantization{0, 0, 0, 0};  // q_i: y_i = q_i round(y_i / q_i) (0: exact)
+  std::int64_t delay_steps = 0;   // the controller gets the measurement of step k - K
+  bool operator==(const SensorSpec&) const = default;
+};
+
+struct EffectsSpec {
+  CommandEffects command;
+  ActuatorSpec actuator;
+  SensorSpec sensor;
+  bool any_command() const {
+    return command.delay_steps > 0 || (command.jitter_max_steps > 0 && command.jitter_p > 0) ||
+           command.loss_p > 0 || actuator.saturation > 0 || actuator.rate_limit > 0 ||
+           actuator.deadzone > 0;
+  }
+  bool any_sensor() const {
+    bool q = false;
+    for (double v : sensor.quantization) q = q || v > 0;
+    return q || sensor.delay_steps > 0;
+  }
+  bool any() const { return any_command() || any_sensor(); }
+  bool operator==(const EffectsSpec&) const = default;
+};
+
 struct SineTerm {
   double amplitude = 0.0;  // x_d += amplitude * sin(omega t + phase)
   double omega = 0.0;
@@ -104,6 +145,7 @@ struct EpisodeSpec {
   ReferenceSpec reference;
   Disturbances disturbances;
   PacingSpec pacing;  // lock-step (default) or real time (pacing.hpp)
+  EffectsSpec effects;
   std::vector<MemberSpec> members{MemberSpec{}};
 
   PlantParams plant_of(std::size_t m) const { return members[m].plant.value_or(plant); }

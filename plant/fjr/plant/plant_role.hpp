@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "fjr/core/effects.hpp"
 #include "fjr/core/hold.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
@@ -61,7 +62,9 @@ class PlantRole {
   // PlantState(0): x0 and its measurement.
   const PlantStateData& initial();
   // Applies ControlCommand(k) over [t_k, t_{k+1}] and returns PlantState(k+1). A member whose
-  // command is not ok, or whose input is non-finite, is masked (status rejected/diverged).
+  // command is not ok, or whose input is non-finite, is masked (status rejected/diverged). The
+  // command effects (delay, jitter, loss, actuator: core/effects.hpp) act on the way in, the
+  // sensor effects (quantisation, delay) on the measured state y.
   const PlantStateData& advance(const CommandData& cmd);
   std::int64_t step() const { return out_.step; }
 
@@ -72,6 +75,8 @@ class PlantRole {
   FixedStepIntegrator integ_;
   std::vector<PlantModel> models_;
   std::vector<DisturbanceModel> dist_;
+  CommandPath path_;
+  std::vector<Sensor> sensors_;
   PlantStateData out_;
 };
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fjr/controller/backstepping.hpp"
+#include "fjr/core/effects.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
 #include "fjr/core/time_grid.hpp"
@@ -65,7 +66,9 @@ class EpisodeObserver {
   // u = ControlCommand(k).u (at_instant); a command marked failed ends the member at step k.
   // e_measured[m]: the error coordinates at the measured state y_k that the law computed,
   // used as e(x_k) when y_k = x_k (the same bits, one law evaluation fewer).
-  void on_step(const PlantStateData& s, const ReferenceData& ref_k, const CommandData& cmd,
+  // With command effects (core/effects.hpp) the input is the one the plant applied: the
+  // observer runs the same CommandPath over the commands sent, so u is applied(k), not sent(k).
+  void on_step(const PlantStateData& s, const ReferenceData& ref_k, const CommandData& sent,
                const std::vector<Vec4>& e_measured);
 
   // An instant t_k of member m: tube times and max |e| (e at the true state x), u(0) = u at
@@ -89,6 +92,7 @@ class EpisodeObserver {
   std::vector<Status> status_;
   std::vector<std::string> reason_;
   std::vector<std::int64_t> end_step_;
+  CommandPath path_;      // the plant's command effects, on the commands sent
   CommandData prev_cmd_;  // ControlCommand(k-1): its hold gives u inside [t_{k-1}, t_k]
   ReferenceData prev_ref_;
   TraceSink sink_;
