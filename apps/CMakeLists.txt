@@ -1,4 +1,4 @@
-add_executable(fjr fjr_main.cpp paper_command.cpp)
+add_executable(fjr fjr_main.cpp paper_command.cpp sweep_command.cpp)
 target_compile_definitions(fjr PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")  # paper_command.cpp
 target_link_libraries(fjr PRIVATE fjr_runtime fjr_optimizer)
 if(FJR_WITH_DDS AND TARGET fjr_launch AND EXISTS ${FJR_SOURCE_ROOT}/launch/fjr/launch/launcher.hpp)
@@ -8,4 +8,5 @@ endif()
 fjr_target_warnings(fjr)
 install(TARGETS fjr RUNTIME DESTINATION bin)
 install(FILES ${FJR_SOURCE_ROOT}/scripts/plot_run.py ${FJR_SOURCE_ROOT}/scripts/paper_report.py
+              ${FJR_SOURCE_ROOT}/scripts/plot_sweep.py
         DESTINATION share/fjr)

@@ -30,6 +30,7 @@
 #include "fjr/runtime/robust.hpp"
 #include "fjr/runtime/runners.hpp"
 #include "paper_command.hpp"
+#include "sweep_command.hpp"
 #ifdef FJR_WITH_DDS
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
@@ -290,9 +291,10 @@ int cmd_run(const RunArgs& a) {
     info.timing = out.timing;
     write_latency_csv((fs::path(a.out) / "latency.csv").string(), *out.timing);
   }
-  // A sampled run is an approximation of the paper's continuous-time loop: say by how much.
+  // A sampled run is an approximation of the paper's continuous-time loop: say by how much
+  // (not with the modelled effects, which have no continuous counterpart: docs/studies.md).
   std::vector<double> J_cont;
-  if (!a.continuous) {
+  if (!a.continuous && !s.episode.effects.any()) {
     const EpisodeOutcome c = run_continuous(s.episode, s.continuous);
     nlohmann::json jc = nlohmann::json::array(), rd = nlohmann::json::array();
     for (std::size_t m = 0; m < B; ++m) {
@@ -552,6 +554,8 @@ int main(int argc, char** argv) {
 
   PaperArgs pa;
   auto* paper = add_paper_command(app, pa);
+  SweepArgs swa;
+  auto* sweep = add_sweep_command(app, swa);
 #ifdef FJR_WITH_DDS
   SecurityInitOptions sec;
   std::string sec_roles;
@@ -595,6 +599,7 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(ra);
     if (*optc) return cmd_optimize(oa);
     if (*paper) return cmd_paper(pa);
+    if (*sweep) return cmd_sweep(swa);
 #ifdef FJR_WITH_DDS
     if (*sec_init) {
       if (!sec_roles.empty()) {

@@ -21,17 +21,11 @@ namespace fjr {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct PaperCase {
-  const char* name;               // folder under DIR
-  const char* what;               // progress text
-  std::vector<std::string> args;  // fjr arguments; "{S}" = scenarios folder, "{D}" = case folder
-};
-
 fs::path self_exe() {
   std::error_code ec;
   return fs::read_symlink("/proc/self/exe", ec);
 }
+}  // namespace
 
 // share/fjr/<installed> beside the binary, else the source tree's <source>.
 fs::path find_data(const std::string& installed, const std::string& source) {
@@ -41,6 +35,14 @@ fs::path find_data(const std::string& installed, const std::string& source) {
     if (fs::exists(p, ec)) return fs::weakly_canonical(p, ec);
   return {};
 }
+
+namespace {
+
+struct PaperCase {
+  const char* name;               // folder under DIR
+  const char* what;               // progress text
+  std::vector<std::string> args;  // fjr arguments; "{S}" = scenarios folder, "{D}" = case folder
+};
 
 // Runs argv[0] with argv (no shell), stdout and stderr into `log`; returns the exit code (128 +
 // the signal when a stop signal ended it; internal_error when it could not start or crashed).

@@ -4,6 +4,7 @@
 // gains), each as a child `fjr` in DIR/<case>/, then writes DIR/report.md and DIR/report.html
 // with the paper's Figs. 2-11 redrawn (scripts/paper_report.py).
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -14,6 +15,9 @@ namespace fjr {
 inline std::string default_out(const std::string& command) {
   return "out/" + command;
 }
+
+// share/fjr/<installed> beside the binary, else the source tree's <source>; empty when neither.
+std::filesystem::path find_data(const std::string& installed, const std::string& source);
 
 struct PaperArgs {
   std::string out = default_out("paper");

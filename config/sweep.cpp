@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
+
 #include "fjr/core/input_error.hpp"
 #include "fjr/core/text.hpp"
 
@@ -111,6 +113,15 @@ Scenario sweep_scenario(const std::string& yaml_text, const std::string& path,
     s = parse_scenario(yaml_with(yaml_text, axes, point, where), where, use);
   } catch (const YAML::Exception& e) {
     throw InputError(one_line(where + ": cannot set the point's keys: " + e.msg));
+  } catch (const InputError& e) {
+    // Lines and columns are of the text with the point's values, not of the file: drop them.
+    std::string m = e.what();
+    if (m.rfind(where + ":", 0) == 0) {
+      std::size_t i = where.size() + 1;
+      while (i < m.size() && (std::isdigit(static_cast<unsigned char>(m[i])) || m[i] == ':')) ++i;
+      if (i > where.size() + 1) m = where + ": " + m.substr(i + (i < m.size() && m[i] == ' '));
+    }
+    throw InputError(m);
   }
   s.path = path;
   return s;

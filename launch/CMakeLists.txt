@@ -4,6 +4,7 @@ add_library(fjr_launch STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/children.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/optimize_launcher.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sweep_launcher.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/distributed_evaluator.cpp)
 target_include_directories(fjr_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fjr_launch PUBLIC fjr_lane fjr_dds fjr_ros2 fjr_runtime fjr_optimizer)

@@ -92,3 +92,10 @@ foreach(issue22_case
                    ${issue22_case} ${FJR_ISSUE22_NODES})
   set_tests_properties(CliIssue22.${issue22_case} PROPERTIES TIMEOUT 300 LABELS cli)
 endforeach()
+# `fjr sweep` in process: a point's J is `fjr run`'s, bad values refused first, the plot.
+foreach(case sweep_point_equals_a_single_run bad_value_refused_before_anything_runs plot_written)
+  add_test(NAME CliSweep.${case}
+           COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_sweep.py $<TARGET_FILE:fjr>
+                   ${FJR_SOURCE_ROOT} ${case})
+  set_tests_properties(CliSweep.${case} PROPERTIES TIMEOUT 300 LABELS cli)
+endforeach()

@@ -143,3 +143,10 @@ if(TARGET fjr)
   add_dependencies(test_foreign_text fjr fjr-plant fjr-reference fjr-controller)
   fjr_dds_test(test_foreign_text dds "dds;integration" 300)
 endif()
+
+# The modelled effects over DDS, and `fjr sweep` over two lanes (domains 255-259).
+add_executable(test_studies test_studies.cpp)
+target_link_libraries(test_studies PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_studies PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")
+add_dependencies(test_studies fjr-plant fjr-reference fjr-controller)
+fjr_dds_test(test_studies dds "dds;integration" 300)
