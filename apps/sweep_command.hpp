@@ -4,7 +4,7 @@
 // plant, the effects or the gains, so each is an episode of its own), spread over N lanes (node
 // processes over DDS, or threads with --in-process), never stopped by a failed point. Writes
 // DIR/sweep.csv, DIR/summary.json, DIR/points/NNN.yaml (each point's resolved scenario) and
-// DIR/sweep.png (scripts/plot_sweep.py); docs/outputs.md, "fjr sweep".
+// DIR/sweep.png (scripts/plot_sweep.py); docs/studies.md, "fjr sweep".
 #include <CLI/CLI.hpp>
 #include <string>
 #include <vector>

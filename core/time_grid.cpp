@@ -98,7 +98,7 @@ std::string regrid_problem(const EpisodeSpec& e, std::int64_t h_ns) {
     return "a step that divides disturbances.link_noise.hold = " + ns_text(d.link.hold_ns) + " s";
   if (d.step.enabled && d.step.start_ns % h_ns != 0)
     return "a step that divides disturbances.step_torque.time = " + ns_text(d.step.start_ns) + " s";
-  // The effects counted in steps keep their time K h = K' h' (core/effects.hpp).
+  // The effects counted in steps keep their time K h = K' h' (core/fjr/core/effects.hpp).
   const EffectsSpec& f = e.effects;
   const std::pair<const char*, std::int64_t> counted[] = {
       {"disturbances.delay.steps", f.command.delay_steps},

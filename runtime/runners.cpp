@@ -216,7 +216,7 @@ void run_continuous_member(const EpisodeSpec& spec, std::size_t m, const CvodeOp
 EpisodeOutcome run_continuous(const EpisodeSpec& spec, const CvodeOptions& opt,
                               const TraceSink& sink,
                               const std::vector<std::uint32_t>& trace_members, int trace_every) {
-  // The modelled effects are sampled-data effects of the plant's steps (core/effects.hpp).
+  // The modelled effects are sampled-data effects of the plant's steps (core/fjr/core/effects.hpp).
   if (spec.effects.any())
     throw InputError(
         "--continuous: the law inside CVODE has no sampled steps for the modelled "

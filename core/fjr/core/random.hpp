@@ -11,8 +11,8 @@ enum class NoiseChannel : std::uint32_t {
   motor_torque = 1,
   link_torque = 2,
   sensor_x1 = 10,       // sensor_x1 + i for state component i
-  command_jitter = 20,  // the extra delay of a command (core/effects.hpp)
-  command_loss = 21,    // whether a command is lost (core/effects.hpp)
+  command_jitter = 20,  // the extra delay of a command (core/fjr/core/effects.hpp)
+  command_loss = 21,    // whether a command is lost (core/fjr/core/effects.hpp)
   plant_sample = 100,   // parametric uncertainty: the sampled plants (core/uncertainty)
 };
 

@@ -61,7 +61,8 @@ struct Disturbances {
 };
 
 // Modelled network, actuator and sensor effects (docs/studies.md, with their equations). Steps
-// are steps of h; 0 switches an effect off. The plant applies all of them (core/effects.hpp).
+// are steps of h; 0 switches an effect off. The plant applies all of them
+// (core/fjr/core/effects.hpp).
 struct CommandEffects {
   std::int64_t delay_steps = 0;       // disturbances.delay.steps: c_k applied from step k + K
   std::int64_t jitter_max_steps = 0;  // disturbances.jitter.max_steps

@@ -63,8 +63,8 @@ class PlantRole {
   const PlantStateData& initial();
   // Applies ControlCommand(k) over [t_k, t_{k+1}] and returns PlantState(k+1). A member whose
   // command is not ok, or whose input is non-finite, is masked (status rejected/diverged). The
-  // command effects (delay, jitter, loss, actuator: core/effects.hpp) act on the way in, the
-  // sensor effects (quantisation, delay) on the measured state y.
+  // command effects (delay, jitter, loss, actuator: core/fjr/core/effects.hpp) act on the way in,
+  // the sensor effects (quantisation, delay) on the measured state y.
   const PlantStateData& advance(const CommandData& cmd);
   std::int64_t step() const { return out_.step; }
 

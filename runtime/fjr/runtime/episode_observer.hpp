@@ -66,7 +66,7 @@ class EpisodeObserver {
   // u = ControlCommand(k).u (at_instant); a command marked failed ends the member at step k.
   // e_measured[m]: the error coordinates at the measured state y_k that the law computed,
   // used as e(x_k) when y_k = x_k (the same bits, one law evaluation fewer).
-  // With command effects (core/effects.hpp) the input is the one the plant applied: the
+  // With command effects (core/fjr/core/effects.hpp) the input is the one the plant applied: the
   // observer runs the same CommandPath over the commands sent, so u is applied(k), not sent(k).
   void on_step(const PlantStateData& s, const ReferenceData& ref_k, const CommandData& sent,
                const std::vector<Vec4>& e_measured);
