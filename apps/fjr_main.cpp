@@ -21,6 +21,7 @@
 #include "fjr/config/validate.hpp"
 #include "fjr/core/exit_codes.hpp"
 #include "fjr/core/names.hpp"
+#include "fjr/core/ros2_namespace.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/core/version.hpp"
 #include "fjr/fmi/fmu_plant.hpp"
@@ -32,14 +33,17 @@
 #include "fjr/runtime/runners.hpp"
 #include "fmu_command.hpp"
 #include "paper_command.hpp"
+#include "sweep_command.hpp"
 #ifdef FJR_WITH_DDS
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/dds/security.hpp"
+#include "fjr/lane/ros2_robot.hpp"
 #include "fjr/launch/children.hpp"
 #include "fjr/launch/launcher.hpp"
 #include "fjr/launch/optimize_launcher.hpp"
 #include "fjr/ros2/mcap.hpp"
+#include "fjr/ros2/ros2.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -124,6 +128,7 @@ struct RunArgs {
   // ROS 2 (docs/ros2.md): --ros2-mirror (dds.ros2_mirror), --record FILE.mcap
   bool ros2_mirror = false;
   std::string record;
+  std::optional<std::string> ros2_robot;  // --ros2-robot [NS]: drive a ROS 2 robot
   // ---- issue 24: pacing.scheduling / pacing.spin_us from the command line (docs/realtime.md)
   std::optional<std::string> sched_policy;
   std::optional<int> sched_priority, spin_us;
@@ -185,6 +190,37 @@ Overrides overrides_of(const RunArgs& a) {
   return o;
 }
 
+// ---- ROS 2 (docs/ros2.md): --ros2-robot [NS] ----
+// What `fjr run --ros2-robot` cannot do, as input errors; the hold becomes zoh (a ROS 2
+// effort command is one value per step, held by the robot).
+void check_ros2_robot(Scenario& s, const RunArgs& a) {
+  const std::string ns = a.ros2_robot->empty() ? "/fjr" : *a.ros2_robot;
+  if (const std::string p = ros2::namespace_problem(ns); !p.empty())
+    throw InputError("command line", "--ros2-robot", "a ROS 2 namespace (" + p + ")", ns);
+  if (a.continuous || a.in_process || s.dds.ros2_mirror || !a.record.empty())
+    throw InputError("command line", "--ros2-robot",
+                     "no --continuous, --in-process, --ros2-mirror or --record with it (the "
+                     "robot is the plant; its topics are ROS 2 topics already)");
+  if (s.episode.members.size() != 1 || s.uncertainty.enabled || a.trace_all)
+    throw InputError("command line", "--ros2-robot",
+                     "a scenario with one member and no uncertainty (one robot)");
+  if (!s.dds.security.empty())
+    throw InputError("command line", "--ros2-robot", "no dds.security (ROS 2 topics are plain)");
+  if (s.episode.hold != Hold::zoh)
+    std::cerr << "fjr: --ros2-robot: hold zoh (the robot holds one effort value per step)\n";
+  s.episode.hold = Hold::zoh;
+}
+
+#ifdef FJR_WITH_DDS
+Ros2RobotOptions ros2_robot_options(const Scenario& s, const std::string& ns) {
+  Ros2RobotOptions o;
+  o.dds = dds_options_of(s);
+  o.dds.domain_id = ros2::domain_id(s.dds.ros2.domain);
+  o.ns = ns.empty() ? "/fjr" : ns;
+  return o;
+}
+#endif
+
 int cmd_run(const RunArgs& a) {
   // `fjr run` runs its episode (all members) on one lane; lanes are for `fjr optimize`.
   if (!a.lanes.empty())
@@ -209,6 +245,7 @@ int cmd_run(const RunArgs& a) {
                      a.ros2_mirror ? "--ros2-mirror" : "dds.ros2_mirror",
                      "the distributed mode (the mirror is of the lanes' run; --record writes an "
                      "MCAP file in every mode)");
+  if (a.ros2_robot) check_ros2_robot(s, a);
   // ---- end ROS 2 ----
   std::error_code ec;
   fs::create_directories(a.out, ec);
@@ -273,6 +310,12 @@ int cmd_run(const RunArgs& a) {
   } else if (a.in_process) {
     mode = "in-process";
     out = run_in_process(s.episode, sink, traced, s.trace_every, {}, plant_factory);
+#ifdef FJR_WITH_DDS
+  } else if (a.ros2_robot) {  // ROS 2 (docs/ros2.md): member 0 against a ROS 2 robot
+    mode = "ros2-robot";
+    out = run_ros2_robot(s.episode, ros2_robot_options(s, *a.ros2_robot), sink, s.trace_every,
+                         std::cerr);
+#endif
   } else {
     mode = "distributed";
 #ifdef FJR_WITH_DDS
@@ -296,13 +339,18 @@ int cmd_run(const RunArgs& a) {
   info.scenario = s.name;
   info.specs = s.episode.members;
   info.results = out.members;
+  if (mode == "ros2-robot")
+    info.about =
+        "member 0 driven against a ROS 2 robot (zoh hold at h_s, the robot's clock); J, the tube "
+        "times and max |e| from the measured JointState samples by the trapezoid rule";
   if (out.timing && !a.continuous) {
     info.timing = out.timing;
     write_latency_csv((fs::path(a.out) / "latency.csv").string(), *out.timing);
   }
-  // A sampled run is an approximation of the paper's continuous-time loop: say by how much.
-  std::vector<double> J_cont;  // not with an FMU plant: CVODE has only eq. (1)
-  if (!a.continuous && !s.plant_fmu.enabled()) {
+  // A sampled run is an approximation of the paper's continuous-time loop: say by how much
+  // (not with the modelled effects, which have no continuous counterpart: docs/studies.md).
+  std::vector<double> J_cont;  // not with an FMU plant either: CVODE has only eq. (1)
+  if (!a.continuous && !s.episode.effects.any() && !s.plant_fmu.enabled()) {
     const EpisodeOutcome c = run_continuous(s.episode, s.continuous);
     nlohmann::json jc = nlohmann::json::array(), rd = nlohmann::json::array();
     for (std::size_t m = 0; m < B; ++m) {
@@ -522,6 +570,10 @@ int main(int argc, char** argv) {
   run->add_flag("--ros2-mirror", ra.ros2_mirror,
                 "publish every step of member 0 on ROS 2 topics (dds.ros2_mirror)");
   run->add_option("--record", ra.record, "also write the episode as an MCAP file (ROS 2)");
+  run->add_option("--ros2-robot", ra.ros2_robot,
+                  "drive a ROS 2 robot under namespace NS (default /fjr) in real time: "
+                  "JointState in, effort commands out")
+      ->expected(0, 1);
 
   OptArgs oa;
   auto* optc = app.add_subcommand("optimize", "tune the gains by minimising J (NLopt)");
@@ -564,6 +616,8 @@ int main(int argc, char** argv) {
   auto* paper = add_paper_command(app, pa);
   FmuArgs fa;
   const auto [fmu_export, fmu_run] = add_fmu_command(app, fa);
+  SweepArgs swa;
+  auto* sweep = add_sweep_command(app, swa);
 #ifdef FJR_WITH_DDS
   SecurityInitOptions sec;
   std::string sec_roles;
@@ -609,6 +663,7 @@ int main(int argc, char** argv) {
     if (*paper) return cmd_paper(pa);
     if (*fmu_export) return cmd_fmu_export(fa);
     if (*fmu_run) return cmd_fmu_run(fa);
+    if (*sweep) return cmd_sweep(swa);
 #ifdef FJR_WITH_DDS
     if (*sec_init) {
       if (!sec_roles.empty()) {

@@ -10,6 +10,7 @@
 
 #include "detail.hpp"
 #include "fjr/config/objective.hpp"
+#include "fjr/core/effects.hpp"
 #include "fjr/core/names.hpp"
 #include "fjr/core/text.hpp"
 #include "fjr/core/time_grid.hpp"
@@ -118,6 +119,11 @@ void check_plant_fmu(const Ctx& c, const Scenario& s, Use use) {
            "affine");
   if (ep.disturbances != Disturbances{})
     c.fail("disturbances", std::string("none ") + why, "a disturbances: section");
+  if (ep.effects.any())
+    c.fail("plant.fmu",
+           "no modelled effects with it (delay, jitter, command_loss, actuator, sensor act in the "
+           "built-in plant: docs/studies.md)",
+           "an FMU and effects");
   for (std::size_t m = 0; m < ep.members.size(); ++m)
     if (ep.members[m].plant)
       c.fail("members[" + std::to_string(m) + "].plant",
@@ -151,6 +157,15 @@ void check_disturbances(const Ctx& c, const Scenario& s) {
              "a non-negative whole number of steps h = " + ns_to_s(ep.h_ns) + " s",
              ns_to_s(d.step.start_ns));
   }
+  // The modelled effects (core/fjr/core/effects.hpp): ranges, and the actuator needs the
+  // zero-order hold (it acts on the held value u_k).
+  if (const auto bad = effects_problem(ep.effects)) c.fail(bad->key, bad->expected, bad->got);
+  const ActuatorSpec& a = ep.effects.actuator;
+  if (ep.hold == Hold::affine && (a.saturation > 0 || a.rate_limit > 0 || a.deadzone > 0))
+    c.fail("actuator",
+           "no actuator effects with hold: affine (they act on the value u_k of a "
+           "zero-order hold)",
+           "saturation/rate_limit/deadzone with hold: affine");
 }
 
 // The reference: section.

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <sstream>
 
 namespace fjr {
 
@@ -164,6 +165,13 @@ std::string xml_escape(const std::string& s) {
       o += c;
   }
   return o;
+}
+
+std::string secs(double s) {
+  std::ostringstream o;
+  o.precision(3);
+  o << s;
+  return o.str();
 }
 
 }  // namespace fjr

@@ -1,6 +1,6 @@
 // plant: {fmu: ...} over DDS: fjr-plant hosting the plant FMU exported from the scenario gives,
 // in a distributed `fjr run`, the bits, J and metrics of the built-in plant in-process (every
-// trace row). Domain ids 100 to 102 (CONTRIBUTING.md).
+// trace row). Domain ids 105 to 107 (CONTRIBUTING.md).
 #include <gtest/gtest.h>
 
 #include "dds_runs.hpp"
@@ -25,11 +25,11 @@ void expect_distributed_fmu_plant_is_built_in(Scenario s, int version) {
 }
 
 TEST(FmuPlant, Fmi2PlantFmuInFjrPlantGivesTheBuiltInBits) {
-  expect_distributed_fmu_plant_is_built_in(paper(100), 2);
+  expect_distributed_fmu_plant_is_built_in(paper(105), 2);
 }
 
 TEST(FmuPlant, Fmi3PlantFmuEnsembleInFjrPlantGivesTheBuiltInBits) {
-  Scenario s = paper(101);
+  Scenario s = paper(106);
   s.episode.steps = 2000;
   s.episode.members.resize(3, s.episode.members[0]);
   s.episode.members[1].gains[0] *= 0.9;
@@ -40,12 +40,12 @@ TEST(FmuPlant, Fmi3PlantFmuEnsembleInFjrPlantGivesTheBuiltInBits) {
 // The FMU really is the plant of the remote lane: exported from a stiffer robot (k = 40), it
 // gives the bits of the built-in plant with k = 40, which are not the nominal ones.
 TEST(FmuPlant, FjrPlantStepsTheFmuNotItsOwnPlant) {
-  Scenario stiff = paper(102);
+  Scenario stiff = paper(107);
   stiff.episode.steps = 1000;
   stiff.episode.plant.k = 40.0;
   const auto fmu = export_plant(stiff, 2, "dds-fmu-stiff");
   const RunResult stiff_built_in = in_process(stiff);
-  Scenario s = paper(102);
+  Scenario s = paper(107);
   s.episode.steps = 1000;
   const RunResult nominal = in_process(s);
   s.plant_fmu.path = fmu->fmu;

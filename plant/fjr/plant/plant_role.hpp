@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "fjr/core/effects.hpp"
 #include "fjr/core/hold.hpp"
 #include "fjr/core/spec.hpp"
 #include "fjr/core/step_data.hpp"
@@ -62,7 +63,9 @@ class PlantRole final : public PlantStepper {
   // PlantState(0): x0 and its measurement.
   const PlantStateData& initial() override;
   // Applies ControlCommand(k) over [t_k, t_{k+1}] and returns PlantState(k+1). A member whose
-  // command is not ok, or whose input is non-finite, is masked (status rejected/diverged).
+  // command is not ok, or whose input is non-finite, is masked (status rejected/diverged). The
+  // command effects (delay, jitter, loss, actuator: core/fjr/core/effects.hpp) act on the way in,
+  // the sensor effects (quantisation, delay) on the measured state y.
   const PlantStateData& advance(const CommandData& cmd) override;
   std::int64_t step() const override { return out_.step; }
   // A torque from outside the scenario (an FMU's inputs tau_motor and tau_link) added to member
@@ -77,6 +80,8 @@ class PlantRole final : public PlantStepper {
   std::vector<PlantModel> models_;
   std::vector<DisturbanceModel> dist_;
   std::vector<ExtraTorque> extra_;
+  CommandPath path_;
+  std::vector<Sensor> sensors_;
   PlantStateData out_;
 };
 
