@@ -17,22 +17,10 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_run import import_pyplot  # noqa: E402 (one copy: matplotlib or the system python3)
+
 FIXED = ["status", "J", "J_e", "tube_e1", "tube_e2", "tube_e3", "tube_e4", "wall_s"]
-
-
-def import_pyplot():
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        return plt
-    except ImportError:
-        system = "/usr/bin/python3"
-        if (os.path.exists(system) and os.path.realpath(sys.executable) != os.path.realpath(system)
-                and not os.environ.get("FJR_PLOT_REEXEC")):
-            os.environ["FJR_PLOT_REEXEC"] = "1"
-            os.execv(system, [system] + sys.argv)
-        return None
 
 
 def as_number(text):
