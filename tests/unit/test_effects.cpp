@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/scenario_errors.hpp"
 #include "fjr/config/parse.hpp"
 #include "fjr/config/resolved.hpp"
 #include "fjr/core/effects.hpp"
@@ -221,14 +222,7 @@ TEST(RunEffects, TheContinuousModeRefusesTheSampledEffects) {
   EXPECT_THROW(run_continuous(s.episode, s.continuous), InputError);
 }
 
-std::string error_of(const std::string& yaml) {
-  try {
-    parse_scenario(yaml, "s.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using fjr::testing::error_of;
 
 TEST(EffectKeys, ParsedIntoTheSpecAndWrittenToTheResolvedFileThatReadsBack) {
   const Scenario s = load_scenario(kScenarios + "studies_effects.yaml");

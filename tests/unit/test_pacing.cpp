@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/scenario_errors.hpp"
 #include "fjr/config/overrides.hpp"
 #include "fjr/config/parse.hpp"
 #include "fjr/config/resolved.hpp"
@@ -277,14 +278,7 @@ TEST(InProcessRealTime, HoldHookGivesTheSameBitsPacedAndLockStep) {
 
 const char* kBase = "T: 1\nh: 0.001\n";
 
-std::string error_of(const std::string& yaml) {
-  try {
-    parse_scenario(yaml, "s.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using fjr::testing::error_of;
 
 TEST(PacingScenario, ParsesValidatesAndRoundTripsThroughTheResolvedFile) {
   const Scenario s =
