@@ -360,12 +360,17 @@ struct LaneClient::Impl {
       return failed_outcome(e.B, Status::invalid_input, std::string("episode spec: ") + err.what());
     }
     std::unique_lock<std::mutex> lk(mu);
+    const auto before_start = [stats](EpisodeOutcome out) {
+      if (stats && !out.members.empty() && out.members[0].status == Status::timeout)
+        stats->timed_out_before_start = true;
+      return out;
+    };
     if (!claimed) {
       ClaimResult c = claim(lk, o.timeouts, o.check);
-      if (!c.ok()) return failed_outcome(e.B, c.status, c.error);
+      if (!c.ok()) return before_start(failed_outcome(e.B, c.status, c.error));
     }
     begin_episode(e, sink, w);
-    if (auto failed = ready_barrier(lk, e, w)) return *failed;
+    if (auto failed = ready_barrier(lk, e, w)) return before_start(*failed);
     const double ready_s = e.elapsed();
     if (o.progress) *o.progress << "fjr: " << e.lane_s << " ready in " << secs(ready_s) << " s\n";
     if (auto failed = step_until_result(lk, e)) return *failed;

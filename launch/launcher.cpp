@@ -424,23 +424,41 @@ void wait_last_status(LaneWatch& watch) {
   }
 }
 
-}  // namespace
+// What every start of one lane shares (run_distributed may start a secured lane again).
+struct LaneRun {
+  const Scenario& s;
+  const DdsOptions& dds;
+  const LaneRoles& lr;
+  const TraceSink& sink;
+  const std::vector<std::uint32_t>& trace_members;
+  int trace_every;
+  std::ostream& progress;
+  const LaunchOptions& opt;
+  LaunchStats* stats;
+  ros2::Mirror* mirror;
+  std::chrono::steady_clock::time_point t0;
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+};
 
-EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
-                               const std::vector<std::uint32_t>& trace_members, int trace_every,
-                               std::ostream& progress, const LaunchOptions& opt,
-                               LaunchStats* stats) {
-  // Bad input first, before any process starts (exit code 2 for the caller).
-  const DdsOptions dds = dds_options_of(s);
-  check_lane_security(dds, names::kLauncher);
-  clean_stale_shm();  // leftovers of killed processes never break this run
+// Starts of a lane: a secured lane of the launcher's own nodes whose claim or ready barrier
+// timed out is started again, twice at most (docs/security.md, "A stalled handshake").
+int lane_starts(const DdsOptions& dds, const LaneRoles& lr) {
+  return !dds.security.empty() && lr.external.empty() ? 3 : 1;
+}
 
-  std::unique_ptr<ros2::Mirror> mirror = start_mirror(s, dds, progress);
-  const TraceSink run_sink = mirrored(sink, mirror.get());
-
-  const LaneRoles lr = lane_roles(s, opt.node_dir);
+// One start of the lane: its participant, its node processes, the claim and the episode.
+// *stalled: the claim or the ready barrier timed out and the lane may be started again
+// (`may_retry`); nothing of the episode ran then.
+EpisodeOutcome run_lane_once(const LaneRun& r, bool may_retry, bool& stalled) {
+  const Scenario& s = r.s;
+  const DdsOptions& dds = r.dds;
+  const LaneRoles& lr = r.lr;
+  const LaunchOptions& opt = r.opt;
+  std::ostream& progress = r.progress;
   const std::vector<std::string>& external = lr.external;
-
+  stalled = false;
   // The run's own partitions (scope) and the nodes' owner: this launcher's participant, whose
   // GUID Fast DDS fixes before it is enabled (docs/wire.md, "Who a lane obeys"). With an
   // external node the lane uses the unscoped partitions, where a node started by hand lives;
@@ -456,17 +474,12 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       lane_node_args(opt.lane, scope, dds.security.empty() ? p.prefix_hex() : "",
                      node_flags(dds, opt.verbose_nodes));
 
-  SignalScope signals;
   std::vector<Child> children;
   pid_t pgid = 0;
   EpisodeOutcome out;
-  const auto t0 = std::chrono::steady_clock::now();
   const std::string lane_s = "lane " + std::to_string(opt.lane);
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
   try {
-    const auto extra = node_extras(s.episode, s.plant_fmu, opt, trace_members, trace_every);
+    const auto extra = node_extras(s.episode, s.plant_fmu, opt, r.trace_members, r.trace_every);
     const std::string what = spawn_lane(
         lr, opt.lane, args, extra,
         [&](const Child& c) {
@@ -484,7 +497,7 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
       expect_children(client, watch, children);
       client.on_claimed([&watch](const std::vector<LanePeer>& peers) { watch.pin(peers); });
       p.enable();
-      ClientRunOptions co = client_options(s.dds, trace_members, trace_every, progress);
+      ClientRunOptions co = client_options(s.dds, r.trace_members, r.trace_every, progress);
       // The launcher notices a silent external node a little before the lane client does
       // (status_loss_s), so that the reason names its host.
       const double external_loss_s = co.timeouts.status_loss_s - 0.1;
@@ -493,8 +506,8 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         return children_check(children, opt.lane, st);
       };
       Status st = Status::peer_lost;
-      if (std::string why = attach_external(watch, lr.external, opt.lane, dds, s.dds, t0, own_check,
-                                            attached, st);
+      if (std::string why = attach_external(watch, lr.external, opt.lane, dds, s.dds, r.t0,
+                                            own_check, attached, st);
           !why.empty())
         out = failed_outcome(s.episode.members.size(), st, why);
       for (const auto& [role, n] : attached)
@@ -508,11 +521,12 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         return external_lost(watch, lr.external, opt.lane, now, external_loss_s, st);
       };
       ClientRunStats cs;
-      const double attach_s = elapsed();
+      const double attach_s = r.elapsed();
       if (out.members.empty()) {
-        out = client.run(s.episode, run_sink, co, &cs);
-        if (mirror) report_mirror(mirror->finish(), progress);
-        report_episode(out, client.ignored(), watch.ignored(), lane_s, elapsed(), progress);
+        out = client.run(s.episode, r.sink, co, &cs);
+        stalled = may_retry && cs.timed_out_before_start && !stop_requested();
+        if (r.mirror && !stalled) report_mirror(r.mirror->finish(), progress);
+        report_episode(out, client.ignored(), watch.ignored(), lane_s, r.elapsed(), progress);
         // Observers (dds.observers) get a second to complete their reliable record (trace
         // chunks still being repaired) before the nodes and their writers go away.
         if (s.dds.observers > 0 && !stop_requested())
@@ -525,8 +539,8 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
         client.shutdown_lane();
       else
         client.release();
-      if (stats)
-        fill_stats(*stats, cs, watch, client.ignored(), lr, dds, opt.lane, attach_s,
+      if (r.stats)
+        fill_stats(*r.stats, cs, watch, client.ignored(), lr, dds, opt.lane, attach_s,
                    p.malformed()->count());
       // Own children exit on the shutdown; give them a moment while our participant still lives
       // (so the shutdown sample is delivered), then the participant goes.
@@ -538,9 +552,55 @@ EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
     stop_children(children, pgid, 0.0);
     throw;
   }
-  out.wall_s = elapsed();
+  return out;
+}
+
+}  // namespace
+
+EpisodeOutcome run_distributed(const Scenario& s, const TraceSink& sink,
+                               const std::vector<std::uint32_t>& trace_members, int trace_every,
+                               std::ostream& progress, const LaunchOptions& opt,
+                               LaunchStats* stats) {
+  // Bad input first, before any process starts (exit code 2 for the caller).
+  const DdsOptions dds = dds_options_of(s);
+  check_lane_security(dds, names::kLauncher);
+  clean_stale_shm();  // leftovers of killed processes never break this run
+
+  std::unique_ptr<ros2::Mirror> mirror = start_mirror(s, dds, progress);
+  const TraceSink run_sink = mirrored(sink, mirror.get());
+  const LaneRoles lr = lane_roles(s, opt.node_dir);
+  const std::string lane_s = "lane " + std::to_string(opt.lane);
+
+  SignalScope signals;
+  const LaneRun run{s,
+                    dds,
+                    lr,
+                    run_sink,
+                    trace_members,
+                    trace_every,
+                    progress,
+                    opt,
+                    stats,
+                    mirror.get(),
+                    std::chrono::steady_clock::now()};
+  const int starts = lane_starts(dds, lr);
+  EpisodeOutcome out;
+  for (int k = 1;; ++k) {
+    bool stalled = false;
+    out = run_lane_once(run, k < starts, stalled);
+    if (stats) {
+      stats->starts = k;
+      if (stats->transport.is_object()) stats->transport["starts"] = k;
+    }
+    if (!stalled) break;
+    progress << "fjr: " << lane_s << ": " << out.members.at(0).reason
+             << "; a secured handshake can stall in Fast DDS 2.9, so the lane's nodes start "
+                "again (start "
+             << k + 1 << " of " << starts << ")\n";
+  }
+  out.wall_s = run.elapsed();
   progress << "fjr: " << lane_s << " done in " << out.wall_s << " s"
-           << (external.empty() ? "" : " (external nodes left running)") << "\n";
+           << (lr.external.empty() ? "" : " (external nodes left running)") << "\n";
   return out;
 }
 

@@ -237,7 +237,14 @@ TEST(HostileBytes, RawSamplesWithThePlantCertificateLeaveASecuredRunItsSoloBits)
   s.dds.ready_timeout_s = 30;
   const RunResult solo = in_process(s);
   Flood flood(s.dds.domain_id, dir, {"--security", so.dir, "--security-role", "plant"});
-  const RunResult d = distributed(s);
+  // Fast DDS 2.9 can leave one pair's handshake stalled for good (docs/security.md, "A stalled
+  // handshake"): a stalled flood-controller pair leaves the controller nothing to drop. Such a
+  // run is made once more, with new nodes and so new handshakes.
+  RunResult d;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    d = distributed(s);
+    if (node_malformed(d.stats, "controller") > 0) break;
+  }
   const std::string report = flood.stop();
   expect_identical(solo, d);
   const auto matched = Flood::matched_topics(report);

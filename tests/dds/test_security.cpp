@@ -40,6 +40,7 @@ using Clock = std::chrono::steady_clock;
 using SampleInfo = eprosima::fastdds::dds::SampleInfo;
 
 constexpr int kDomainBase = 200;
+constexpr int kRestartDomain = 108;  // 200-209 are taken (CONTRIBUTING.md)
 
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -244,6 +245,39 @@ TEST(Security, SecuredDistributedRunIsBitIdenticalToInProcess) {
   expect_identical(a, b);
   std::cout << "secured run: ready " << b.stats.ready_s << " s, loop " << b.stats.loop_wall_s
             << " s for " << b.stats.steps_done << " steps\n";
+  fs::remove_all(w);
+}
+
+// A stalled handshake (docs/security.md), provoked: the first controller is stopped (SIGSTOP) as
+// soon as it is started, so the claim times out. The secured lane starts again and ends like the
+// in-process run; the unsecured lane fails with the timeout after one start.
+TEST(Security, SecuredLaneWhoseClaimTimesOutStartsAgainAndMatchesInProcess) {
+  const fs::path w = work_dir("restart");
+  Scenario s = paper(kRestartDomain);
+  s.episode.steps = 3000;
+  s.dds.security = make_security(w / "sec").string();
+  s.dds.ready_timeout_s = 8;
+  const RunResult a = in_process(s);
+  int controllers = 0;
+  LaunchOptions o;
+  o.on_spawn = [&](const std::string& node, int pid) {
+    if (node == "controller" && controllers++ == 0) kill(pid, SIGSTOP);
+  };
+  const RunResult b = distributed(s, o);
+  ASSERT_EQ(b.out.members.at(0).status, Status::ok) << b.out.members[0].reason;
+  expect_identical(a, b);
+  EXPECT_EQ(controllers, 2);
+  EXPECT_EQ(b.stats.starts, 2);
+  EXPECT_EQ(b.stats.transport.value("starts", 0), 2);
+
+  Scenario u = s;
+  u.dds.security.clear();
+  u.dds.ready_timeout_s = 3;
+  controllers = 0;
+  const RunResult c = distributed(u, o);
+  EXPECT_EQ(c.out.members.at(0).status, Status::timeout) << c.out.members[0].reason;
+  EXPECT_EQ(controllers, 1);
+  EXPECT_EQ(c.stats.starts, 1);
   fs::remove_all(w);
 }
 
@@ -644,19 +678,26 @@ TEST(Security, SecuredOptimizationIgnoresFakeLanesOnThePlantCertificate) {
                           "fjr/lane_status/reference", "fjr/episode_result/controller"})
       EXPECT_NE(out.find(std::string("fjr-forger: refused ") + t), std::string::npos) << out;
   }
-  // Under heavy load a secured participant's authentication handshake with the optimiser can
-  // miss the whole discovery window (seen once at load 15 on 2 cores: "reference of lane 0 never
-  // announced", exit 3): that run is made once more. Any other failure, and a second one, fail.
+  // Fast DDS 2.9 can leave one pair's handshake stalled for good (docs/security.md, "A stalled
+  // handshake"), and `fjr optimize` does not start a lane again: a stalled pair of the lane ends
+  // the run with exit 3 ("reference of lane 0 never announced"), and a stalled pair of the
+  // optimiser and the lane-7 fake leaves that fake unheard (lane_status_other_lanes 0; seen in
+  // 2 of 5 runs here). Such a run is made once more; any other failure, and a second one, fail.
   Ran d;
+  nlohmann::json b;
   for (int attempt = 0; attempt < 2; ++attempt) {
     d = run_program(FJR_BINARY,
                     {"optimize", scn.string(), "--no-plot", "--out", (w / "dds").string()},
                     w / "dds.log", 420);
-    if (d.code != 3 || d.output.find("never announced") == std::string::npos) break;
+    if (d.code == 3 && d.output.find("never announced") != std::string::npos) continue;
+    if (d.code != 0) break;
+    b = optimizer_of(w / "dds");
+    if (b.contains("ignored") && b["ignored"].value("lane_status_other_lanes", 0) > 0) break;
+    std::cout << "attempt " << attempt + 1 << ": the lane-7 fake was not heard (a stalled "
+              << "handshake)\n";
   }
   ASSERT_EQ(d.code, 0) << d.output;
   const auto a = optimizer_of(w / "in-process");
-  const auto b = optimizer_of(w / "dds");
   // The fakes were heard (secured: they authenticated) and ignored.
   ASSERT_TRUE(b.contains("ignored")) << b.dump(1);
   EXPECT_GT(b["ignored"]["lane_status_other_lanes"].get<int>(), 0) << b["ignored"].dump();

@@ -96,6 +96,9 @@ struct ClientRunStats {
   std::uint64_t trace_rows = 0;
   wire::CounterSet controller_counters;  // the controller's, for this episode
   NodeReports nodes;                     // filled when the episode ran to its result
+  // The claim or the ready barrier timed out: nothing of the episode ran (docs/security.md,
+  // "A stalled handshake").
+  bool timed_out_before_start = false;
 };
 
 // Owns its endpoints on a participant; runs episodes one after the other. The run nonce is

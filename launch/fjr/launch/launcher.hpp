@@ -46,6 +46,9 @@ struct LaunchStats {
   // The lane's `transport` entry of summary.json: hosts, transports, ready time, step time
   // median / p99, every node's counters (docs/outputs.md, "summary.json").
   nlohmann::json transport;
+  // How often the lane was started: a secured lane whose handshake stalled starts again
+  // (docs/security.md, "A stalled handshake").
+  int starts = 1;
 };
 
 // Throws InputError for a bad dds.transport or dds.profile (exit code 2), std::runtime_error
