@@ -2,6 +2,10 @@
 #include "fjr/config/overrides.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string_view>
 #include <utility>
 
 #include "detail.hpp"
@@ -12,9 +16,44 @@ namespace fjr {
 
 using namespace config_detail;
 
+namespace {
+
+// "best-of:DIR": the best gains of `fjr optimize --out DIR` (DIR/summary.json,
+// optimizer.best_gains).
+Gains best_gains_of(const std::string& text) {
+  const std::string dir = text.substr(std::string_view(kBestOfPrefix).size());
+  const std::string file = (std::filesystem::path(dir) / "summary.json").string();
+  const char* expected = "best-of:DIR, DIR an `fjr optimize` output folder";
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError("command line", "--gains", expected, file + ": no such file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw InputError("command line", "--gains", expected, file + ": not JSON");
+  }
+  const nlohmann::json* g = nullptr;
+  if (j.is_object() && j.contains("optimizer") && j["optimizer"].is_object() &&
+      j["optimizer"].contains("best_gains"))
+    g = &j["optimizer"]["best_gains"];
+  if (!g || !g->is_array() || g->size() != 4)
+    throw InputError("command line", "--gains", expected, file + ": no optimizer.best_gains");
+  Gains out{};
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!(*g)[i].is_number() || !std::isfinite((*g)[i].get<double>()))
+      throw InputError("command line", "--gains", expected,
+                       file + ": optimizer.best_gains is not four finite numbers");
+    out[i] = (*g)[i].get<double>();
+  }
+  return out;
+}
+
+}  // namespace
+
 Gains parse_gains(const std::string& text) {
+  if (text.rfind(kBestOfPrefix, 0) == 0) return best_gains_of(text);
   const char* where = "command line";
-  const char* expected = "four finite numbers a,b,c,d";
+  const char* expected = "four finite numbers a,b,c,d, or best-of:DIR";
   std::vector<std::string> parts;
   std::string cur;
   for (char ch : text) {

@@ -38,25 +38,39 @@ SweepAxis parse_sweep_axis(const std::string& flag) {
   const auto eq = flag.find('=');
   const std::string shown = "\"" + safe_text(flag) + "\"";
   if (eq == std::string::npos)
-    throw InputError("--set", "--set", "KEY=V1,V2,... (a scenario key and its values)", shown);
+    throw InputError("--vary", "--vary", "KEY=V1,V2,... (a scenario key and its values)", shown);
   SweepAxis a;
   a.key = trimmed(flag.substr(0, eq));
   if (a.key.empty() || a.key.front() == '.' || a.key.back() == '.')
-    throw InputError("--set", "--set", "a dotted scenario key before '='", shown);
+    throw InputError("--vary", "--vary", "a dotted scenario key before '='", shown);
   for (const char* fixed : {"dds", "pacing", "name"})
     if (a.key == fixed || a.key.rfind(std::string(fixed) + ".", 0) == 0)
-      throw InputError("--set", "--set",
+      throw InputError("--vary", "--vary",
                        "a key of the episode (the lanes and the pacing are the sweep's own)",
                        shown);
   for (const std::string& v : split(flag.substr(eq + 1), ',')) {
     if (trimmed(v).empty())
-      throw InputError("--set", "--set " + a.key, "a comma-separated list of values", shown);
+      throw InputError("--vary", "--vary " + a.key, "a comma-separated list of values", shown);
     a.values.push_back(trimmed(v));
   }
   return a;
 }
 
-std::vector<std::vector<std::string>> sweep_points(const std::vector<SweepAxis>& axes) {
+std::vector<std::vector<std::string>> sweep_points(const std::vector<SweepAxis>& axes, bool zip) {
+  if (zip) {
+    std::vector<std::vector<std::string>> pts;
+    std::string lengths;
+    for (const SweepAxis& a : axes)
+      lengths += (lengths.empty() ? "" : ", ") + a.key + ": " + std::to_string(a.values.size());
+    for (const SweepAxis& a : axes)
+      if (a.values.size() != axes.front().values.size())
+        throw InputError("command line", "--zip", "--vary lists of one length", lengths);
+    for (std::size_t i = 0; !axes.empty() && i < axes.front().values.size(); ++i) {
+      pts.emplace_back();
+      for (const SweepAxis& a : axes) pts.back().push_back(a.values[i]);
+    }
+    return pts;
+  }
   std::vector<std::vector<std::string>> pts{{}};
   for (const SweepAxis& a : axes) {
     std::vector<std::vector<std::string>> next;

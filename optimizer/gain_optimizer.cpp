@@ -700,13 +700,17 @@ OptimizeOutcome GainOptimizer::run() {
   out.evaluations = prog_.evaluation;
   out.episodes = prog_.episodes;
   out.cached = cached_hits_;
-  // The paper's J (continuous mode, in this process) at the start and at the answer.
+  // The paper's J (continuous mode, in this process) at the start and at the answer; none with
+  // modelled effects, which only the sampled loop has (NaN: null in summary.json).
   EpisodeSpec c = s_.episode;
   c.members = {c.members.at(0)};
-  c.members[0].gains = out.start;
-  out.start_J_continuous = run_continuous(c, s_.continuous).members[0].J;
-  c.members[0].gains = best_;
-  out.best_J_continuous = run_continuous(c, s_.continuous).members[0].J;
+  out.start_J_continuous = out.best_J_continuous = std::nan("");
+  if (!c.effects.any()) {
+    c.members[0].gains = out.start;
+    out.start_J_continuous = run_continuous(c, s_.continuous).members[0].J;
+    c.members[0].gains = best_;
+    out.best_J_continuous = run_continuous(c, s_.continuous).members[0].J;
+  }
   out.wall_s = now_s() - t0_;
   return out;
 }

@@ -93,6 +93,30 @@ void refuse_realtime_pacing(const Scenario& s) {
                      "realtime");
 }
 
+namespace {
+
+// The result table on stdout: start, search (when polished) and best gains with their J.
+void print_table(const Scenario& s, const std::string& mode, const OptimizeOutcome& r,
+                 const std::string& robust_table) {
+  std::printf("fjr optimize %s (%s, %s): %s in %.1f s, %d evaluations, %d episodes\n",
+              s.name.c_str(), mode.c_str(), r.algorithm.c_str(), to_string(r.status), r.wall_s,
+              r.evaluations, r.episodes);
+  std::printf("  %-10s %-58s %-16s %s\n", "", "gains", "J (optimised)", "J (continuous)");
+  std::printf("  %-10s %-58s %-16.10g %.10g\n", "start", fmt_gains(r.start).c_str(), r.start_J,
+              r.start_J_continuous);
+  if (r.polished)
+    std::printf("  %-10s %-58s %-16.10g\n", "search", fmt_gains(r.search_gains).c_str(),
+                r.search_J);
+  std::printf("  %-10s %-58s %-16.10g %.10g\n", "best", fmt_gains(r.best_gains).c_str(), r.best_J,
+              r.best_J_continuous);
+  std::printf("  optimised J: %s\n", r.objective.c_str());
+  if (!r.reason.empty()) std::printf("  stopped: %s\n", r.reason.c_str());
+  std::fputs(robust_table.c_str(), stdout);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
 int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const OptimizeJob& job,
                      std::ostream& progress) {
   const std::string& dir = job.dir;
@@ -151,28 +175,35 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   }
   hf.close();
 
-  // The answer, run in continuous mode for the trace and plots.
+  // The answer, run in continuous mode for the trace and plots; sampled, in this process, when
+  // the scenario has modelled effects (they exist only in the sampled loop).
+  const bool sampled_only = s.episode.effects.any();
   EpisodeSpec best = s.episode;
   best.members = {best.members.at(0)};
   best.members[0].gains = r.best_gains;
   TraceCsvWriter tw((fs::path(dir) / "trace.csv").string());
-  const EpisodeOutcome bo = run_continuous(
-      best, s.continuous, [&](std::uint32_t, const TraceRow& row) { tw.write(row); }, {0},
-      s.trace_every);
+  const TraceSink to_csv = [&](std::uint32_t, const TraceRow& row) { tw.write(row); };
+  const EpisodeOutcome bo = sampled_only
+                                ? run_in_process(best, to_csv, {0}, s.trace_every)
+                                : run_continuous(best, s.continuous, to_csv, {0}, s.trace_every);
   tw.close();
 
   std::string robust_table;
   // The top level describes the members: the best gains in continuous mode, traced on the
   // scenario's grid. The grids that best_J and search_J were computed on are in "optimizer".
   SummaryInfo info;
-  info.mode = "continuous";
+  info.mode = sampled_only ? "in-process" : "continuous";
   info.h_s = s.episode.h();
   info.steps = s.episode.steps;
   info.hold = s.episode.hold;
   info.about =
-      "members: the best gains (optimizer.best_gains) run in continuous mode, the law inside "
-      "CVODE; h_s and steps: the trace's output grid. The optimiser's sampled grids: "
-      "optimizer.best_J_grid, optimizer.search_J_grid";
+      sampled_only
+          ? "members: the best gains (optimizer.best_gains) run sampled in this process (the "
+            "modelled effects have no continuous mode); h_s and steps: the scenario's grid. The "
+            "optimiser's sampled grids: optimizer.best_J_grid, optimizer.search_J_grid"
+          : "members: the best gains (optimizer.best_gains) run in continuous mode, the law "
+            "inside CVODE; h_s and steps: the trace's output grid. The optimiser's sampled "
+            "grids: optimizer.best_J_grid, optimizer.search_J_grid";
   info.status = r.status;
   info.wall_s = r.wall_s;
   info.scenario = s.name;
@@ -226,7 +257,7 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
     EpisodeSpec h = sampled_episode(s, u.holdout_seed, u.holdout_samples);
     const auto run_on = [&](const Gains& g) {
       for (auto& m : h.members) m.gains = g;
-      return run_continuous(h, s.continuous).members;
+      return sampled_only ? run_in_process(h).members : run_continuous(h, s.continuous).members;
     };
     const auto on_nominal = run_on(nominal.best_gains);
     const auto on_robust = run_on(r.best_gains);
@@ -253,35 +284,23 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
       rc << line;
     }
     std::ostringstream tab;
-    tab << "held-out plants (uncertainty.holdout_seed " << u.holdout_seed << "), continuous J\n";
+    tab << "held-out plants (uncertainty.holdout_seed " << u.holdout_seed << "), "
+        << (sampled_only ? "sampled" : "continuous") << " J\n";
     print_sample_stats(tab, "  nominal optimum " + fmt_gains(nominal.best_gains), on_nominal);
     print_sample_stats(tab, "  " + s.optimizer.objective + " optimum " + fmt_gains(r.best_gains),
                        on_robust);
     robust_table = tab.str();
   }
   info.optimizer = oj;
-  std::printf("fjr optimize %s (%s, %s): %s in %.1f s, %d evaluations, %d episodes\n",
-              s.name.c_str(), evaluator.mode().c_str(), r.algorithm.c_str(), to_string(r.status),
-              r.wall_s, r.evaluations, r.episodes);
-  std::printf("  %-10s %-58s %-16s %s\n", "", "gains", "J (optimised)", "J (continuous)");
-  std::printf("  %-10s %-58s %-16.10g %.10g\n", "start", fmt_gains(r.start).c_str(), r.start_J,
-              r.start_J_continuous);
-  if (r.polished)
-    std::printf("  %-10s %-58s %-16.10g\n", "search", fmt_gains(r.search_gains).c_str(),
-                r.search_J);
-  std::printf("  %-10s %-58s %-16.10g %.10g\n", "best", fmt_gains(r.best_gains).c_str(), r.best_J,
-              r.best_J_continuous);
-  std::printf("  optimised J: %s\n", r.objective.c_str());
-  if (!r.reason.empty()) std::printf("  stopped: %s\n", r.reason.c_str());
-  std::fputs(robust_table.c_str(), stdout);
-  std::fflush(stdout);
+  if (job.table) print_table(s, evaluator.mode(), r, robust_table);
   const bool plotted = plot_and_record(dir, job.plots, info);
-  std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s%s\n",
-              dir.c_str(), robust_table.empty() ? "" : ", robust.csv",
-              plotted ? (robust_table.empty()
-                             ? ", states.png, errors.png, input.png, convergence.png"
-                             : ", states.png, errors.png, input.png, convergence.png, robust.png")
-                      : "");
+  if (job.table)
+    std::printf("wrote %s/summary.json, scenario.resolved.yaml, history.csv, trace.csv%s%s\n",
+                dir.c_str(), robust_table.empty() ? "" : ", robust.csv",
+                plotted ? (robust_table.empty()
+                               ? ", states.png, errors.png, input.png, convergence.png"
+                               : ", states.png, errors.png, input.png, convergence.png, robust.png")
+                        : "");
   return exit_code::of(r.status);
 }
 

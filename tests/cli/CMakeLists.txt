@@ -100,7 +100,9 @@ add_test(NAME CliFmuModelDescription
                  $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT})
 set_tests_properties(CliFmuModelDescription PROPERTIES TIMEOUT 120 LABELS cli)
 # `fjr sweep` in process: a point's J is `fjr run`'s, bad values refused first, the plot.
-foreach(case sweep_point_equals_a_single_run bad_value_refused_before_anything_runs plot_written)
+foreach(case sweep_point_equals_a_single_run bad_value_refused_before_anything_runs plot_written
+             zip_pairs_the_lists optimize_tunes_each_point_and_runs_it_at_its_gains
+             resume_keeps_finished_points interrupted_tuning_resumes gains_best_of_dir)
   add_test(NAME CliSweep.${case}
            COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_sweep.py $<TARGET_FILE:fjr>
                    ${FJR_SOURCE_ROOT} ${case})

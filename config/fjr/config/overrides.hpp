@@ -23,7 +23,9 @@ struct Overrides {
 };
 // Applies and re-validates; a bad value throws InputError naming the flag as the key.
 void apply_overrides(Scenario& s, const Overrides& o, Use use = Use::all);
-// Parses "a,b,c,d" for --gains; throws InputError("--gains", ...).
+// Parses "a,b,c,d" for --gains, or "best-of:DIR": the best gains of `fjr optimize --out DIR`
+// (DIR/summary.json, optimizer.best_gains, exactly); throws InputError("--gains", ...).
+inline constexpr const char* kBestOfPrefix = "best-of:";
 Gains parse_gains(const std::string& text);
 
 }  // namespace fjr

@@ -19,6 +19,9 @@ struct OptimizeJob {
   // Progress on a terminal: one line rewritten in place (carriage return); otherwise (a pipe, a
   // file, a CI log) one newline-terminated line per update, at most one a second.
   bool progress_tty = false;
+  // The result table and the list of files written, on stdout (fjr sweep --optimize: off; the
+  // same figures are in summary.json).
+  bool table = true;
 };
 
 // --resume DIR: DIR holds scenario.resolved.yaml and history.csv of an earlier run of the same
