@@ -1,11 +1,15 @@
 #!/usr/bin/env python3
 """Plots the folder of `fjr sweep ... --out DIR`.
 
-    scripts/plot_sweep.py [--] DIR
+    scripts/plot_sweep.py [--] DIR [--out PNG]
+    scripts/plot_sweep.py [--] DIR1 DIR2 ... --out PNG
 
 (fjr passes "--" before DIR, so that a folder named like an option is still the folder.)
+With several folders (sweeps of one and the same key, e.g. the paper's gains and --optimize),
+one panel overlays their J, one line per folder, named by the folder.
 
-Reads DIR/sweep.csv (header: the swept keys, then status,J,J_e,tube_e1..tube_e4,wall_s) and
+Reads DIR/sweep.csv (header: the swept keys, then status,J,J_e,tube_e1..tube_e4,wall_s and,
+with --optimize, l1..l4,evaluations) and
 writes DIR/sweep.png: J against each swept key (one panel per key; with several keys, one line
 per value of the other keys' first), failed points marked with an x at the bottom of the panel.
 With two keys of numbers, a heat map of log10 J is added as a second panel row.
@@ -20,7 +24,6 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_run import import_pyplot  # noqa: E402 (one copy: matplotlib or the system python3)
 
-FIXED = ["status", "J", "J_e", "tube_e1", "tube_e2", "tube_e3", "tube_e4", "wall_s"]
 
 
 def as_number(text):
@@ -31,14 +34,15 @@ def as_number(text):
 
 
 def read_sweep(path):
+    """The swept keys (the columns before `status`) and the points (values, status, J)."""
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]
-    keys = header[:len(header) - len(FIXED)]
+    keys = header[:header.index("status")]
     points = []
     for r in body:
         values = r[:len(keys)]
-        rest = dict(zip(FIXED, r[len(keys):]))
+        rest = dict(zip(header[len(keys):], r[len(keys):]))
         J = as_number(rest["J"]) if rest["J"] else None
         points.append((values, rest["status"], J))
     return keys, points
@@ -74,16 +78,54 @@ def panel(ax, keys, points, k):
         ax.legend(fontsize=7)
 
 
+def overlay(plt, dirs, out):
+    """One panel: J against the one swept key of every folder, one line per folder."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    key = None
+    for n, d in enumerate(dirs):
+        keys, points = read_sweep(os.path.join(d, "sweep.csv"))
+        if len(keys) != 1 or (key is not None and keys[0] != key):
+            print(f"plot_sweep.py: {d}: several folders need one and the same swept key",
+                  file=sys.stderr)
+            return 2
+        key = keys[0]
+        name = os.path.basename(os.path.abspath(d))
+        ok = [(as_number(v[0]), J) for v, st, J in points if st == "ok" and J is not None]
+        bad = [as_number(v[0]) for v, st, _ in points if st != "ok"]
+        line = ax.plot([x for x, _ in ok], [J for _, J in ok], "o-", label=name)[0]
+        if bad:
+            ax.plot(bad, [0.03 + 0.05 * n] * len(bad), "x", color=line.get_color(),
+                    transform=ax.get_xaxis_transform(), label=name + ": failed (diverged)")
+    ax.set_xlabel(key)
+    ax.set_ylabel("J")
+    ax.set_yscale("log")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    return 0
+
+
 def main(argv):
     args = [a for a in argv[1:] if a != "--"]
-    if len(args) != 1:
-        print("usage: plot_sweep.py [--] DIR", file=sys.stderr)
+    out = None
+    if "--out" in args:
+        i = args.index("--out")
+        if i + 1 >= len(args):
+            print("usage: plot_sweep.py [--] DIR [DIR ...] [--out PNG]", file=sys.stderr)
+            return 2
+        out = args[i + 1]
+        del args[i:i + 2]
+    if not args or (len(args) > 1 and out is None):
+        print("usage: plot_sweep.py [--] DIR | DIR DIR ... --out PNG", file=sys.stderr)
         return 2
-    d = args[0]
     plt = import_pyplot()
     if plt is None:
         print("plot_sweep.py: matplotlib is not installed (python3-matplotlib)", file=sys.stderr)
         return 3
+    if len(args) > 1:
+        return overlay(plt, args, out)
+    d = args[0]
     keys, points = read_sweep(os.path.join(d, "sweep.csv"))
     heat = len(keys) == 2 and all(as_number(v) is not None for p in points for v in p[0])
     rows = 2 if heat else 1
@@ -107,7 +149,7 @@ def main(argv):
         axes[1][1].axis("off")
     fig.suptitle(f"fjr sweep: {os.path.basename(os.path.abspath(d))}")
     fig.tight_layout()
-    fig.savefig(os.path.join(d, "sweep.png"), dpi=100)
+    fig.savefig(out or os.path.join(d, "sweep.png"), dpi=100)
     return 0
 
 
