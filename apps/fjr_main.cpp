@@ -193,19 +193,30 @@ Overrides overrides_of(const RunArgs& a) {
 // ---- ROS 2 (docs/ros2.md): --ros2-robot [NS] ----
 // What `fjr run --ros2-robot` cannot do, as input errors; the hold becomes zoh (a ROS 2
 // effort command is one value per step, held by the robot).
-void check_ros2_robot(Scenario& s, const RunArgs& a) {
-  const std::string ns = a.ros2_robot->empty() ? "/fjr" : *a.ros2_robot;
+// The robot's namespace: --ros2-robot NS, else (the flag alone, or dds.ros2_robot: true)
+// dds.ros2.namespace (default /fjr); nullopt when neither asks for a robot here.
+std::optional<std::string> ros2_robot_ns(const Scenario& s, const RunArgs& a) {
+  if (a.ros2_robot) return a.ros2_robot->empty() ? s.dds.ros2.ns : *a.ros2_robot;
+  // The key is the scenario's distributed run: --in-process and --continuous run it in process
+  // (as they leave every dds: key aside), so the same file gives the comparison run.
+  if (s.dds.ros2_robot && !a.in_process && !a.continuous) return s.dds.ros2.ns;
+  return std::nullopt;
+}
+
+void check_ros2_robot(Scenario& s, const RunArgs& a, const std::string& ns) {
+  // The flag, or the scenario's key, is named in every refusal.
+  const std::string where = a.ros2_robot ? "command line" : s.path;
+  const std::string key = a.ros2_robot ? "--ros2-robot" : "dds.ros2_robot";
   if (const std::string p = ros2::namespace_problem(ns); !p.empty())
-    throw InputError("command line", "--ros2-robot", "a ROS 2 namespace (" + p + ")", ns);
+    throw InputError(where, key, "a ROS 2 namespace (" + p + ")", ns);
   if (a.continuous || a.in_process || s.dds.ros2_mirror || !a.record.empty())
-    throw InputError("command line", "--ros2-robot",
+    throw InputError(where, key,
                      "no --continuous, --in-process, --ros2-mirror or --record with it (the "
                      "robot is the plant; its topics are ROS 2 topics already)");
   if (s.episode.members.size() != 1 || s.uncertainty.enabled || a.trace_all)
-    throw InputError("command line", "--ros2-robot",
-                     "a scenario with one member and no uncertainty (one robot)");
+    throw InputError(where, key, "a scenario with one member and no uncertainty (one robot)");
   if (!s.dds.security.empty())
-    throw InputError("command line", "--ros2-robot", "no dds.security (ROS 2 topics are plain)");
+    throw InputError(where, key, "no dds.security (ROS 2 topics are plain)");
   if (s.episode.hold != Hold::zoh)
     std::cerr << "fjr: --ros2-robot: hold zoh (the robot holds one effort value per step)\n";
   s.episode.hold = Hold::zoh;
@@ -245,7 +256,8 @@ int cmd_run(const RunArgs& a) {
                      a.ros2_mirror ? "--ros2-mirror" : "dds.ros2_mirror",
                      "the distributed mode (the mirror is of the lanes' run; --record writes an "
                      "MCAP file in every mode)");
-  if (a.ros2_robot) check_ros2_robot(s, a);
+  const std::optional<std::string> robot_ns = ros2_robot_ns(s, a);
+  if (robot_ns) check_ros2_robot(s, a, *robot_ns);
   // ---- end ROS 2 ----
   std::error_code ec;
   fs::create_directories(a.out, ec);
@@ -311,10 +323,10 @@ int cmd_run(const RunArgs& a) {
     mode = "in-process";
     out = run_in_process(s.episode, sink, traced, s.trace_every, {}, plant_factory);
 #ifdef FJR_WITH_DDS
-  } else if (a.ros2_robot) {  // ROS 2 (docs/ros2.md): member 0 against a ROS 2 robot
+  } else if (robot_ns) {  // ROS 2 (docs/ros2.md): member 0 against a ROS 2 robot
     mode = "ros2-robot";
-    out = run_ros2_robot(s.episode, ros2_robot_options(s, *a.ros2_robot), sink, s.trace_every,
-                         std::cerr);
+    out =
+        run_ros2_robot(s.episode, ros2_robot_options(s, *robot_ns), sink, s.trace_every, std::cerr);
 #endif
   } else {
     mode = "distributed";

@@ -47,6 +47,7 @@
 //                 multicast: true, max_participants_per_host: 0}   # default: loopback only
 //   dds.external: [plant]    # roles that run elsewhere: the launchers attach to them
 //   dds.ros2_mirror: false   # publish member 0's steps on ROS 2 topics (docs/ros2.md)
+//   dds.ros2_robot: false    # fjr run drives a ROS 2 robot under dds.ros2.namespace (docs/ros2.md)
 //   dds.ros2: {namespace: /fjr, domain: 0, subscribers: 0}
 //        # domain: default $ROS_DOMAIN_ID, else 0; subscribers: the mirror waits for them
 //   optimizer: {algorithm: LD_LBFGS, gradient: central, fd_step: 1e-6, max_evals: 2000,
@@ -310,6 +311,7 @@ void read_continuous(const Ctx& c, const MapReader& m, Scenario& s) {
 // dds.ros2_mirror, dds.ros2 {namespace, domain, subscribers} (docs/ros2.md).
 void read_dds_ros2(const Ctx& c, const MapReader& dm, DdsConfig& d) {
   if (dm.has("ros2_mirror")) d.ros2_mirror = read_bool(c, dm.get("ros2_mirror"), "dds.ros2_mirror");
+  if (dm.has("ros2_robot")) d.ros2_robot = read_bool(c, dm.get("ros2_robot"), "dds.ros2_robot");
   if (dm.has("ros2")) {
     MapReader rm(c, dm.get("ros2"), "dds.ros2", {"namespace", "domain", "subscribers"});
     if (rm.has("namespace")) {
@@ -329,14 +331,20 @@ void read_dds_ros2(const Ctx& c, const MapReader& dm, DdsConfig& d) {
   if (d.ros2_mirror && !d.security.empty())
     c.fail("dds.ros2_mirror", "no ROS 2 mirror with dds.security (the mirror is unsecured)",
            "true");
+  if (d.ros2_robot && (d.ros2_mirror || !d.security.empty()))
+    c.fail("dds.ros2_robot",
+           "no dds.ros2_mirror or dds.security with it (the robot is the plant; its topics are "
+           "plain ROS 2 topics already)",
+           "true");
 }
 
 void read_dds(const Ctx& c, const MapReader& m, Scenario& s) {
   const std::string& where = c.where;
   if (m.has("dds")) {
-    MapReader dm(c, m.get("dds"), "dds",
-                 {"domain", "profile", "transport", "data_sharing", "ready_timeout", "step_timeout",
-                  "lanes", "security", "network", "external", "observers", "ros2_mirror", "ros2"});
+    MapReader dm(
+        c, m.get("dds"), "dds",
+        {"domain", "profile", "transport", "data_sharing", "ready_timeout", "step_timeout", "lanes",
+         "security", "network", "external", "observers", "ros2_mirror", "ros2_robot", "ros2"});
     DdsConfig& d = s.dds;
     if (dm.has("domain"))
       d.domain_id = static_cast<int>(read_integer(c, dm.get("domain"), "dds.domain"));

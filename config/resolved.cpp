@@ -141,6 +141,7 @@ void write_dds(std::ostream& y, const DdsConfig& dds) {
     << "\n  step_timeout: " << num(dds.step_timeout_s) << "\n  lanes: " << dds.lanes
     << "\n  observers: " << dds.observers << "\n";
   y << "  ros2_mirror: " << (dds.ros2_mirror ? "true" : "false")
+    << "\n  ros2_robot: " << (dds.ros2_robot ? "true" : "false")
     << "\n  ros2:\n    namespace: " << yaml_quote(dds.ros2.ns) << "\n";
   if (dds.ros2.domain) y << "    domain: " << *dds.ros2.domain << "\n";
   y << "    subscribers: " << dds.ros2.subscribers << "\n";

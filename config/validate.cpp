@@ -416,6 +416,11 @@ void validate(const Scenario& s, Use use) {
 
   // The optimizer section: read by `fjr optimize` only.
   if (use != Use::run) check_optimizer(c, s);
+  if (use == Use::optimize && s.dds.ros2_robot)
+    c.fail("dds.ros2_robot",
+           "no ROS 2 robot for fjr optimize (its episodes run in lock step on fjr's lanes; "
+           "`fjr run` drives the robot)",
+           "true");
 }
 
 }  // namespace fjr

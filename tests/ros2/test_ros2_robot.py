@@ -8,10 +8,12 @@ plant as such a robot. Every participant on loopback, the ROS 2 domain of the ca
                the watchdog, naming the topic
   plant_pd     fjr-plant --ros2 driven by tests/ros2/ros2_pd_controller.c (Cyclone DDS): every
                JointState reaches it, the link settles at the set point
-  closed_loop  fjr run --ros2-robot drives fjr-plant --ros2; J within TOL_J of --in-process
+  closed_loop  fjr run drives fjr-plant --ros2 (the scenario's dds.ros2_robot: true, no flag);
+               J within TOL_J of --in-process
   veth         the robot in one network namespace, fjr run --ros2-robot in another, joined
                by a veth (10.79.0.1/30, 10.79.0.2/30; each side on its interface); J as robot
-  usage        what the two commands refuse: one line on stderr, exit code 2 (no DDS)
+  usage        what the two commands refuse (dds.ros2_robot with the mirror, and in fjr
+               optimize): one line on stderr, exit code 2 (no DDS)
 
 Why a tolerance and not bits: the robot owns the clock, so a command that misses the robot's
 deadline (the machine is shared and not a real-time system) is not applied at its step: the
@@ -52,12 +54,13 @@ RTF = 0.25
 DEADLINE_US = 3500
 
 
-def scenario(src, tmp, domain, watchdog=None):
+def scenario(src, tmp, domain, watchdog=None, robot_key=False, name="scn.yaml", more=""):
     with open(os.path.join(src, "scenarios", "paper_r10.yaml")) as f:
         text = f.read().replace("T: 7.0", f"T: {T}")
-    path = os.path.join(tmp, "scn.yaml")
+    path = os.path.join(tmp, name)
+    key = "ros2_robot: true, " if robot_key else ""
     with open(path, "w") as f:
-        f.write(text.rstrip() + f"\ndds: {{ros2: {{namespace: {NS}, domain: {domain}}}}}\n"
+        f.write(text.rstrip() + f"\ndds: {{{key}{more}ros2: {{namespace: {NS}, domain: {domain}}}}}\n"
                 f"pacing: {{watchdog: {watchdog or WATCHDOG}, rtf: {RTF}, deadline: {DEADLINE_US * 1e-6}}}\n")
     return path
 
@@ -239,10 +242,12 @@ def case_plant_pd(a, tmp, fails):
 
 
 def case_closed_loop(a, tmp, fails):
-    scn = scenario(a["src"], tmp, a["dom"])
+    # The scenario key instead of the flag: dds.ros2_robot: true under dds.ros2.namespace; the
+    # comparison run of the same file with --in-process runs in process.
+    scn = scenario(a["src"], tmp, a["dom"], robot_key=True)
     plant = start(plant_cmd(a, scn))
     out = os.path.join(tmp, "rr")
-    r = fjr_run(a["fjr"], scn, out, "--ros2-robot", NS)
+    r = fjr_run(a["fjr"], scn, out)
     rc, so, se = finish(plant)
     print(se.strip())
     if rc != 0:
@@ -257,6 +262,10 @@ def case_usage(a, tmp, fails):
         ([a["fjr"], "run", scn, "--ros2-robot", "--in-process", "--out", out], "--ros2-robot"),
         ([a["fjr"], "run", scn, "--ros2-robot", "/a//b", "--out", out], "--ros2-robot"),
         ([a["fjr"], "run", scn, "--ros2-robot", "--ros2-mirror", "--out", out], "--ros2-robot"),
+        ([a["fjr"], "run", scenario(a["src"], tmp, a["dom"], robot_key=True, name="m.yaml",
+                                    more="ros2_mirror: true, "), "--out", out], "dds.ros2_robot"),
+        ([a["fjr"], "optimize", scenario(a["src"], tmp, a["dom"], robot_key=True, name="o.yaml"),
+          "--in-process", "--out", out], "dds.ros2_robot"),
         ([a["plant"], "--ros2"], "--scenario"),
         ([a["plant"], "--ros2", NS, "--scenario", scn, "--lane", "1"], "--lane"),
         ([a["plant"], "--ros2", "no_slash", "--scenario", scn], "--ros2"),

@@ -58,6 +58,8 @@ struct DdsConfig {
   // ---- ROS 2 (docs/ros2.md): dds.ros2_mirror, dds.ros2 ----
   // Mirror every lock-step step of member 0 to ROS 2 topics (`--ros2-mirror`).
   bool ros2_mirror = false;
+  // Drive a ROS 2 robot under dds.ros2.namespace (`--ros2-robot`): fjr run's member 0 against it.
+  bool ros2_robot = false;
   struct Ros2 {
     std::string ns = "/fjr";    // dds.ros2.namespace: the topics' ROS 2 namespace
     std::optional<int> domain;  // dds.ros2.domain; unset: $ROS_DOMAIN_ID, else 0
