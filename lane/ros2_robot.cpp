@@ -7,6 +7,7 @@
 
 #include "fjr/controller/controller_role.hpp"
 #include "fjr/core/pacing.hpp"
+#include "fjr/core/scheduling.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/reference/reference.hpp"
 #include "fjr/ros2/ros2.hpp"
@@ -87,18 +88,33 @@ class LatestJointState {
 struct RobotLink {
   Participant p;
   LatestJointState latest;
+  // The receive thread's scheduling (pacing.scheduling, once per thread, as the lanes' nodes
+  // do: Fast DDS 2.9 has no thread settings); its first refusal, for the log.
+  SchedulingSpec sched;
+  std::mutex sched_mu;
+  std::string sched_warning;
   Reader<ros2::JointStateType> states;
   Writer<ros2::Float64MultiArrayType> commands;
   Writer<ros2::JointStateType> reference;
   Writer<ros2::Float64MultiArrayType> errors;
   std::string state_topic;
 
-  explicit RobotLink(const Ros2RobotOptions& o)
+  RobotLink(const Ros2RobotOptions& o, const SchedulingSpec& s)
       : p(o.dds, "fjr-ros2-controller", true),
+        sched(s),
         // best effort, keep last 5: matches a robot's reliable writer and a best-effort one
         states(p, ros2::dds_topic(o.ns, ros2::kJointStates).c_str(), "",
                ros2::sensor_data_reader_qos(),
-               [this](const ros2::JointState& m, const dds::SampleInfo&) { latest.on_message(m); }),
+               [this](const ros2::JointState& m, const dds::SampleInfo&) {
+                 if (sched.requested() && !sched_paced_only()) {
+                   std::string w;
+                   if (apply_scheduling_once_per_thread(sched, &w) && !w.empty()) {
+                     std::lock_guard<std::mutex> g(sched_mu);
+                     if (sched_warning.empty()) sched_warning = w;
+                   }
+                 }
+                 latest.on_message(m);
+               }),
         commands(p, ros2::dds_topic(o.ns, ros2::kCommands).c_str(), "", ros2::default_writer_qos()),
         reference(p, ros2::dds_topic(o.ns, ros2::kReference).c_str(), "",
                   ros2::default_writer_qos()),
@@ -195,7 +211,11 @@ EpisodeOutcome run_ros2_robot(const EpisodeSpec& spec_in, const Ros2RobotOptions
   const std::int64_t N = spec.steps, h = spec.h_ns;
   const double safe = spec.pacing.safe_torque;
   const std::int64_t watchdog = spec.pacing.watchdog_or_default(h);
-  RobotLink link(o);
+  // The law's thread (this one) and the receive thread get pacing.scheduling (realtime.md).
+  const ScopedScheduling sched(spec.pacing.scheduling);
+  if (!sched.report().warning.empty())
+    log << "fjr: ROS 2 robot: scheduling of the control thread: " << sched.report().warning << "\n";
+  RobotLink link(o, spec.pacing.scheduling);
   log << "fjr: ROS 2 robot: waiting for sensor_msgs/JointState on " << link.state_topic
       << " (ROS 2 domain " << o.dds.domain_id << ")\n";
   DeadlineMonitor mon(spec.pacing, h, N);
@@ -247,6 +267,12 @@ EpisodeOutcome run_ros2_robot(const EpisodeSpec& spec_in, const Ros2RobotOptions
   if (last < N) r.fail(Status::diverged, "control law not finite at step " + std::to_string(last));
   out.members = {r};
   out.timing = mon.finish(last, monotonic_now_ns() - t0);
+  out.timing->scheduling = sched.report();
+  {
+    std::lock_guard<std::mutex> g(link.sched_mu);
+    if (!link.sched_warning.empty())
+      log << "fjr: ROS 2 robot: scheduling of the receive thread: " << link.sched_warning << "\n";
+  }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
 }

@@ -54,14 +54,16 @@ RTF = 0.25
 DEADLINE_US = 3500
 
 
-def scenario(src, tmp, domain, watchdog=None, robot_key=False, name="scn.yaml", more=""):
+def scenario(src, tmp, domain, watchdog=None, robot_key=False, name="scn.yaml", more="",
+             pacing_more=""):
     with open(os.path.join(src, "scenarios", "paper_r10.yaml")) as f:
         text = f.read().replace("T: 7.0", f"T: {T}")
     path = os.path.join(tmp, name)
     key = "ros2_robot: true, " if robot_key else ""
     with open(path, "w") as f:
         f.write(text.rstrip() + f"\ndds: {{{key}{more}ros2: {{namespace: {NS}, domain: {domain}}}}}\n"
-                f"pacing: {{watchdog: {watchdog or WATCHDOG}, rtf: {RTF}, deadline: {DEADLINE_US * 1e-6}}}\n")
+                f"pacing: {{{pacing_more}watchdog: {watchdog or WATCHDOG}, rtf: {RTF}, "
+                f"deadline: {DEADLINE_US * 1e-6}}}\n")
     return path
 
 
@@ -243,8 +245,11 @@ def case_plant_pd(a, tmp, fails):
 
 def case_closed_loop(a, tmp, fails):
     # The scenario key instead of the flag: dds.ros2_robot: true under dds.ros2.namespace; the
-    # comparison run of the same file with --in-process runs in process.
-    scn = scenario(a["src"], tmp, a["dom"], robot_key=True)
+    # comparison run of the same file with --in-process runs in process (there the scheduling
+    # applies to the in-process loop's thread only when the scenario is paced; it is not).
+    # pacing.scheduling for fjr run's control and receive threads: FIFO 10, reported.
+    scn = scenario(a["src"], tmp, a["dom"], robot_key=True,
+                   pacing_more="scheduling: {policy: fifo, priority: 10}, ")
     plant = start(plant_cmd(a, scn))
     out = os.path.join(tmp, "rr")
     r = fjr_run(a["fjr"], scn, out)
@@ -252,6 +257,13 @@ def case_closed_loop(a, tmp, fails):
     print(se.strip())
     if rc != 0:
         fails.append(f"fjr-plant --ros2 exit {rc}")
+    if r.returncode == 0:
+        sched = summary(out)["timing"]["scheduling"]
+        print("scheduling of the control thread:", sched)
+        want = "fifo" if os.geteuid() == 0 else "other"
+        if not sched["requested"] or sched["policy"] != want or \
+                (want == "other") != (sched["warning"] is not None):
+            fails.append(f"timing.scheduling {sched}: expected {want} (euid {os.geteuid()})")
     return compare_J(fails, a["fjr"], scn, tmp, r, out, held_of(se, r"(\d+) held"))
 
 
