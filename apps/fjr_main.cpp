@@ -35,6 +35,7 @@
 #include "paper_command.hpp"
 #include "sweep_command.hpp"
 #ifdef FJR_WITH_DDS
+#include "fjr/apps/security_init.hpp"
 #include "fjr/dds/network.hpp"
 #include "fjr/dds/profile_check.hpp"
 #include "fjr/dds/security.hpp"

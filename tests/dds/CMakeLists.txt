@@ -140,7 +140,7 @@ endif()
 # Hostile bytes (issue 21): raw malformed samples under every fjr type name on every topic, during
 # `fjr run`, `fjr optimize`, a secured run (plant certificate) and fjr-listen; domains 165..168.
 add_executable(test_hostile_bytes test_hostile_bytes.cpp)
-target_link_libraries(test_hostile_bytes PRIVATE fjr_launch GTest::gtest GTest::gtest_main
+target_link_libraries(test_hostile_bytes PRIVATE fjr_launch fjr_security_init GTest::gtest GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_include_directories(test_hostile_bytes PRIVATE ${FJR_SOURCE_ROOT}/tests/support)
 target_compile_definitions(test_hostile_bytes PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}")

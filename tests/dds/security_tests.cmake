@@ -3,7 +3,7 @@
 # fjr-plant and fjr; the optimisation spawns `fjr optimize`.
 find_package(OpenSSL REQUIRED)
 add_executable(test_security test_security.cpp)
-target_link_libraries(test_security PRIVATE fjr_launch GTest::gtest GTest::gtest_main
+target_link_libraries(test_security PRIVATE fjr_launch fjr_security_init GTest::gtest GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(test_security PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
                            FJR_BINARY="$<TARGET_FILE:fjr>" FJR_PLANT="$<TARGET_FILE:fjr-plant>")

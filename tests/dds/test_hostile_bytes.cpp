@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "dds_runs.hpp"
+#include "fjr/apps/security_init.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/dds/security.hpp"
 #include "fjr/launch/launcher.hpp"

@@ -24,6 +24,7 @@
 
 #include "../support/dds_runs.hpp"
 #include "fjr.h"
+#include "fjr/apps/security_init.hpp"
 #include "fjr/dds/dds.hpp"
 #include "fjr/dds/security.hpp"
 #include "fjr/wire/wire_convert.hpp"

@@ -1,8 +1,8 @@
 #pragma once
-// DDS-Security for fjr: `fjr security init` (two CAs, one identity and one permissions document
-// per role, the governance document, all S/MIME-signed), the checks a secured participant runs
-// on its files before it joins, and the participant properties that turn Fast DDS's builtin
+// DDS-Security for fjr: the roles and their grants, the checks a secured participant runs on
+// its files before it joins, and the participant properties that turn Fast DDS's builtin
 // plugins on (PKI-DH, Access-Permissions, AES-GCM-GMAC). OpenSSL's C API, no child process.
+// The files are made by `fjr security init` (apps/fjr/apps/security_init.hpp).
 //
 // Layout of a security directory DIR:
 //   identity_ca.pem  permissions_ca.pem  governance.xml  governance.p7s      (public, shared)
@@ -46,18 +46,6 @@ struct SecurityFiles {
 };
 SecurityFiles security_files(const std::string& dir, const std::string& role);
 
-struct SecurityInitOptions {
-  std::string dir;
-  std::vector<std::string> roles = security_roles();
-  int lanes = 0;  // > 0: partitions of lanes 0..lanes-1 only; 0: any lane (pattern fjr.*)
-  int days = 365;
-  bool force = false;  // replace existing keys (and everything signed with them)
-  // Validity start offset from now, in seconds (tests: a negative window issues expired files).
-  long long not_before_offset_s = -60;
-};
-// Creates (or completes) DIR; prints one line per file to `log`. Throws InputError / SecurityError.
-void security_init(const SecurityInitOptions& o, std::ostream& log);
-
 // Every check Fast DDS would make (and then only log): each file exists, is readable and
 // parses; certificates are within their validity and issued by the identity CA; the key
 // matches the certificate and is readable only by its owner; governance and permissions
@@ -68,11 +56,5 @@ void check_security_files(const std::string& dir, const std::string& role);
 // The participant properties for `role` (file:// URIs into DIR). Checks the files first.
 std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir,
                                                                      const std::string& role);
-
-// Issues a certificate for subject CN=`cn` signed by the CA in (ca_cert, ca_key), valid from
-// now + not_before_s to now + not_after_s, with a new EC P-256 key written to key_out (0600).
-void issue_certificate(const std::string& ca_cert, const std::string& ca_key, const std::string& cn,
-                       const std::string& cert_out, const std::string& key_out,
-                       long long not_before_s, long long not_after_s);
 
 }  // namespace fjr
