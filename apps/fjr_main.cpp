@@ -486,8 +486,17 @@ int cmd_optimize(const OptArgs& a) {
   job.progress_tty = isatty(STDERR_FILENO) != 0;
   // --resume DIR is checked before any lane or thread starts (exit 2 naming the differing key).
   if (job.resume) check_resume_dir(s, job.dir);
+  // plant: {fmu: ...}: tuned in process against the FMU (loaded and checked first, exit 2).
+  if (s.plant_fmu.enabled()) {
+    if (!a.in_process)
+      throw InputError("command line", "--in-process",
+                       "--in-process with plant: {fmu: ...} (fjr optimize tunes against an FMU "
+                       "plant in this process; over DDS the lanes' plant is built in)");
+    job.plant_factory = fmi::fmu_plant_factory(s.plant_fmu);
+  }
   if (a.in_process) {
-    InProcessEvaluator ev(s.dds.lanes);  // --lanes N: N in-process lanes (threads)
+    // --lanes N: N in-process lanes (threads); one with an FMU plant.
+    InProcessEvaluator ev(s.dds.lanes, job.plant_factory);
     const int code = run_optimize_job(s, ev, job, std::cerr);
     return stop_requested() ? exit_code::interrupted_by(stop_signal()) : code;
   }

@@ -1,5 +1,6 @@
 #include "sweep_command.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "fjr/core/input_error.hpp"
 #include "fjr/core/stop.hpp"
 #include "fjr/core/text.hpp"
+#include "fjr/fmi/fmu_plant.hpp"
 #include "fjr/optimizer/evaluator.hpp"
 #include "fjr/optimizer/optimize_job.hpp"
 #include "fjr/runtime/process.hpp"
@@ -65,6 +67,10 @@ std::string point_name(std::size_t i, const char* ext) {
 SweepPlan plan_of(const SweepArgs& a, const Scenario& base) {
   if (a.vary.empty())
     throw InputError("command line", "--vary", "at least one --vary KEY=V1,V2,...", "none");
+  if (base.plant_fmu.enabled() && !a.in_process)
+    throw InputError("command line", "--in-process",
+                     "--in-process with plant: {fmu: ...} (fjr sweep runs an FMU plant in this "
+                     "process; its lanes' plant is built in)");
   SweepPlan p;
   for (const std::string& s : a.vary) p.axes.push_back(parse_sweep_axis(s));
   p.points = sweep_points(p.axes, a.zip);
@@ -242,6 +248,18 @@ void run_points(const SweepArgs& a, const SweepPlan& p, const Scenario& base,
   for (std::size_t i : todo) eps.push_back(p.scenarios[i].episode);
   if (eps.empty()) return;
   const Report local = [&](std::size_t k, const EpisodeOutcome& o) { report(todo[k], o); };
+  const bool fmu = std::any_of(p.scenarios.begin(), p.scenarios.end(),
+                               [](const Scenario& s) { return s.plant_fmu.enabled(); });
+  if (a.in_process && fmu) {
+    // An FMU plant (docs/fmi.md): each point's own plant, one point after the other.
+    for (std::size_t k = 0; k < todo.size() && !stop_requested(); ++k) {
+      const Scenario& s = p.scenarios[todo[k]];
+      const PlantFactory f =
+          s.plant_fmu.enabled() ? fmi::fmu_plant_factory(s.plant_fmu) : PlantFactory{};
+      local(k, run_in_process(s.episode, {}, {0}, 1, {}, f));
+    }
+    return;
+  }
   if (a.in_process) {
     InProcessEvaluator ev(a.lanes);
     const std::size_t L = static_cast<std::size_t>(a.lanes);
@@ -292,13 +310,14 @@ Tuning tune_point(const SweepArgs& a, const Scenario& s, const fs::path& pdir) {
     }
   }
   Tuning t;
+  if (s.plant_fmu.enabled()) job.plant_factory = fmi::fmu_plant_factory(s.plant_fmu);
   if (!finished) {
     job.resume = fs::exists(pdir / "history.csv");
     if (job.resume) check_resume_dir(s, job.dir);
     fs::create_directories(pdir);
     std::ofstream log(pdir / "optimize.log", std::ios::app);
     if (a.in_process) {
-      InProcessEvaluator ev(a.lanes);
+      InProcessEvaluator ev(a.lanes, job.plant_factory);
       t.code = run_optimize_job(s, ev, job, log);
     } else {
 #ifdef FJR_WITH_DDS

@@ -132,9 +132,25 @@ void check_plant_fmu(const Ctx& c, const Scenario& s, Use use) {
              "one");
   if (s.uncertainty.enabled)
     c.fail("uncertainty", std::string("no uncertainty: section ") + why, "one");
-  if (use == Use::optimize)
-    c.fail("plant.fmu", "the built-in plant for fjr optimize (not tuned against an FMU plant)",
-           "an FMU");
+  // fjr optimize tunes against the FMU in process (docs/fmi.md): its episodes must be what the FMU
+  // takes, zero-order hold at communication points.
+  // The FMU steps on the scenario's grid and reports the scenario's nodes: so must the
+  // optimiser's episodes (its search grid, and its finish grid unless finish: none).
+  if (use != Use::optimize) return;
+  const OptimizerConfig& o = s.optimizer;
+  const std::string set =
+      " (the FMU's communication points and node outputs are the scenario's: "
+      "optimizer: {hold: zoh, h: " +
+      num(ep.h()) + ", nodes: " + std::to_string(ep.nodes) + ", finish: none})";
+  if (o.hold != Hold::zoh) c.fail("optimizer.hold", std::string("zoh ") + why + set, "affine");
+  if (o.h_ns != ep.h_ns)
+    c.fail("optimizer.h", std::string("the scenario's h ") + why + set,
+           num(static_cast<double>(o.h_ns) * 1e-9));
+  if (o.nodes != ep.nodes)
+    c.fail("optimizer.nodes", std::string("the scenario's nodes ") + why + set,
+           std::to_string(o.nodes));
+  if (o.finish == "polish" && (o.finish_h_ns != ep.h_ns || o.finish_nodes != ep.nodes))
+    c.fail("optimizer.finish", std::string("none ") + why + set, "polish");
 }
 
 // The disturbances: section.

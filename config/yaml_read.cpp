@@ -73,8 +73,12 @@ std::string path_of_scenario(const std::string& where, const std::string& p) {
   if (p.empty()) return p;
   std::error_code ec;
   fs::path r(p);
-  if (r.is_relative() && fs::is_regular_file(fs::path(where), ec))
-    r = fs::path(where).parent_path() / r;
+  // `where` is the file, or the file and a sweep point ("FILE [KEY=V, ...]", config/sweep.cpp).
+  std::string file = where;
+  if (!fs::is_regular_file(fs::path(file), ec) && file.find(" [") != std::string::npos)
+    file = file.substr(0, file.rfind(" ["));
+  if (r.is_relative() && fs::is_regular_file(fs::path(file), ec))
+    r = fs::path(file).parent_path() / r;
   return fs::absolute(r, ec).lexically_normal().string();
 }
 

@@ -68,8 +68,8 @@ class MapReader {
   std::vector<std::pair<std::string, YAML::Node>> entries_;
 };
 
-// A path in the scenario file `where`: a relative one is relative to that file's folder; the
-// result is absolute. "" stays "".
+// A path in the scenario file `where` (or a sweep point of it, "FILE [KEY=V, ...]"): a relative
+// one is relative to that file's folder; the result is absolute. "" stays "".
 std::string path_of_scenario(const std::string& where, const std::string& p);
 
 double read_number(const Ctx& c, const YAML::Node& n, const std::string& key);

@@ -177,14 +177,15 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
 
   // The answer, run in continuous mode for the trace and plots; sampled, in this process, when
   // the scenario has modelled effects (they exist only in the sampled loop).
-  const bool sampled_only = s.episode.effects.any();
+  const bool sampled_only = s.episode.effects.any() || s.plant_fmu.enabled();
   EpisodeSpec best = s.episode;
   best.members = {best.members.at(0)};
   best.members[0].gains = r.best_gains;
   TraceCsvWriter tw((fs::path(dir) / "trace.csv").string());
   const TraceSink to_csv = [&](std::uint32_t, const TraceRow& row) { tw.write(row); };
   const EpisodeOutcome bo = sampled_only
-                                ? run_in_process(best, to_csv, {0}, s.trace_every)
+                                ? run_in_process(best, to_csv, {0}, s.trace_every, {},
+                                                 job.plant_factory)
                                 : run_continuous(best, s.continuous, to_csv, {0}, s.trace_every);
   tw.close();
 
@@ -199,8 +200,9 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   info.about =
       sampled_only
           ? "members: the best gains (optimizer.best_gains) run sampled in this process (the "
-            "modelled effects have no continuous mode); h_s and steps: the scenario's grid. The "
-            "optimiser's sampled grids: optimizer.best_J_grid, optimizer.search_J_grid"
+            "modelled effects and an FMU plant have no continuous mode); h_s and steps: the "
+            "scenario's grid. The optimiser's sampled grids: optimizer.best_J_grid, "
+            "optimizer.search_J_grid"
           : "members: the best gains (optimizer.best_gains) run in continuous mode, the law "
             "inside CVODE; h_s and steps: the trace's output grid. The optimiser's sampled "
             "grids: optimizer.best_J_grid, optimizer.search_J_grid";

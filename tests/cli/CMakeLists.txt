@@ -94,6 +94,13 @@ foreach(issue22_case
                    ${issue22_case} ${FJR_ISSUE22_NODES})
   set_tests_properties(CliIssue22.${issue22_case} PROPERTIES TIMEOUT 300 LABELS cli)
 endforeach()
+# fjr optimize and fjr sweep with an FMU as the plant (docs/fmi.md).
+foreach(case optimize_against_the_fmu_plant sweep_with_the_fmu_plant)
+  add_test(NAME CliFmuPlant.${case}
+           COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_fmu_optimize.py
+                   $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${case})
+  set_tests_properties(CliFmuPlant.${case} PROPERTIES TIMEOUT 300 LABELS cli)
+endforeach()
 # `fjr fmu export`: modelDescription.xml well formed and under the FMI 2.0 / 3.0 rules.
 add_test(NAME CliFmuModelDescription
          COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_fmu_description.py

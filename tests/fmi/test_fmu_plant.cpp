@@ -126,7 +126,7 @@ TEST(FmuPlant, OtherNodesThanTheFmuReportsAreRefused) {
 }
 
 // The scenario key: parsed with the mapping, the file checked with FILE:LINE:COL, and what an FMU
-// plant cannot do refused.
+// plant cannot do refused (fjr optimize off the scenario's grid, nodes and hold included).
 TEST(FmuPlant, ScenarioKeyIsParsedCheckedAndLimited) {
   const auto fmu = fjr::testing::export_plant(paper(), 2, "fmu-plant-key");
   const std::string where = (fmu->dir / "s.yaml").string();
@@ -148,7 +148,18 @@ TEST(FmuPlant, ScenarioKeyIsParsedCheckedAndLimited) {
   EXPECT_NE(
       refused(ok + "disturbances: {motor_noise: {sigma: 0.1}}\n", Use::run).find("'disturbances'"),
       std::string::npos);
-  EXPECT_NE(refused(ok, Use::optimize).find("fjr optimize"), std::string::npos);
+  // fjr optimize tunes against it only on the scenario's grid, nodes and hold (docs/fmi.md).
+  EXPECT_NE(refused(ok, Use::optimize).find("'optimizer.hold'"), std::string::npos);
+  EXPECT_NE(refused(ok + "optimizer: {hold: zoh}\n", Use::optimize).find("'optimizer.h'"),
+            std::string::npos);
+  EXPECT_NE(refused(ok + "optimizer: {hold: zoh, h: 0.001, nodes: 6}\n", Use::optimize)
+                .find("'optimizer.nodes'"),
+            std::string::npos);
+  EXPECT_NE(refused(ok + "optimizer: {hold: zoh, h: 0.001, nodes: 2}\n", Use::optimize)
+                .find("'optimizer.finish'"),
+            std::string::npos);
+  EXPECT_NO_THROW(parse_scenario(ok + "optimizer: {hold: zoh, h: 0.001, nodes: 2, finish: none}\n",
+                                 where, Use::optimize));
   EXPECT_NE(refused(ok + "members: [{gains: [1, 2, 3, 4], plant: {k: 40}}]\n", Use::run)
                 .find("members[0].plant"),
             std::string::npos);

@@ -34,12 +34,17 @@ class EpisodeEvaluator {
 // whatever the number of threads.
 class InProcessEvaluator final : public EpisodeEvaluator {
  public:
-  explicit InProcessEvaluator(int lanes = 1) : lanes_(lanes < 1 ? 1 : lanes) {}
+  // plant_factory: the plant of every episode (empty: the built-in one; an FMU plant,
+  // fmi::fmu_plant_factory: then the episodes run one after the other on this thread, so that
+  // an FMU refusing an instance is an InputError of the caller, not of a worker thread).
+  explicit InProcessEvaluator(int lanes = 1, PlantFactory plant_factory = {})
+      : lanes_(lanes < 1 ? 1 : lanes), factory_(std::move(plant_factory)) {}
   std::vector<EpisodeOutcome> run(const std::vector<EpisodeSpec>& episodes) override {
     std::vector<EpisodeOutcome> out(episodes.size());
-    const std::size_t threads = std::min<std::size_t>(lanes_, episodes.size());
+    const std::size_t threads = factory_ ? 1 : std::min<std::size_t>(lanes_, episodes.size());
     if (threads <= 1) {
-      for (std::size_t i = 0; i < episodes.size(); ++i) out[i] = run_in_process(episodes[i]);
+      for (std::size_t i = 0; i < episodes.size(); ++i)
+        out[i] = run_in_process(episodes[i], {}, {0}, 1, {}, factory_);
       return out;
     }
     std::atomic<std::size_t> next{0};
@@ -54,10 +59,11 @@ class InProcessEvaluator final : public EpisodeEvaluator {
     return out;
   }
   std::string mode() const override { return "in-process"; }
-  int lanes() const override { return lanes_; }
+  int lanes() const override { return factory_ ? 1 : lanes_; }
 
  private:
   int lanes_;
+  PlantFactory factory_;
 };
 
 }  // namespace fjr

@@ -6,6 +6,8 @@
 #include <ostream>
 #include <string>
 
+#include "fjr/plant/plant_stepper.hpp"
+
 #include "fjr/config/scenario.hpp"
 #include "fjr/optimizer/evaluator.hpp"
 #include "fjr/optimizer/gain_optimizer.hpp"
@@ -22,6 +24,9 @@ struct OptimizeJob {
   // The result table and the list of files written, on stdout (fjr sweep --optimize: off; the
   // same figures are in summary.json).
   bool table = true;
+  // The plant of the answer's run (sampled, in process) when the scenario's is an FMU
+  // (fmi::fmu_plant_factory); empty: the built-in plant.
+  PlantFactory plant_factory;
 };
 
 // --resume DIR: DIR holds scenario.resolved.yaml and history.csv of an earlier run of the same

@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""`fjr optimize` and `fjr sweep` with an FMU as the plant (docs/fmi.md, "Tuning against an FMU
+plant"), through the real binary, the plant FMU exported from the paper's scenario. One case per
+call:
+
+  optimize_against_the_fmu_plant   --in-process, zoh on the scenario's grid: exit 0, J lowered,
+      best_J equal (the same double) to the answer run's J and to `fjr run --in-process --gains
+      best-of:DIR` of the FMU scenario; no continuous J (null); over DDS, or with the default
+      affine hold: exit 2, one line naming --in-process / optimizer.hold;
+  sweep_with_the_fmu_plant   two points (cost.R) in process: each row's J is `fjr run` of its
+      points/NNN.yaml (the FMU plant), and not the built-in plant's J at another R.
+
+usage: test_fmu_optimize.py FJR SOURCE_ROOT CASE
+"""
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def call(argv, timeout=300):
+    return subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
+
+
+def scenarios(fjr, src, tmp, optimizer="{hold: zoh, h: 0.001, nodes: 2, max_evals: 25, finish: none}"):
+    """The plant FMU of scenarios/paper_r10.yaml and a 1 s scenario with it as the plant."""
+    r = call([fjr, "fmu", "export", os.path.join(src, "scenarios/paper_r10.yaml"), "--role",
+              "plant", "--out", os.path.join(tmp, "fmu")])
+    assert r.returncode == 0, r.stderr
+    text = [l for l in open(os.path.join(src, "scenarios/paper_r10.yaml"))
+            if not l.startswith(("plant:", "T:"))]
+    path = os.path.join(tmp, "f.yaml")
+    with open(path, "w") as f:
+        f.write("".join(text) + "T: 1.0\nplant: {fmu: fmu/paper_r10_plant.fmu}\n"
+                + (f"optimizer: {optimizer}\n" if optimizer else ""))
+    return path
+
+
+def J_of(d):
+    return json.load(open(os.path.join(d, "summary.json")))["members"][0]["J"]
+
+
+def optimize_against_the_fmu_plant(fjr, src, tmp):
+    s = scenarios(fjr, src, tmp)
+    out = os.path.join(tmp, "opt")
+    p = call([fjr, "optimize", s, "--in-process", "--no-plot", "--out", out])
+    assert p.returncode == 0, p.stderr
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    o = summary["optimizer"]
+    assert o["best_J"] < o["start_J"], o
+    assert summary["mode"] == "in-process" and o["best_J_continuous"] is None, summary["mode"]
+    assert summary["members"][0]["J"] == o["best_J"], (summary["members"][0]["J"], o["best_J"])
+    run = os.path.join(tmp, "run")
+    q = call([fjr, "run", s, "--in-process", "--gains", "best-of:" + out, "--no-plot", "--out", run])
+    assert q.returncode == 0, q.stderr
+    assert J_of(run) == o["best_J"], (J_of(run), o["best_J"])
+    print(f"FMU plant: J {o['start_J']} -> {o['best_J']} in {o['evaluations']} evaluations; "
+          f"fjr run at best-of: {J_of(run)}")
+    for argv, name in (([fjr, "optimize", s, "--no-plot", "--out", out + "2"], "--in-process"),
+                       ([fjr, "optimize", scenarios(fjr, src, os.path.join(tmp, "a") if
+                                                    os.makedirs(os.path.join(tmp, "a")) is None
+                                                    else tmp, optimizer=None),
+                         "--in-process", "--no-plot", "--out", out + "3"], "optimizer.hold")):
+        r = call(argv)
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and len(lines) == 1 and name in lines[0], (r.returncode, lines)
+        print(lines[0])
+
+
+def sweep_with_the_fmu_plant(fjr, src, tmp):
+    s = scenarios(fjr, src, tmp, optimizer=None)
+    out = os.path.join(tmp, "sw")
+    p = call([fjr, "sweep", s, "--vary", "cost.R=10,0.1", "--in-process", "--no-plot", "--out", out])
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.DictReader(open(os.path.join(out, "sweep.csv"))))
+    assert len(rows) == 2, rows
+    for i, r in enumerate(rows):
+        run = os.path.join(tmp, f"run{i}")
+        q = call([fjr, "run", os.path.join(out, "points", f"{i:03d}.yaml"), "--in-process",
+                  "--no-plot", "--out", run])
+        assert q.returncode == 0, q.stderr
+        assert float(r["J"]) == J_of(run), (i, r["J"], J_of(run))
+        print(f"point {i} (R = {r['cost.R']}): J = {r['J']} = fjr run of points/{i:03d}.yaml")
+    assert rows[0]["J"] != rows[1]["J"], rows
+
+
+CASES = {f.__name__: f for f in (optimize_against_the_fmu_plant, sweep_with_the_fmu_plant)}
+
+if __name__ == "__main__":
+    fjr, src, case = sys.argv[1], sys.argv[2], sys.argv[3]
+    with tempfile.TemporaryDirectory() as tmp:
+        CASES[case](fjr, src, tmp)
+    print("ok", case)
