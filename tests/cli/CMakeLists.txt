@@ -95,7 +95,8 @@ foreach(issue22_case
   set_tests_properties(CliIssue22.${issue22_case} PROPERTIES TIMEOUT 300 LABELS cli)
 endforeach()
 # fjr optimize and fjr sweep with an FMU as the plant (docs/fmi.md).
-foreach(case optimize_against_the_fmu_plant sweep_with_the_fmu_plant)
+foreach(case optimize_against_the_fmu_plant optimize_reaches_the_native_optimum
+             sweep_with_the_fmu_plant)
   add_test(NAME CliFmuPlant.${case}
            COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_fmu_optimize.py
                    $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${case})

@@ -7,6 +7,9 @@ call:
       best_J equal (the same double) to the answer run's J and to `fjr run --in-process --gains
       best-of:DIR` of the FMU scenario; no continuous J (null); over DDS, or with the default
       affine hold: exit 2, one line naming --in-process / optimizer.hold;
+  optimize_reaches_the_native_optimum   the paper's 7 s tuned against the FMU and against the
+      built-in plant with the same optimiser settings: J within 1e-8, gains within 1e-4 (relative;
+      the exported FMU's J differs from the optimiser's built-in episodes' in the ninth digit);
   sweep_with_the_fmu_plant   two points (cost.R) in process: each row's J is `fjr run` of its
       points/NNN.yaml (the FMU plant), and not the built-in plant's J at another R.
 
@@ -69,6 +72,32 @@ def optimize_against_the_fmu_plant(fjr, src, tmp):
         print(lines[0])
 
 
+def optimize_reaches_the_native_optimum(fjr, src, tmp):
+    """The paper's 7 s, tuned against the FMU and against the built-in plant (same settings)."""
+    s = scenarios(fjr, src, tmp, optimizer="{hold: zoh, h: 0.001, nodes: 2, finish: none}")
+    text = open(s).read().replace("T: 1.0\n", "")
+    with open(s, "w") as f:
+        f.write(text)
+    native = os.path.join(tmp, "native.yaml")
+    with open(native, "w") as f:
+        f.write("".join(l for l in text.splitlines(True) if not l.startswith("plant: {fmu")) +
+                "plant: {k: 31.0, Mgl: 0.8, Jm: 0.004, I: 0.031, gravity_sign: 1}\n")
+    got = {}
+    for name, path in (("fmu", s), ("native", native)):
+        out = os.path.join(tmp, name)
+        p = call([fjr, "optimize", path, "--in-process", "--no-plot", "--out", out], timeout=600)
+        assert p.returncode == 0, p.stderr
+        got[name] = json.load(open(os.path.join(out, "summary.json")))["optimizer"]
+    a, b = got["native"], got["fmu"]
+    dJ = abs(b["best_J"] - a["best_J"]) / a["best_J"]
+    dg = max(abs(x - y) / abs(x) for x, y in zip(a["best_gains"], b["best_gains"]))
+    print(f"native J {a['best_J']!r} gains {a['best_gains']} ({a['evaluations']} evaluations)")
+    print(f"FMU    J {b['best_J']!r} gains {b['best_gains']} ({b['evaluations']} evaluations)")
+    print(f"relative: J {dJ:.2e}, gains {dg:.2e}")
+    assert dJ < 1e-8 and dg < 1e-4, (dJ, dg)
+    assert b["best_J"] < 5.23, b  # the optimum, not the start (5.6177)
+
+
 def sweep_with_the_fmu_plant(fjr, src, tmp):
     s = scenarios(fjr, src, tmp, optimizer=None)
     out = os.path.join(tmp, "sw")
@@ -86,7 +115,8 @@ def sweep_with_the_fmu_plant(fjr, src, tmp):
     assert rows[0]["J"] != rows[1]["J"], rows
 
 
-CASES = {f.__name__: f for f in (optimize_against_the_fmu_plant, sweep_with_the_fmu_plant)}
+CASES = {f.__name__: f for f in (optimize_against_the_fmu_plant,
+                                 optimize_reaches_the_native_optimum, sweep_with_the_fmu_plant)}
 
 if __name__ == "__main__":
     fjr, src, case = sys.argv[1], sys.argv[2], sys.argv[3]

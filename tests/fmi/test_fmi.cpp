@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "fjr/config/overrides.hpp"
 #include "fjr/config/parse.hpp"
 #include "fjr/fmi/export.hpp"
 #include "fjr/fmi/master.hpp"
@@ -30,12 +31,17 @@ struct Exported {
   }
 };
 
-// Both FMUs of scenarios/<file> in a fresh folder, FMI `version`.
-std::unique_ptr<Exported> export_pair(const std::string& file, int version) {
+// Both FMUs of scenarios/<file> in a fresh folder, FMI `version`; `h` (> 0) replaces its step.
+std::unique_ptr<Exported> export_pair(const std::string& file, int version, double h = 0) {
   auto e = std::make_unique<Exported>();
   e->dir = fs::temp_directory_path() /
            ("fjr-test-fmi-" + std::to_string(::getpid()) + "-" + std::to_string(version));
-  const Scenario s = load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/" + file, Use::run);
+  Scenario s = load_scenario(std::string(FJR_SOURCE_ROOT) + "/scenarios/" + file, Use::run);
+  if (h > 0) {
+    Overrides o;
+    o.h = h;
+    apply_overrides(s, o, Use::run);
+  }
   e->spec = fmi::fmu_spec_of(s.episode);
   fmi::ExportRequest r{s.episode, s.name,          fmi::FmuRole::controller,
                        version,   e->dir.string(), FJR_FMU_LIBRARY};
@@ -89,6 +95,36 @@ TEST(Fmi, Fmi2PairInAZohMasterGivesTheInProcessBitsAndJ) {
 }
 TEST(Fmi, Fmi3PairInAZohMasterGivesTheInProcessBitsAndJ) {
   expect_master_equals_in_process(3);
+}
+
+// At h = 10 ms the paper's gains under a zero-order hold diverge: the FMU pair diverges with
+// fjr's loop, the same bits up to the step where the plant gives up (step 8 here).
+TEST(Fmi, PairAtTenMillisecondsDivergesAtTheStepTheInProcessLoopDoes) {
+  const auto e = export_pair("paper_r10.yaml", 2, 0.01);
+  ASSERT_EQ(e->spec.h_ns, 10'000'000);
+  std::vector<TraceRow> rows;
+  const EpisodeOutcome in_process = run_in_process(
+      e->spec, [&](std::uint32_t, const TraceRow& r) { rows.push_back(r); }, {0}, 1);
+  ASSERT_EQ(in_process.members[0].status, Status::diverged);
+  const std::int64_t at = in_process.members[0].diverged_step;
+  ASSERT_GT(at, 0);
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(at));
+  fmi::Fmu controller(e->controller), plant(e->plant);
+  std::int64_t compared = 0;
+  std::string failure;
+  try {
+    fmi::run_pair(controller, plant, e->spec.h_ns, e->spec.steps, [&](const fmi::PairStep& s) {
+      ASSERT_LT(s.k, at) << "the FMU pair went on past the divergence";
+      const TraceRow& r = rows[static_cast<std::size_t>(s.k)];
+      ASSERT_EQ(std::memcmp(r.x.data(), s.x.data(), sizeof s.x), 0) << "x at step " << s.k;
+      ASSERT_EQ(std::memcmp(&r.u, &s.u, sizeof s.u), 0) << "u at step " << s.k;
+      ++compared;
+    });
+  } catch (const fmi::FmuError& err) {
+    failure = err.what();
+  }
+  EXPECT_EQ(compared, at);
+  EXPECT_NE(failure.find("diverged at step " + std::to_string(at)), std::string::npos) << failure;
 }
 
 TEST(Fmi, AStepOtherThanTheParameterHIsAnErrorNamingIt) {
