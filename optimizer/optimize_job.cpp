@@ -183,10 +183,9 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   best.members[0].gains = r.best_gains;
   TraceCsvWriter tw((fs::path(dir) / "trace.csv").string());
   const TraceSink to_csv = [&](std::uint32_t, const TraceRow& row) { tw.write(row); };
-  const EpisodeOutcome bo = sampled_only
-                                ? run_in_process(best, to_csv, {0}, s.trace_every, {},
-                                                 job.plant_factory)
-                                : run_continuous(best, s.continuous, to_csv, {0}, s.trace_every);
+  const EpisodeOutcome bo =
+      sampled_only ? run_in_process(best, to_csv, {0}, s.trace_every, {}, job.plant_factory)
+                   : run_continuous(best, s.continuous, to_csv, {0}, s.trace_every);
   tw.close();
 
   std::string robust_table;

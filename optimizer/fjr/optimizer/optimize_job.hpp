@@ -6,11 +6,10 @@
 #include <ostream>
 #include <string>
 
-#include "fjr/plant/plant_stepper.hpp"
-
 #include "fjr/config/scenario.hpp"
 #include "fjr/optimizer/evaluator.hpp"
 #include "fjr/optimizer/gain_optimizer.hpp"
+#include "fjr/plant/plant_stepper.hpp"
 
 namespace fjr {
 
