@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "fjr/config/parse.hpp"
 #include "fjr/core/exit_codes.hpp"
@@ -28,9 +31,13 @@ std::pair<CLI::App*, CLI::App*> add_fmu_command(CLI::App& app, FmuArgs& a) {
       ->check(CLI::IsMember({"controller", "plant"}));
   ex->add_option("--fmi", a.fmi, "FMI version: 2 | 3")->check(CLI::IsMember({2, 3}));
   ex->add_option("--out", a.out, "output directory");
-  auto* run = fmu->add_subcommand("run", "run a controller FMU against a plant FMU (zoh)");
-  run->add_option("controller", a.controller, "controller .fmu")->required();
-  run->add_option("plant", a.plant, "plant .fmu")->required();
+  auto* run = fmu->add_subcommand(
+      "run", "run a controller FMU against a plant FMU (zoh), or any FMUs with --connect");
+  run->add_option("fmus", a.fmus, "controller.fmu plant.fmu, or the FMUs of --connect")
+      ->required()
+      ->expected(2, 64);
+  run->add_option("--connect", a.connect,
+                  "NAME.OUTPUT=NAME.INPUT (NAME: the file name without .fmu; repeatable)");
   run->add_option("--step", a.step, "communication step h [s]")->required();
   run->add_option("--stop", a.stop, "stop time T [s] (a whole number of steps)")->required();
   run->add_option("--trace", a.trace, "CSV file to write");
@@ -48,6 +55,59 @@ std::string fmu_library() {
   throw std::runtime_error("the FMU library libfjr_fmu.so is neither in " +
                            (self / "fmu").string() + " nor in ../lib/fjr/fmu");
 }
+// --connect: the general master (fmi/fjr/fmi/master.hpp); the FMUs are named by their file
+// names without .fmu, which must differ. The trace: k, t, every Float64 output "NAME.VAR".
+int run_connected(const FmuArgs& a, const std::vector<std::unique_ptr<fmi::Fmu>>& fmus,
+                  std::int64_t h_ns, std::int64_t steps, std::ofstream& out) {
+  std::vector<std::string> names;
+  std::vector<const fmi::Fmu*> ptrs;
+  for (std::size_t i = 0; i < fmus.size(); ++i) {
+    const std::string name = fs::path(a.fmus[i]).stem().string();
+    for (const std::string& n : names)
+      if (n == name)
+        throw InputError("command line", "FMU",
+                         "FMUs with different file names (--connect names them)", name + " twice");
+    names.push_back(name);
+    ptrs.push_back(fmus[i].get());
+  }
+  std::vector<fmi::Connection> conns;
+  try {
+    for (const std::string& c : a.connect) conns.push_back(fmi::parse_connection(c, names));
+  } catch (const fmi::FmuError& e) {
+    throw InputError("command line", "--connect", "FMU.OUTPUT=FMU.INPUT of the FMUs given",
+                     e.what());
+  }
+  std::vector<std::string> columns;
+  std::string line;
+  char num[40];
+  try {
+    fmi::run_connected(ptrs, names, conns, h_ns, steps, columns,
+                       [&](std::int64_t k, const std::vector<double>& v) {
+                         if (k == 0) {
+                           out << "k,t";
+                           for (const auto& c : columns) out << "," << c;
+                           out << "\n";
+                         }
+                         std::snprintf(num, sizeof num, "%lld,%.17g", static_cast<long long>(k),
+                                       static_cast<double>(k * h_ns) * 1e-9);
+                         line = num;
+                         for (double x : v) {
+                           std::snprintf(num, sizeof num, ",%.17g", x);
+                           line += num;
+                         }
+                         out << line << "\n";
+                       });
+  } catch (const fmi::FmuError& e) {
+    const std::string m = e.what();
+    if (m.rfind("--connect", 0) == 0)
+      throw InputError("command line", "--connect", "FMU.OUTPUT=FMU.INPUT of the FMUs given", m);
+    std::cerr << "fjr: fmu run: " << m << "\n";
+    return exit_code::diverged;
+  }
+  std::cout << a.trace << "\n";
+  return exit_code::ok;
+}
+
 }  // namespace
 
 int cmd_fmu_export(const FmuArgs& a) {
@@ -74,10 +134,13 @@ int cmd_fmu_run(const FmuArgs& a) {
   if (!(a.stop > 0.0) || T_ns % h_ns != 0)
     throw InputError("command line", "--stop", "a positive whole number of steps",
                      std::to_string(a.stop));
-  std::unique_ptr<fmi::Fmu> c, p;
+  if (a.connect.empty() && a.fmus.size() != 2)
+    throw InputError("command line", "FMU",
+                     "two FMUs (controller, plant) without --connect, any number with it",
+                     std::to_string(a.fmus.size()) + " FMUs");
+  std::vector<std::unique_ptr<fmi::Fmu>> fmus;
   try {
-    c = std::make_unique<fmi::Fmu>(a.controller);
-    p = std::make_unique<fmi::Fmu>(a.plant);
+    for (const std::string& f : a.fmus) fmus.push_back(std::make_unique<fmi::Fmu>(f));
   } catch (const fmi::FmuError& e) {
     throw InputError("command line", "FMU", "a co-simulation FMU (FMI 2.0 or 3.0)", e.what());
   }
@@ -86,6 +149,8 @@ int cmd_fmu_run(const FmuArgs& a) {
     fs::create_directories(fs::path(a.trace).parent_path(), ec);
   std::ofstream out(a.trace);
   if (!out) throw InputError("command line", "--trace", "a writable file", a.trace);
+  if (!a.connect.empty()) return run_connected(a, fmus, h_ns, T_ns / h_ns, out);
+  const fmi::Fmu *c = fmus[0].get(), *p = fmus[1].get();
   out << "k,t,x1,x2,x3,x4,u,u_ss,e1,e2,e3,e4\n";
   char line[512];
   try {

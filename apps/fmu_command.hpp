@@ -1,8 +1,10 @@
 #pragma once
 // `fjr fmu export` and `fjr fmu run` (docs/fmi.md): a scenario's controller or plant as a
-// Co-Simulation FMU, and the plain master that runs a controller FMU against a plant FMU.
+// Co-Simulation FMU, and the plain masters: a controller FMU against a plant FMU, or any FMUs
+// connected by --connect FMU.OUTPUT=FMU.INPUT.
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace fjr {
 
@@ -10,8 +12,9 @@ struct FmuArgs {
   // export
   std::string scenario, role, out = "out/fmu";
   int fmi = 2;
-  // run
-  std::string controller, plant, trace = "out/fmu/fmu_trace.csv";
+  // run: a controller and a plant FMU (the pair master), or any FMUs with --connect
+  std::vector<std::string> fmus, connect;
+  std::string trace = "out/fmu/fmu_trace.csv";
   double step = 0.0, stop = 0.0;
 };
 

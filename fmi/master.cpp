@@ -1,5 +1,6 @@
 #include "fjr/fmi/master.hpp"
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,91 @@ void run_pair(const Fmu& controller, const Fmu& plant, std::int64_t h_ns, std::i
     const double t = static_cast<double>(k * h_ns) * 1e-9;  // t_k as TimeGrid computes it
     c.do_step(t, h);
     p.do_step(t, h);
+  }
+}
+
+Connection parse_connection(const std::string& text, const std::vector<std::string>& names) {
+  const auto eq = text.find('=');
+  const auto side = [&](const std::string& t, std::size_t& fmu, std::string& var) {
+    const auto dot = t.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == t.size())
+      throw FmuError("--connect " + text + ": expected NAME.VARIABLE on both sides of '='");
+    const std::string name = t.substr(0, dot);
+    var = t.substr(dot + 1);
+    for (fmu = 0; fmu < names.size(); ++fmu)
+      if (names[fmu] == name) return;
+    std::string all;
+    for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+    throw FmuError("--connect " + text + ": no FMU named '" + name + "' (the FMUs: " + all + ")");
+  };
+  if (eq == std::string::npos)
+    throw FmuError("--connect " + text + ": expected FMU.OUTPUT=FMU.INPUT");
+  Connection c;
+  side(text.substr(0, eq), c.from, c.output);
+  side(text.substr(eq + 1), c.to, c.input);
+  return c;
+}
+
+void run_connected(const std::vector<const Fmu*>& fmus, const std::vector<std::string>& names,
+                   const std::vector<Connection>& connections, std::int64_t h_ns,
+                   std::int64_t steps, std::vector<std::string>& columns,
+                   const std::function<void(std::int64_t, const std::vector<double>&)>& on_step) {
+  const std::size_t n = fmus.size();
+  // The traced outputs: every Float64 output of every FMU, by FMU then by name; the connections
+  // as (column of the output, FMU, value reference of the input).
+  std::vector<std::size_t> col_fmu;
+  std::vector<std::uint32_t> col_vr;
+  columns.clear();
+  for (std::size_t f = 0; f < n; ++f)
+    for (const auto& [name, v] : fmus[f]->variables())
+      if (v.causality == "output") {
+        columns.push_back(names[f] + "." + name);
+        col_fmu.push_back(f);
+        col_vr.push_back(fmus[f]->vr(name));
+      }
+  struct Wire {
+    std::size_t column, to;
+    std::uint32_t input;
+  };
+  std::vector<Wire> wires;
+  for (const Connection& c : connections) {
+    const std::string out = names[c.from] + "." + c.output;
+    std::size_t col = 0;
+    while (col < columns.size() && columns[col] != out) ++col;
+    if (col == columns.size())
+      throw FmuError("--connect: " + out + " is not a Float64 output of " + names[c.from]);
+    const auto it = fmus[c.to]->variables().find(c.input);
+    if (it == fmus[c.to]->variables().end() || it->second.causality != "input")
+      throw FmuError("--connect: " + c.input + " is not an input of " + names[c.to]);
+    wires.push_back({col, c.to, fmus[c.to]->vr(c.input)});
+  }
+  std::vector<std::unique_ptr<FmuInstance>> in;
+  const double h = static_cast<double>(h_ns) * 1e-9;
+  const double T = static_cast<double>(steps * h_ns) * 1e-9;
+  for (std::size_t f = 0; f < n; ++f)
+    in.push_back(std::make_unique<FmuInstance>(*fmus[f], names[f]));
+  for (auto& i : in) i->begin_initialization(T);
+  for (auto& i : in) i->end_initialization();
+  std::vector<double> values(columns.size(), 0.0);
+  std::vector<bool> read(columns.size(), false);
+  const auto feed = [&](std::size_t f) {  // FMU f's inputs from the newest connected outputs
+    for (const Wire& w : wires)
+      if (w.to == f && read[w.column]) in[f]->set(w.input, values[w.column]);
+  };
+  for (std::int64_t k = 0;; ++k) {
+    for (std::size_t f = 0; f < n; ++f) {
+      feed(f);
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        if (col_fmu[c] == f) {
+          values[c] = in[f]->get(col_vr[c]);
+          read[c] = true;
+        }
+    }
+    on_step(k, values);
+    if (k == steps) break;
+    for (std::size_t f = 0; f < n; ++f) feed(f);
+    const double t = static_cast<double>(k * h_ns) * 1e-9;  // t_k as TimeGrid computes it
+    for (auto& i : in) i->do_step(t, h);
   }
 }
 

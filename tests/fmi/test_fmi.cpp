@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "fjr/config/overrides.hpp"
@@ -95,6 +96,57 @@ TEST(Fmi, Fmi2PairInAZohMasterGivesTheInProcessBitsAndJ) {
 }
 TEST(Fmi, Fmi3PairInAZohMasterGivesTheInProcessBitsAndJ) {
   expect_master_equals_in_process(3);
+}
+
+// The general master (--connect) with the plant listed first and its four states and u wired
+// is the pair master: the same bits of x, u and u_ss at every step; a wire to a variable that is
+// not an output / input, or to an FMU not given, is refused naming it.
+TEST(Fmi, ConnectedMasterWithThePlantFirstIsThePairMasterBitForBit) {
+  const auto e = export_pair("paper_r10.yaml", 2);
+  fmi::Fmu controller(e->controller), plant(e->plant);
+  std::vector<fmi::PairStep> pair;
+  fmi::run_pair(controller, plant, e->spec.h_ns, e->spec.steps,
+                [&](const fmi::PairStep& s) { pair.push_back(s); });
+  const std::vector<std::string> names{"plant", "controller"};
+  std::vector<fmi::Connection> wires;
+  for (const char* x : {"x1", "x2", "x3", "x4"})
+    wires.push_back(fmi::parse_connection(std::string("plant.") + x + "=controller." + x, names));
+  wires.push_back(fmi::parse_connection("controller.u=plant.u", names));
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  fmi::run_connected({&plant, &controller}, names, wires, e->spec.h_ns, e->spec.steps, columns,
+                     [&](std::int64_t, const std::vector<double>& v) { rows.push_back(v); });
+  ASSERT_EQ(rows.size(), pair.size());
+  const auto col = [&](const std::string& name) {
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      if (columns[c] == name) return c;
+    ADD_FAILURE() << "no column " << name;
+    return std::size_t{0};
+  };
+  const std::size_t cu = col("controller.u"), cuss = col("controller.u_ss");
+  std::size_t cx[4];
+  for (int i = 0; i < 4; ++i) cx[i] = col("plant.x" + std::to_string(i + 1));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    for (int i = 0; i < 4; ++i)
+      ASSERT_EQ(std::memcmp(&rows[k][cx[i]], &pair[k].x[i], sizeof(double)), 0) << "x at " << k;
+    ASSERT_EQ(std::memcmp(&rows[k][cu], &pair[k].u, sizeof(double)), 0) << "u at step " << k;
+    ASSERT_EQ(std::memcmp(&rows[k][cuss], &pair[k].u_ss, sizeof(double)), 0) << "u_ss at " << k;
+  }
+  EXPECT_THROW(fmi::parse_connection("robot.x1=controller.x1", names), fmi::FmuError);
+  EXPECT_THROW(fmi::parse_connection("plant.x1", names), fmi::FmuError);
+  const auto refused = [&](const std::string& wire) {
+    std::string m;
+    try {
+      fmi::run_connected({&plant, &controller}, names, {fmi::parse_connection(wire, names)},
+                         e->spec.h_ns, 1, columns, [](std::int64_t, const std::vector<double>&) {});
+    } catch (const fmi::FmuError& err) {
+      m = err.what();
+    }
+    return m;
+  };
+  EXPECT_NE(refused("plant.u=controller.x1").find("not a Float64 output of plant"),
+            std::string::npos);
+  EXPECT_NE(refused("plant.x1=controller.u").find("not an input of controller"), std::string::npos);
 }
 
 // At h = 10 ms the paper's gains under a zero-order hold diverge: the FMU pair diverges with

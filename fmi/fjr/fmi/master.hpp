@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "fjr/core/spec.hpp"
 #include "fjr/fmi/importer.hpp"
@@ -27,5 +29,29 @@ struct PairStep {
 // communication point; throws FmuError from the FMUs' calls.
 void run_pair(const Fmu& controller, const Fmu& plant, std::int64_t h_ns, std::int64_t steps,
               const std::function<void(const PairStep&)>& on_step);
+
+// A connection of a general master: FMU `from`'s output variable to FMU `to`'s input.
+struct Connection {
+  std::size_t from = 0, to = 0;  // indices into the FMUs
+  std::string output, input;     // variable names
+};
+
+// "NAME.VAR=NAME2.VAR2" (NAME: an FMU's name in `names`; a variable name may itself contain dots,
+// the FMU's name may not) -> a Connection; FmuError naming the flag's text when a name is not
+// an FMU of `names`.
+Connection parse_connection(const std::string& text, const std::vector<std::string>& names);
+
+// The general fixed-step master (`fjr fmu run A.fmu B.fmu ... --connect ...`): at every
+// communication point t_k = k h, Gauss-Seidel in the order of `fmus`: each FMU gets its inputs
+// from the newest values of the outputs connected to them (an output not read yet leaves the
+// input at its start value), then its outputs are read; before the step every input is set once
+// more from the newest outputs (so a plant listed before its controller still steps with u_k),
+// then every FMU steps to t_k+1. For fjr's controller and plant FMUs this is run_pair's loop.
+// `on_step(k, values)` gets every FMU's Float64 outputs at t_k in the order of `columns`
+// ("NAME.VAR", filled before the first call). Throws FmuError from the FMUs' calls.
+void run_connected(const std::vector<const Fmu*>& fmus, const std::vector<std::string>& names,
+                   const std::vector<Connection>& connections, std::int64_t h_ns,
+                   std::int64_t steps, std::vector<std::string>& columns,
+                   const std::function<void(std::int64_t, const std::vector<double>&)>& on_step);
 
 }  // namespace fjr::fmi
