@@ -26,6 +26,41 @@ target_compile_definitions(test_fmu_plant PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_
                                                   FJR_FMU_LIBRARY="$<TARGET_FILE:fjr_fmu>")
 fjr_target_warnings(test_fmu_plant)
 gtest_discover_tests(test_fmu_plant DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
+# A co-simulation FMU written by hand in C (fmi/friction_fmu): the robot with link friction and a
+# motor dead zone, and its frictionless twin (same library, other resources/params.txt), zipped
+# into build/tests/fmi/{friction,frictionless}_plant.fmu; the import path tested against an FMU
+# fjr's exporter did not make (tests/cli/test_fmu_optimize.py).
+enable_language(C)
+add_library(friction_plant MODULE fmi/friction_fmu/friction_plant.c)
+set_target_properties(friction_plant PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden)
+target_compile_options(friction_plant PRIVATE -Wall -Wextra)
+target_link_libraries(friction_plant PRIVATE m)
+set(FJR_TEST_FMUS)
+foreach(variant friction frictionless)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/fmi/${variant})
+  if(variant STREQUAL "friction")
+    set(FRICTION_B 0.05)
+    set(FRICTION_D 0.02)
+  else()
+    set(FRICTION_B 0)
+    set(FRICTION_D 0)
+  endif()
+  configure_file(fmi/friction_fmu/modelDescription.xml.in ${dir}/modelDescription.xml @ONLY)
+  file(WRITE ${dir}/resources/params.txt "b ${FRICTION_B}\nD ${FRICTION_D}\n")
+  set(fmu ${CMAKE_CURRENT_BINARY_DIR}/fmi/${variant}_plant.fmu)
+  add_custom_command(
+    OUTPUT ${fmu}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${dir}/binaries/linux64
+    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:friction_plant>
+            ${dir}/binaries/linux64/friction_plant.so
+    COMMAND ${CMAKE_COMMAND} -E chdir ${dir} ${CMAKE_COMMAND} -E tar cf ${fmu} --format=zip
+            modelDescription.xml binaries resources
+    DEPENDS friction_plant ${dir}/modelDescription.xml ${dir}/resources/params.txt
+    COMMENT "zipping the hand-written test FMU ${variant}_plant.fmu")
+  list(APPEND FJR_TEST_FMUS ${fmu})
+endforeach()
+add_custom_target(friction_fmus ALL DEPENDS ${FJR_TEST_FMUS})
+set(FJR_FRICTION_FMU_DIR ${CMAKE_CURRENT_BINARY_DIR}/fmi)
 if(FJR_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
 endif()

@@ -96,10 +96,11 @@ foreach(issue22_case
 endforeach()
 # fjr optimize and fjr sweep with an FMU as the plant (docs/fmi.md).
 foreach(case optimize_against_the_fmu_plant optimize_reaches_the_native_optimum
-             sweep_with_the_fmu_plant)
+             sweep_with_the_fmu_plant hand_written_fmu_twin_gives_the_built_in_J
+             optimize_against_the_friction_fmu)
   add_test(NAME CliFmuPlant.${case}
            COMMAND ${FJR_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_fmu_optimize.py
-                   $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${case})
+                   $<TARGET_FILE:fjr> ${FJR_SOURCE_ROOT} ${case} ${FJR_FRICTION_FMU_DIR})
   set_tests_properties(CliFmuPlant.${case} PROPERTIES TIMEOUT 300 LABELS cli)
 endforeach()
 # `fjr fmu export`: modelDescription.xml well formed and under the FMI 2.0 / 3.0 rules.

@@ -13,7 +13,14 @@ call:
   sweep_with_the_fmu_plant   two points (cost.R) in process: each row's J is `fjr run` of its
       points/NNN.yaml (the FMU plant), and not the built-in plant's J at another R.
 
-usage: test_fmu_optimize.py FJR SOURCE_ROOT CASE
+  hand_written_fmu_twin_gives_the_built_in_J   the C test FMU of tests/fmi/friction_fmu (not made by
+      fjr's exporter) as the plant: its frictionless twin gives the built-in J to 1e-12, the
+      friction FMU (b = 0.05, D = 0.02) more than 5 % above;
+  optimize_against_the_friction_fmu   fjr optimize against the friction FMU: J below that of the
+      gains tuned on the frictionless twin, below the paper's gains', and equal to fjr run at
+      best-of.
+
+usage: test_fmu_optimize.py FJR SOURCE_ROOT CASE [FMU_DIR]
 """
 import csv
 import json
@@ -115,11 +122,66 @@ def sweep_with_the_fmu_plant(fjr, src, tmp):
     assert rows[0]["J"] != rows[1]["J"], rows
 
 
+def hand_written(src, tmp, variant, optimizer=None):
+    """A scenario with the hand-written C FMU (tests/fmi/friction_fmu) as the plant."""
+    text = [l for l in open(os.path.join(src, "scenarios/paper_r10.yaml"))
+            if not l.startswith("plant:")]
+    path = os.path.join(tmp, variant + ".yaml")
+    with open(path, "w") as f:
+        f.write("".join(text) + f"plant: {{fmu: {os.path.join(FMU_DIR, variant + '_plant.fmu')}}}\n"
+                + (f"optimizer: {optimizer}\n" if optimizer else ""))
+    return path
+
+
+def hand_written_fmu_twin_gives_the_built_in_J(fjr, src, tmp):
+    runs = {}
+    for name, scn in (("native", os.path.join(src, "scenarios/paper_r10.yaml")),
+                      ("frictionless", hand_written(src, tmp, "frictionless")),
+                      ("friction", hand_written(src, tmp, "friction"))):
+        out = os.path.join(tmp, "run_" + name)
+        p = call([fjr, "run", scn, "--in-process", "--no-plot", "--out", out])
+        assert p.returncode == 0, p.stderr
+        runs[name] = J_of(out)
+        print(f"{name}: J = {runs[name]!r}")
+    # Its own RK4 (substeps <= 0.25 ms landing on the nodes): the built-in J to rounding.
+    assert abs(runs["frictionless"] - runs["native"]) <= 1e-12 * runs["native"], runs
+    assert runs["friction"] > 1.05 * runs["native"], runs  # b = 0.05, D = 0.02 cost
+
+
+def optimize_against_the_friction_fmu(fjr, src, tmp):
+    zoh = "{hold: zoh, h: 0.001, nodes: 2, finish: none}"
+    tuned = os.path.join(tmp, "tuned")
+    p = call([fjr, "optimize", hand_written(src, tmp, "friction", zoh), "--in-process",
+              "--no-plot", "--out", tuned], timeout=600)
+    assert p.returncode == 0, p.stderr
+    nominal = os.path.join(tmp, "nominal")  # the same search on the frictionless twin
+    q = call([fjr, "optimize", hand_written(src, tmp, "frictionless", zoh), "--in-process",
+              "--no-plot", "--out", nominal], timeout=600)
+    assert q.returncode == 0, q.stderr
+    J = {}
+    for name, gains in (("paper's gains", None), ("tuned frictionless", "best-of:" + nominal),
+                        ("tuned against friction", "best-of:" + tuned)):
+        out = os.path.join(tmp, "f" + str(len(J)))
+        argv = [fjr, "run", hand_written(src, tmp, "friction"), "--in-process", "--no-plot",
+                "--out", out] + (["--gains", gains] if gains else [])
+        r = call(argv)
+        assert r.returncode == 0, r.stderr
+        J[name] = J_of(out)
+        print(f"friction FMU, {name}: J = {J[name]!r}")
+    o = json.load(open(os.path.join(tuned, "summary.json")))["optimizer"]
+    assert J["tuned against friction"] == o["best_J"], (J, o["best_J"])
+    assert J["tuned against friction"] < J["tuned frictionless"] < J["paper's gains"], J
+    print("gains tuned against friction:", o["best_gains"], o["evaluations"], "evaluations")
+
+
 CASES = {f.__name__: f for f in (optimize_against_the_fmu_plant,
-                                 optimize_reaches_the_native_optimum, sweep_with_the_fmu_plant)}
+                                 optimize_reaches_the_native_optimum, sweep_with_the_fmu_plant,
+                                 hand_written_fmu_twin_gives_the_built_in_J,
+                                 optimize_against_the_friction_fmu)}
 
 if __name__ == "__main__":
     fjr, src, case = sys.argv[1], sys.argv[2], sys.argv[3]
+    FMU_DIR = sys.argv[4] if len(sys.argv) > 4 else ""
     with tempfile.TemporaryDirectory() as tmp:
         CASES[case](fjr, src, tmp)
     print("ok", case)
