@@ -133,8 +133,10 @@ if(TARGET fjr)
   add_executable(test_network test_network.cpp)
   target_link_libraries(test_network PRIVATE fjr_launch GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_network PRIVATE FJR_SOURCE_ROOT="${FJR_SOURCE_ROOT}"
-                             FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}")
-  add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer)
+                             FJR_BINARY_ROOT="${CMAKE_BINARY_DIR}"
+                             FJR_FRICTION_FMU_DIR="${FJR_FRICTION_FMU_DIR}")
+  add_dependencies(test_network fjr fjr-plant fjr-reference fjr-controller fjr-optimizer
+                   friction_fmus)
   fjr_dds_test(test_network network "dds;integration;network" 300)
 endif()
 # Hostile bytes (issue 21): raw malformed samples under every fjr type name on every topic, during

@@ -319,6 +319,40 @@ TEST(Network, RemotePlantMulticastBitIdenticalAndServesAgain) {
   EXPECT_EQ(plant.exit_code(), 128 + SIGTERM);  // stopped cleanly by a signal, not "success"
 }
 
+// The hand-written friction FMU (tests/fmi/friction_fmu, docs/fmi.md) as a remote plant: fjr-plant
+// --plant-fmu on the robot's side of the veth, `fjr run --external plant` on the workstation's;
+// the run is the in-process run of the same scenario with that FMU as the plant, bit for bit.
+TEST(Network, RemoteFrictionFmuPlantAcrossTheVethIsTheInProcessFmuRun) {
+  NetHosts h;
+  NETNS_OR_SKIP(h);
+  const int D = kDomainBase + 9;
+  WorkDir w(h.tag());
+  const std::string fmu = std::string(FJR_FRICTION_FMU_DIR) + "/friction_plant.fmu";
+  std::string y = read_file(std::string(FJR_SOURCE_ROOT) + "/scenarios/paper_r10.yaml");
+  y = std::regex_replace(y, std::regex("\nT: 7.0\n"), "\nT: 3.0\n");
+  y = std::regex_replace(y, std::regex("\nplant: [^\n]*\n"), "\nplant: {fmu: " + fmu + "}\n");
+  y += "dds: {domain: " + std::to_string(D) + ", transport: udp}\n";
+  const std::string scn = w / "friction.yaml";
+  std::ofstream(scn) << y;
+  const std::string base = in_process_run(w, scn);
+  NsProc& plant =
+      h.start(h.robot(), "robot", plant_args(D, {"--interface", h.robot_ip(), "--plant-fmu", fmu}),
+              w / "plant.log");
+  const std::string out = w / "run";
+  NsProc& run =
+      h.start(h.ws(), "workstation", run_args(scn, out, {"--interface", h.ws_ip()}), out + ".log");
+  ASSERT_TRUE(run.wait(60)) << run.output();
+  EXPECT_EQ(run.exit_code(), 0) << run.output() << plant.output();
+  expect_same_run(base, out);
+  expect_remote_plant_reported(out, run.output());
+  const auto J =
+      nlohmann::json::parse(read_file(fs::path(out) / "summary.json"))["members"][0]["J"];
+  std::printf("friction FMU across the veth: J %.17g (the in-process FMU run's bits)\n",
+              J.get<double>());
+  plant.signal(SIGTERM);
+  ASSERT_TRUE(plant.wait(5));
+}
+
 // Opens an AF_PACKET socket on interface `dev` of namespace ns (setns in a thread of its own).
 int packet_socket_in(const std::string& ns, const std::string& dev) {
   int fd = -1;
