@@ -19,7 +19,9 @@
 // when a stop signal ended it.
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -128,6 +130,10 @@ int main(int argc, char** argv) {
     DistributedEvaluatorOptions eo;
     eo.expected_lanes = s.dds.lanes;
     eo.timeouts = timeouts_of(s.dds);
+    // Test hook (CONTRIBUTING.md, "Test hooks"): a longer claim window, so that a fake node that
+    // matches the optimiser only after Fast DDS's 3 s re-announcement still answers the claim.
+    if (const char* settle = std::getenv("FJR_TEST_CLAIM_SETTLE_S"))
+      eo.timeouts.claim_settle_s = std::clamp(std::atof(settle), 0.0, 30.0);
     eo.discovery_timeout_s = discovery_timeout ? *discovery_timeout : eo.timeouts.discovery_s();
     eo.log = &std::cerr;
     eo.split_ensembles = split;

@@ -427,13 +427,30 @@ TEST(Optimize, FakeLanesAreIgnoredAndTheRealOptimumIsFound) {
       {"--domain", domain, "--mode", "fake-lane", "--lane", "0", "--pid", "1", "--seconds", "120"},
       dir, "forger0");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // their status is out
-  Proc p = start(distributed_args("paper_r10.yaml", 8, 1, dir / "dds"), dir, "dds");
-  const int rc = finish(p, 150);
+  // The fake lane 0 answers the claim only once it has matched the optimiser's new participant,
+  // which against the fakes' long-lived participants often waits for their next announcement
+  // (about 3 s; docs/fast_dds.md): the claim window is 5 s here (the optimiser's test hook
+  // FJR_TEST_CLAIM_SETTLE_S; 1 in 3 runs missed the 0.25 s default). A run that still misses it is
+  // made once more; the fakes run on (120 s).
+  setenv("FJR_TEST_CLAIM_SETTLE_S", "5", 1);
+  int rc = -1;
+  std::optional<Proc> p;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    p.emplace(start(distributed_args("paper_r10.yaml", 8, 1, dir / "dds"), dir, "dds"));
+    rc = finish(*p, 150);
+    if (rc != 0) break;
+    const json s = summary(dir / "dds");
+    if (s["optimizer"].contains("ignored") &&
+        s["optimizer"]["ignored"].value("claim_answers", 0) > 0)
+      break;
+    std::cout << "attempt " << attempt + 1 << ": the fake lane 0 did not answer the claim\n";
+  }
+  unsetenv("FJR_TEST_CLAIM_SETTLE_S");
   for (Proc* f : {&f7, &f0}) {
     kill(f->pid, SIGTERM);
     finish(*f, 20);
   }
-  ASSERT_EQ(rc, 0) << diagnostics(p);
+  ASSERT_EQ(rc, 0) << diagnostics(*p);
   const json s = summary(dir / "dds");
   const json& o = s["optimizer"];
   EXPECT_EQ(s["status"], "ok");
@@ -450,7 +467,7 @@ TEST(Optimize, FakeLanesAreIgnoredAndTheRealOptimumIsFound) {
   EXPECT_GT(ig["lane_status_other_lanes"].get<int>(), 0) << ig.dump();
   EXPECT_GT(ig["lane_status_foreign"].get<int>(), 0) << ig.dump();
   EXPECT_GT(ig["claim_answers"].get<int>(), 0) << ig.dump();
-  const std::string err = diagnostics(p);
+  const std::string err = diagnostics(*p);
   EXPECT_NE(err.find("lane(s) 0\n"), std::string::npos) << err;
   EXPECT_NE(err.find("ignoring the lane status of the plant of lane 7"), std::string::npos) << err;
   EXPECT_NE(err.find("sample(s) ignored from participants that are not the lanes' nodes"),
