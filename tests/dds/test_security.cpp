@@ -681,7 +681,8 @@ TEST(Security, SecuredOptimizationIgnoresFakeLanesOnThePlantCertificate) {
   }
   // Fast DDS 2.9 can leave one pair's handshake stalled for good (docs/security.md, "A stalled
   // handshake"), and `fjr optimize` does not start a lane again: a stalled pair of the lane ends
-  // the run with exit 3 ("reference of lane 0 never announced"), and a stalled pair of the
+  // the run with exit 3 ("reference of lane 0 never announced", or "no Ack(ready) from the
+  // reference, controller" in every one of its three tries: seen once), and a stalled pair of the
   // optimiser and the lane-7 fake leaves that fake unheard (lane_status_other_lanes 0; seen in
   // 2 of 5 runs here). Such a run is made once more; any other failure, and a second one, fail.
   Ran d;
@@ -690,7 +691,9 @@ TEST(Security, SecuredOptimizationIgnoresFakeLanesOnThePlantCertificate) {
     d = run_program(FJR_BINARY,
                     {"optimize", scn.string(), "--no-plot", "--out", (w / "dds").string()},
                     w / "dds.log", 420);
-    if (d.code == 3 && d.output.find("never announced") != std::string::npos) continue;
+    if (d.code == 3 && (d.output.find("never announced") != std::string::npos ||
+                        d.output.find("no Ack(ready)") != std::string::npos))
+      continue;
     if (d.code != 0) break;
     b = optimizer_of(w / "dds");
     if (b.contains("ignored") && b["ignored"].value("lane_status_other_lanes", 0) > 0) break;
