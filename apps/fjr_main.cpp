@@ -361,9 +361,9 @@ int cmd_run(const RunArgs& a) {
     write_latency_csv((fs::path(a.out) / "latency.csv").string(), *out.timing);
   }
   // A sampled run is an approximation of the paper's continuous-time loop: say by how much
-  // (not with the modelled effects, which have no continuous counterpart: docs/studies.md).
-  std::vector<double> J_cont;  // not with an FMU plant either: CVODE has only eq. (1)
-  if (!a.continuous && !s.episode.effects.any() && !s.plant_fmu.enabled()) {
+  // (when the scenario has a continuous mode: not with modelled effects or an FMU plant).
+  std::vector<double> J_cont;
+  if (!a.continuous && has_continuous_mode(s)) {
     const EpisodeOutcome c = run_continuous(s.episode, s.continuous);
     nlohmann::json jc = nlohmann::json::array(), rd = nlohmann::json::array();
     for (std::size_t m = 0; m < B; ++m) {

@@ -73,7 +73,7 @@ int run_connected(const FmuArgs& a, const std::vector<std::unique_ptr<fmi::Fmu>>
   std::vector<fmi::Connection> conns;
   try {
     for (const std::string& c : a.connect) conns.push_back(fmi::parse_connection(c, names));
-  } catch (const fmi::FmuError& e) {
+  } catch (const fmi::ConnectionError& e) {
     throw InputError("command line", "--connect", "FMU.OUTPUT=FMU.INPUT of the FMUs given",
                      e.what());
   }
@@ -97,11 +97,11 @@ int run_connected(const FmuArgs& a, const std::vector<std::unique_ptr<fmi::Fmu>>
                          }
                          out << line << "\n";
                        });
+  } catch (const fmi::ConnectionError& e) {
+    throw InputError("command line", "--connect", "FMU.OUTPUT=FMU.INPUT of the FMUs given",
+                     e.what());
   } catch (const fmi::FmuError& e) {
-    const std::string m = e.what();
-    if (m.rfind("--connect", 0) == 0)
-      throw InputError("command line", "--connect", "FMU.OUTPUT=FMU.INPUT of the FMUs given", m);
-    std::cerr << "fjr: fmu run: " << m << "\n";
+    std::cerr << "fjr: fmu run: " << e.what() << "\n";
     return exit_code::diverged;
   }
   std::cout << a.trace << "\n";

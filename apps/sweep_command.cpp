@@ -197,6 +197,11 @@ std::optional<PointResult> point_of(const fs::path& file) {
   return r;
 }
 
+// Writes points/NNN.json (what --resume keeps).
+void write_point(const fs::path& dir, const SweepPlan& p, std::size_t i, const PointResult& r) {
+  std::ofstream(dir / "points" / point_name(i, ".json")) << point_json(p, i, r).dump(2);
+}
+
 // sweep.csv: one row per point: the axes' values, status, J, J_e, tube times, wall; with
 // --optimize also the gains found and the optimiser's evaluations.
 void write_csv(const fs::path& file, const SweepArgs& a, const SweepPlan& p,
@@ -310,8 +315,8 @@ Tuning tune_point(const SweepArgs& a, const Scenario& s, const fs::path& pdir) {
     }
   }
   Tuning t;
-  if (s.plant_fmu.enabled()) job.plant_factory = fmi::fmu_plant_factory(s.plant_fmu);
   if (!finished) {
+    if (s.plant_fmu.enabled()) job.plant_factory = fmi::fmu_plant_factory(s.plant_fmu);
     job.resume = fs::exists(pdir / "history.csv");
     if (job.resume) check_resume_dir(s, job.dir);
     fs::create_directories(pdir);
@@ -376,7 +381,7 @@ void tune_points(const SweepArgs& a, SweepPlan& p, const fs::path& dir,
       if (stop_requested()) break;  // cut short: --resume continues it
       PointResult r;
       r.out = failed_outcome(1, status_of_exit(t.code), t.failure);
-      std::ofstream(dir / "points" / point_name(i, ".json")) << point_json(p, i, r).dump(2);
+      write_point(dir, p, i, r);
       rows[i] = std::move(r);
       std::fprintf(stderr, "fjr sweep: tuned %zu/%zu [%s]: failed, %s\n", done, todo, where.c_str(),
                    t.failure.c_str());
@@ -403,7 +408,7 @@ void run_rows(const SweepArgs& a, const SweepPlan& p, const Scenario& base, cons
     PointResult r;
     r.out = o;
     r.tuned = tunings[i];
-    std::ofstream(dir / "points" / point_name(i, ".json")) << point_json(p, i, r).dump(2);
+    write_point(dir, p, i, r);
     ++done;
     const MemberResult& m = o.members.at(0);
     std::fprintf(stderr, "fjr sweep: %zu/%zu [%s] %s J = %.10g (%s)\n", done, todo.size(),

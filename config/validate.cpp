@@ -132,10 +132,9 @@ void check_plant_fmu(const Ctx& c, const Scenario& s, Use use) {
              "one");
   if (s.uncertainty.enabled)
     c.fail("uncertainty", std::string("no uncertainty: section ") + why, "one");
-  // fjr optimize tunes against the FMU in process (docs/fmi.md): its episodes must be what the FMU
-  // takes, zero-order hold at communication points.
-  // The FMU steps on the scenario's grid and reports the scenario's nodes: so must the
-  // optimiser's episodes (its search grid, and its finish grid unless finish: none).
+  // fjr optimize tunes against the FMU in process (docs/fmi.md): the FMU steps on the scenario's
+  // grid with a zero-order hold and reports the scenario's nodes, so must the optimiser's
+  // episodes (its search grid, and its finish grid unless finish: none).
   if (use != Use::optimize) return;
   const OptimizerConfig& o = s.optimizer;
   const std::string set =

@@ -57,17 +57,18 @@ Connection parse_connection(const std::string& text, const std::vector<std::stri
   const auto side = [&](const std::string& t, std::size_t& fmu, std::string& var) {
     const auto dot = t.find('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == t.size())
-      throw FmuError("--connect " + text + ": expected NAME.VARIABLE on both sides of '='");
+      throw ConnectionError("--connect " + text + ": expected NAME.VARIABLE on both sides of '='");
     const std::string name = t.substr(0, dot);
     var = t.substr(dot + 1);
     for (fmu = 0; fmu < names.size(); ++fmu)
       if (names[fmu] == name) return;
     std::string all;
     for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
-    throw FmuError("--connect " + text + ": no FMU named '" + name + "' (the FMUs: " + all + ")");
+    throw ConnectionError("--connect " + text + ": no FMU named '" + name + "' (the FMUs: " + all +
+                          ")");
   };
   if (eq == std::string::npos)
-    throw FmuError("--connect " + text + ": expected FMU.OUTPUT=FMU.INPUT");
+    throw ConnectionError("--connect " + text + ": expected FMU.OUTPUT=FMU.INPUT");
   Connection c;
   side(text.substr(0, eq), c.from, c.output);
   side(text.substr(eq + 1), c.to, c.input);
@@ -101,10 +102,10 @@ void run_connected(const std::vector<const Fmu*>& fmus, const std::vector<std::s
     std::size_t col = 0;
     while (col < columns.size() && columns[col] != out) ++col;
     if (col == columns.size())
-      throw FmuError("--connect: " + out + " is not a Float64 output of " + names[c.from]);
+      throw ConnectionError("--connect: " + out + " is not a Float64 output of " + names[c.from]);
     const auto it = fmus[c.to]->variables().find(c.input);
     if (it == fmus[c.to]->variables().end() || it->second.causality != "input")
-      throw FmuError("--connect: " + c.input + " is not an input of " + names[c.to]);
+      throw ConnectionError("--connect: " + c.input + " is not an input of " + names[c.to]);
     wires.push_back({col, c.to, fmus[c.to]->vr(c.input)});
   }
   std::vector<std::unique_ptr<FmuInstance>> in;

@@ -700,13 +700,12 @@ OptimizeOutcome GainOptimizer::run() {
   out.evaluations = prog_.evaluation;
   out.episodes = prog_.episodes;
   out.cached = cached_hits_;
-  // The paper's J (continuous mode, in this process) at the start and at the answer; none with
-  // modelled effects, which only the sampled loop has, or with an FMU plant, whose equations
-  // CVODE does not have (NaN: null in summary.json).
+  // The paper's J (continuous mode, in this process) at the start and at the answer, when the
+  // scenario has a continuous mode (NaN otherwise: null in summary.json).
   EpisodeSpec c = s_.episode;
   c.members = {c.members.at(0)};
   out.start_J_continuous = out.best_J_continuous = std::nan("");
-  if (!c.effects.any() && !s_.plant_fmu.enabled()) {
+  if (has_continuous_mode(s_)) {
     c.members[0].gains = out.start;
     out.start_J_continuous = run_continuous(c, s_.continuous).members[0].J;
     c.members[0].gains = best_;

@@ -176,8 +176,8 @@ int run_optimize_job(const Scenario& s, EpisodeEvaluator& evaluator, const Optim
   hf.close();
 
   // The answer, run in continuous mode for the trace and plots; sampled, in this process, when
-  // the scenario has modelled effects (they exist only in the sampled loop).
-  const bool sampled_only = s.episode.effects.any() || s.plant_fmu.enabled();
+  // the scenario has no continuous mode (modelled effects, an FMU plant).
+  const bool sampled_only = !has_continuous_mode(s);
   EpisodeSpec best = s.episode;
   best.members = {best.members.at(0)};
   best.members[0].gains = r.best_gains;

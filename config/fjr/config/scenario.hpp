@@ -122,6 +122,13 @@ struct Scenario {
   UncertaintySpec uncertainty;  // `uncertainty:`: fjr run runs the gains on every sampled plant
 };
 
+// Whether the law inside CVODE (run_continuous) can run the scenario: not with modelled effects,
+// which exist only in the sampled loop (docs/studies.md), nor with an FMU plant, whose equations
+// CVODE does not have (docs/fmi.md). Without it a continuous J is not computed (null).
+inline bool has_continuous_mode(const Scenario& s) {
+  return !s.episode.effects.any() && !s.plant_fmu.enabled();
+}
+
 // The size estimate of one trace.csv row: 12 doubles printed with "%.17g" (at most 24
 // characters each, typically 20-23) and their separators.
 inline constexpr std::int64_t kTraceRowBytes = 280;

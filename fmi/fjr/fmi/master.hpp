@@ -30,6 +30,12 @@ struct PairStep {
 void run_pair(const Fmu& controller, const Fmu& plant, std::int64_t h_ns, std::int64_t steps,
               const std::function<void(const PairStep&)>& on_step);
 
+// A wire the FMUs given cannot take (a name, an output or an input that is not there): the
+// user's input, not a failure of an FMU's call.
+struct ConnectionError : FmuError {
+  using FmuError::FmuError;
+};
+
 // A connection of a general master: FMU `from`'s output variable to FMU `to`'s input.
 struct Connection {
   std::size_t from = 0, to = 0;  // indices into the FMUs
@@ -37,8 +43,8 @@ struct Connection {
 };
 
 // "NAME.VAR=NAME2.VAR2" (NAME: an FMU's name in `names`; a variable name may itself contain dots,
-// the FMU's name may not) -> a Connection; FmuError naming the flag's text when a name is not
-// an FMU of `names`.
+// the FMU's name may not) -> a Connection; ConnectionError naming the flag's text when a name is
+// not an FMU of `names`.
 Connection parse_connection(const std::string& text, const std::vector<std::string>& names);
 
 // The general fixed-step master (`fjr fmu run A.fmu B.fmu ... --connect ...`): at every
@@ -48,7 +54,8 @@ Connection parse_connection(const std::string& text, const std::vector<std::stri
 // more from the newest outputs (so a plant listed before its controller still steps with u_k),
 // then every FMU steps to t_k+1. For fjr's controller and plant FMUs this is run_pair's loop.
 // `on_step(k, values)` gets every FMU's Float64 outputs at t_k in the order of `columns`
-// ("NAME.VAR", filled before the first call). Throws FmuError from the FMUs' calls.
+// ("NAME.VAR", filled before the first call). Throws ConnectionError for a wire to a variable
+// that is not an output / input, FmuError from the FMUs' calls.
 void run_connected(const std::vector<const Fmu*>& fmus, const std::vector<std::string>& names,
                    const std::vector<Connection>& connections, std::int64_t h_ns,
                    std::int64_t steps, std::vector<std::string>& columns,
